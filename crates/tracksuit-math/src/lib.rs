@@ -1,0 +1,19 @@
+//! Skeleton math for tracksuit, on `glam` (f32, radians, metres, +Y up).
+//!
+//! - [`rotation`]: quaternion / rotation matrix / 6D (Zhou et al. 2019) conversions.
+//! - [`Skeleton`]: joints sorted parents-first, so forward kinematics is one loop.
+//! - [`Pose`]: local joint rotations plus the root translation; [`forward_kinematics`].
+//! - [`RootFrame`]: the pelvis projected to the floor, yaw only (METHOD.md).
+//! - [`character`]: the project's own humanoid with full hands.
+
+pub mod character;
+mod fk;
+mod pose;
+mod root_frame;
+pub mod rotation;
+mod skeleton;
+
+pub use fk::{forward_kinematics, forward_kinematics_into, JointTransform};
+pub use pose::Pose;
+pub use root_frame::RootFrame;
+pub use skeleton::{Skeleton, SkeletonError};
