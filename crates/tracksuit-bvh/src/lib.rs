@@ -1,0 +1,34 @@
+//! Reading and writing BVH (Biovision hierarchy) motion files.
+//!
+//! A [`Bvh`] holds a joint hierarchy ([`BvhJoint`]s in file order, parents first) and the raw
+//! channel values of every frame. [`parse_str`] / [`read_file`] read BVH text, [`to_string`] /
+//! [`write_file`] write it, [`Bvh::local_transform`] turns channel values into per-joint local
+//! transforms, and [`Bvh::from_local_transforms`] builds motion back from local transforms.
+//!
+//! Conventions: rotations are `glam` `f32` quaternions in radians; Euler angles in BVH files are
+//! degrees, composed in the file's channel order (for `Zrotation Xrotation Yrotation`,
+//! `R = Rz * Rx * Ry`). Positions are in the file's units.
+
+#![warn(missing_docs)]
+
+mod bvh;
+mod channel;
+mod error;
+mod euler;
+mod hierarchy;
+mod joint;
+mod motion;
+mod motion_builder;
+mod parse;
+mod tokens;
+mod write;
+
+pub use bvh::Bvh;
+pub use channel::Channel;
+pub use error::{BvhError, InvalidBvhKind, ParseErrorKind};
+pub use euler::{
+    closest_equivalent_euler_degrees, euler_degrees_from_quat, quat_from_euler_degrees,
+};
+pub use joint::BvhJoint;
+pub use parse::{parse_str, read_file};
+pub use write::{to_string, write_file};
