@@ -1,0 +1,15 @@
+//! The numbers the models see and produce, in one place for training and the engine.
+//!
+//! - [`frame_features`]: 15 numbers per tracker (position, 6D rotation, linear and angular
+//!   velocity, all in the root frame), 6 trackers: [`FRAME_FEATURES`] = 90 (eq. 1 of the paper).
+//! - [`FeatureWindow`]: the last [`WINDOW_FRAMES`] = 10 frames of features, oldest first.
+//! - [`PoseEncoding`]: local joint rotations as 6D vectors, for the body model's targets
+//!   (every body joint but the root) and the hand model's (every finger joint).
+
+mod encoding;
+mod frame;
+mod window;
+
+pub use encoding::PoseEncoding;
+pub use frame::{frame_features, FEATURES_PER_TRACKER, FRAME_FEATURES};
+pub use window::{FeatureWindow, WINDOW_FEATURES, WINDOW_FRAMES};
