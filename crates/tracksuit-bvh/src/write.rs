@@ -1,9 +1,7 @@
 //! [`to_string`] and [`write_file`]: [`Bvh`] to BVH text.
 
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::Path;
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use crate::bvh::Bvh;
 use crate::error::BvhError;
@@ -34,7 +32,7 @@ pub fn to_string(bvh: &Bvh) -> String {
 pub fn write_file(bvh: &Bvh, path: &Path) -> Result<(), BvhError> {
     bvh.validate()?;
     let text = to_string(bvh);
-    write_atomically(path, text.as_bytes()).map_err(|source| BvhError::Io {
+    tracksuit_fs::write_atomically(path, text.as_bytes()).map_err(|source| BvhError::Io {
         path: path.to_path_buf(),
         source,
     })
@@ -229,44 +227,4 @@ fn indent(out: &mut String, depth: usize) {
     out.extend(std::iter::repeat_n('\t', depth));
 }
 
-/// Distinguishes temporary files written by one process.
-static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
 
-/// Writes `bytes` to a temporary sibling of `path`, syncs it and renames it to `path`.
-fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = match path.parent() {
-        Some(parent) if !parent.as_os_str().is_empty() => parent,
-        _ => Path::new("."),
-    };
-    let Some(file_name) = path.file_name() else {
-        return Err(std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            "path has no file name",
-        ));
-    };
-    let serial = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
-    let temp = dir.join(format!(
-        ".{}.tmp-{}-{serial}",
-        file_name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = write_synced(&temp, bytes).and_then(|()| std::fs::rename(&temp, path));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&temp);
-    }
-    result?;
-    if let Ok(directory) = std::fs::File::open(dir) {
-        let _ = directory.sync_all();
-    }
-    Ok(())
-}
-
-/// Creates a new file at `path` holding `bytes`, flushed to disk.
-fn write_synced(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let mut file = std::fs::OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(path)?;
-    file.write_all(bytes)?;
-    file.sync_all()
-}

@@ -1,9 +1,9 @@
 //! Tracker log writer with atomic file replacement.
 
 use std::io::{self, BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use tempfile::NamedTempFile;
+use tracksuit_fs::AtomicFile;
 
 use crate::TrackerSample;
 use crate::error::TrackerLogError;
@@ -16,10 +16,7 @@ const WRITER_TARGET_NAME: &str = "<writer>";
 /// Where the rows go.
 enum Sink<'w> {
     /// A temporary file renamed onto `target` by [`TrackerLogWriter::finish`].
-    Atomic {
-        file: BufWriter<NamedTempFile>,
-        target: PathBuf,
-    },
+    Atomic(AtomicFile),
     /// Any caller-supplied writer.
     Stream(BufWriter<Box<dyn Write + 'w>>),
 }
@@ -52,13 +49,11 @@ impl TrackerLogWriter<'static> {
     pub fn create(path: impl AsRef<Path>) -> Result<Self, TrackerLogError> {
         let target = path.as_ref().to_path_buf();
         let target_name = target.display().to_string();
-        let temp =
-            NamedTempFile::new_in(parent_dir(&target)).map_err(|err| TrackerLogError::Write {
-                target: target_name.clone(),
-                err,
-            })?;
-        let file = BufWriter::with_capacity(WRITE_BUFFER_BYTES, temp);
-        Self::start(Sink::Atomic { file, target }, target_name)
+        let file = AtomicFile::create(&target).map_err(|err| TrackerLogError::Write {
+            target: target_name.clone(),
+            err,
+        })?;
+        Self::start(Sink::Atomic(file), target_name)
     }
 }
 
@@ -100,7 +95,7 @@ impl<'w> TrackerLogWriter<'w> {
         };
         match self.sink {
             Sink::Stream(mut out) => out.flush().map_err(to_err),
-            Sink::Atomic { file, target } => commit(file, &target).map_err(to_err),
+            Sink::Atomic(file) => file.commit().map_err(to_err),
         }
     }
 
@@ -119,7 +114,7 @@ impl<'w> TrackerLogWriter<'w> {
     fn write_line_buffer(&mut self) -> Result<(), TrackerLogError> {
         let bytes = self.line.as_bytes();
         let result = match &mut self.sink {
-            Sink::Atomic { file, .. } => file.write_all(bytes),
+            Sink::Atomic(file) => file.write_all(bytes),
             Sink::Stream(out) => out.write_all(bytes),
         };
         result.map_err(|err| TrackerLogError::Write {
@@ -129,28 +124,3 @@ impl<'w> TrackerLogWriter<'w> {
     }
 }
 
-/// Directory holding `target` ("." for a bare file name).
-fn parent_dir(target: &Path) -> &Path {
-    match target.parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => dir,
-        _ => Path::new("."),
-    }
-}
-
-/// Flushes and fsyncs the temporary file, renames it onto `target`, syncs the directory.
-fn commit(file: BufWriter<NamedTempFile>, target: &Path) -> io::Result<()> {
-    let temp = file.into_inner().map_err(|err| err.into_error())?;
-    temp.as_file().sync_all()?;
-    temp.persist(target).map_err(|err| err.error)?;
-    sync_dir(parent_dir(target))
-}
-
-#[cfg(unix)]
-fn sync_dir(dir: &Path) -> io::Result<()> {
-    std::fs::File::open(dir)?.sync_all()
-}
-
-#[cfg(not(unix))]
-fn sync_dir(_dir: &Path) -> io::Result<()> {
-    Ok(())
-}
