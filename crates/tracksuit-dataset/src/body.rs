@@ -1,0 +1,55 @@
+//! [`body_clip_arrays`]: one clip's per-frame tracker features and body targets.
+
+use glam::Vec3;
+use rand::rngs::StdRng;
+use rand::SeedableRng;
+
+use tracksuit_features::{frame_features, PoseEncoding, FRAME_FEATURES};
+use tracksuit_mocap::virtual_trackers::{tracker_frames, VirtualTrackerOptions};
+use tracksuit_mocap::Clip;
+use tracksuit_trackers::{TrackerOffset, TrackerPose, TrackerRole};
+
+use crate::{DatasetError, DatasetOptions};
+
+/// Per-frame arrays of one body clip (one augmentation copy).
+#[derive(Debug, Clone)]
+pub struct BodyClipArrays {
+    /// Frames (the clip's first frame is dropped: it has no previous frame for velocities).
+    pub frames: usize,
+    /// `frames x 90` tracker features.
+    pub features: Vec<f32>,
+    /// `frames x 120` body targets (6D local rotations of the body joints but the root).
+    pub targets: Vec<f32>,
+    /// The clip's skeleton offsets (joint order of the character), metres.
+    pub offsets: Vec<Vec3>,
+}
+
+fn clip_rng(seed: u64, clip: usize, copy: usize) -> StdRng {
+    StdRng::seed_from_u64(seed ^ (clip as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ ((copy as u64) << 48))
+}
+
+/// Features and targets of `clip` (already at `options.fps`), augmentation copy `copy`.
+pub fn body_clip_arrays(clip: &Clip, clip_id: usize, copy: usize, options: &DatasetOptions) -> Result<BodyClipArrays, DatasetError> {
+    let mut rng = clip_rng(options.seed, clip_id, copy);
+    let aug = &options.augmentation;
+    let offsets = (aug.offset_sigma_m > 0.0 || aug.offset_sigma_rad > 0.0)
+        .then(|| std::array::from_fn(|_| TrackerOffset::random(aug.offset_sigma_m, aug.offset_sigma_rad, &mut rng)));
+    let noise = (aug.noise.pos_sigma_m > 0.0 || aug.noise.rot_sigma_rad > 0.0).then_some(aug.noise);
+    let vt = VirtualTrackerOptions { offsets, noise };
+    let trackers = tracker_frames(clip, options.fps, &vt, &mut rng)
+        .map_err(|joint| DatasetError::Options(format!("the clip skeleton lacks the tracked joint {joint}")))?;
+    let encoding = PoseEncoding::body(&clip.skeleton).map_err(|j| DatasetError::Options(format!("no body joint {j}")))?;
+    let poses: Vec<[TrackerPose; TrackerRole::COUNT]> = trackers
+        .iter()
+        .map(|f| std::array::from_fn(|k| f.poses[k].unwrap_or(TrackerPose::IDENTITY)))
+        .collect();
+    let frames = poses.len().saturating_sub(1).min(clip.poses.len().saturating_sub(1));
+    let dt = 1.0 / options.fps;
+    let mut features = Vec::with_capacity(frames * FRAME_FEATURES);
+    let mut targets = vec![0.0; frames * encoding.len()];
+    for k in 1..=frames {
+        features.extend_from_slice(&frame_features(&poses[k - 1], &poses[k], dt));
+        encoding.encode(&clip.poses[k], &mut targets[(k - 1) * encoding.len()..k * encoding.len()]);
+    }
+    Ok(BodyClipArrays { frames, features, targets, offsets: clip.skeleton.offsets_in_parent().to_vec() })
+}

@@ -1,0 +1,217 @@
+//! [`build_dataset`]: motion folders to the training arrays of `docs/dataset.md`.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use tracksuit_features::{FRAME_FEATURES, WINDOW_FRAMES};
+use tracksuit_mocap::{bvh_files, load_clip};
+
+use crate::body::{body_clip_arrays, BodyClipArrays};
+use crate::hands::{hand_clip_arrays, HandClipArrays, HAND_CONTEXT_FRAMES};
+use crate::manifest::{write_manifest, write_skeleton, ClipRecord};
+use crate::npy::{write_f32_array, NpyType, NpyWriter};
+use crate::stats::ColumnStats;
+use crate::{DatasetError, DatasetOptions};
+
+/// Numbers in one body target frame (20 joints x 6D).
+const BODY_TARGET: usize = 120;
+/// Numbers in one finger target (30 joints x 6D).
+const FINGER_TARGET: usize = 180;
+
+/// Where the motion comes from.
+#[derive(Debug, Clone, Default)]
+pub struct DatasetInputs {
+    /// Folders of BVH files for the body model (tracker windows and body targets).
+    pub body_dirs: Vec<PathBuf>,
+    /// Folders of BVH files with fingers for the hand model.
+    pub hand_dirs: Vec<PathBuf>,
+}
+
+impl DatasetInputs {
+    /// The BVH files of the body and hand folders, sorted within each folder.
+    pub fn files(&self) -> Result<(Vec<PathBuf>, Vec<PathBuf>), DatasetError> {
+        Ok((list(&self.body_dirs)?, list(&self.hand_dirs)?))
+    }
+}
+
+fn list(dirs: &[PathBuf]) -> Result<Vec<PathBuf>, DatasetError> {
+    let mut out = Vec::new();
+    for dir in dirs {
+        if !dir.is_dir() {
+            return Err(DatasetError::Read { path: dir.clone(), error: "not a folder".into() });
+        }
+        out.extend(bvh_files(dir));
+    }
+    Ok(out)
+}
+
+/// What was built.
+#[derive(Debug, Clone, Default)]
+pub struct DatasetSummary {
+    /// Body clips used.
+    pub body_clips: usize,
+    /// Body windows written (all copies).
+    pub body_windows: usize,
+    /// Hand clips used.
+    pub hand_clips: usize,
+    /// Hand samples written.
+    pub hand_samples: usize,
+    /// Files that could not be used, with the reason.
+    pub failed: Vec<(PathBuf, String)>,
+    /// Wall time of the build.
+    pub seconds: f64,
+}
+
+/// One loaded clip: its record and its arrays.
+type Loaded<T> = Result<(ClipRecord, T), (PathBuf, String)>;
+
+/// Builds the dataset into `out_dir`, calling `on_file` after each file is processed.
+pub fn build_dataset(
+    inputs: &DatasetInputs,
+    out_dir: &Path,
+    options: &DatasetOptions,
+    on_file: &(dyn Fn(&Path) + Sync),
+) -> Result<DatasetSummary, DatasetError> {
+    let started = Instant::now();
+    options.validate()?;
+    let (body_files, hand_files) = inputs.files()?;
+    if body_files.is_empty() && hand_files.is_empty() {
+        return Err(DatasetError::Empty("no .bvh files in the given folders".into()));
+    }
+    std::fs::create_dir_all(out_dir).map_err(|e| DatasetError::Write { path: out_dir.to_path_buf(), error: e.to_string() })?;
+    let body: Vec<Loaded<Vec<BodyClipArrays>>> = body_files
+        .par_iter()
+        .enumerate()
+        .map(|(id, path)| {
+            let out = load_body(path, id, options);
+            on_file(path);
+            out
+        })
+        .collect();
+    let hands: Vec<Loaded<HandClipArrays>> = hand_files
+        .par_iter()
+        .map(|path| {
+            let out = load_hands(path, options);
+            on_file(path);
+            out
+        })
+        .collect();
+    let mut summary = DatasetSummary::default();
+    let (body_ok, body_failed) = split(body);
+    let (hands_ok, hands_failed) = split(hands);
+    summary.failed = body_failed.into_iter().chain(hands_failed).collect();
+    summary.body_clips = body_ok.len();
+    summary.hand_clips = hands_ok.len();
+    summary.body_windows = write_body(out_dir, &body_ok, options)?;
+    summary.hand_samples = write_hands(out_dir, &hands_ok)?;
+    write_skeleton(out_dir)?;
+    summary.seconds = started.elapsed().as_secs_f64();
+    write_manifest(out_dir, options, &summary, &body_ok.iter().map(|c| &c.0).collect::<Vec<_>>(), &hands_ok.iter().map(|c| &c.0).collect::<Vec<_>>())?;
+    Ok(summary)
+}
+
+fn split<T>(loaded: Vec<Loaded<T>>) -> (Vec<(ClipRecord, T)>, Vec<(PathBuf, String)>) {
+    let mut ok = Vec::new();
+    let mut failed = Vec::new();
+    for item in loaded {
+        match item {
+            Ok(v) => ok.push(v),
+            Err(e) => failed.push(e),
+        }
+    }
+    (ok, failed)
+}
+
+fn record(path: &Path, frames: usize) -> ClipRecord {
+    ClipRecord { path: path.to_path_buf(), frames }
+}
+
+fn load_body(path: &Path, id: usize, options: &DatasetOptions) -> Loaded<Vec<BodyClipArrays>> {
+    let fail = |e: String| (path.to_path_buf(), e);
+    let clip = load_clip(path).map_err(|e| fail(e.to_string()))?.resampled(options.fps);
+    if clip.len() < WINDOW_FRAMES + 1 {
+        return Err(fail(format!("{} frames at {} fps: shorter than one window", clip.len(), options.fps)));
+    }
+    let copies = (0..options.copies)
+        .map(|copy| body_clip_arrays(&clip, id, copy, options).map_err(|e| fail(e.to_string())))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((record(path, clip.len()), copies))
+}
+
+fn load_hands(path: &Path, options: &DatasetOptions) -> Loaded<HandClipArrays> {
+    let fail = |e: String| (path.to_path_buf(), e);
+    let clip = load_clip(path).map_err(|e| fail(e.to_string()))?.resampled(options.fps);
+    if clip.len() < HAND_CONTEXT_FRAMES {
+        return Err(fail(format!("{} frames: shorter than the hand model's context", clip.len())));
+    }
+    let arrays = hand_clip_arrays(&clip).map_err(|e| fail(e.to_string()))?;
+    Ok((record(path, clip.len()), arrays))
+}
+
+/// Window starts of a clip copy of `frames` frames.
+fn window_starts(frames: usize, stride: usize) -> impl Iterator<Item = usize> {
+    (0..(frames + 1).saturating_sub(WINDOW_FRAMES)).step_by(stride)
+}
+
+fn write_body(out: &Path, clips: &[(ClipRecord, Vec<BodyClipArrays>)], options: &DatasetOptions) -> Result<usize, DatasetError> {
+    let count: usize = clips.iter().flat_map(|(_, c)| c).map(|a| window_starts(a.frames, options.stride).count()).sum();
+    let mut inputs = NpyWriter::create(&out.join("body_inputs.npy"), NpyType::F32, &[count, WINDOW_FRAMES, FRAME_FEATURES])?;
+    let mut targets = NpyWriter::create(&out.join("body_targets.npy"), NpyType::F32, &[count, WINDOW_FRAMES, BODY_TARGET])?;
+    let mut clip_of = NpyWriter::create(&out.join("body_window_clip.npy"), NpyType::I32, &[count])?;
+    let mut start_of = NpyWriter::create(&out.join("body_window_start.npy"), NpyType::I32, &[count])?;
+    let mut input_stats = ColumnStats::new(FRAME_FEATURES);
+    let mut target_stats = ColumnStats::new(BODY_TARGET);
+    for (clip_id, (_, copies)) in clips.iter().enumerate() {
+        for arrays in copies {
+            input_stats.add_rows(&arrays.features);
+            target_stats.add_rows(&arrays.targets);
+            for start in window_starts(arrays.frames, options.stride) {
+                inputs.write_f32(&arrays.features[start * FRAME_FEATURES..(start + WINDOW_FRAMES) * FRAME_FEATURES])?;
+                targets.write_f32(&arrays.targets[start * BODY_TARGET..(start + WINDOW_FRAMES) * BODY_TARGET])?;
+                clip_of.write_i32(&[clip_id as i32])?;
+                start_of.write_i32(&[start as i32])?;
+            }
+        }
+    }
+    for w in [inputs, targets, clip_of, start_of] {
+        w.finish()?;
+    }
+    write_stats(out, "body_input", &input_stats)?;
+    write_stats(out, "body_target", &target_stats)?;
+    let joints = tracksuit_math::character::JOINT_COUNT;
+    let offsets: Vec<f32> = clips.iter().flat_map(|(_, c)| c[0].offsets.iter().flat_map(|v| v.to_array())).collect();
+    write_f32_array(&out.join("body_clip_offsets.npy"), &[clips.len(), joints, 3], &offsets)?;
+    Ok(count)
+}
+
+fn write_hands(out: &Path, clips: &[(ClipRecord, HandClipArrays)]) -> Result<usize, DatasetError> {
+    let count: usize = clips.iter().map(|(_, a)| a.frames + 1 - HAND_CONTEXT_FRAMES).sum();
+    let mut inputs = NpyWriter::create(&out.join("hand_inputs.npy"), NpyType::F32, &[count, HAND_CONTEXT_FRAMES, BODY_TARGET])?;
+    let mut targets = NpyWriter::create(&out.join("hand_targets.npy"), NpyType::F32, &[count, FINGER_TARGET])?;
+    let mut clip_of = NpyWriter::create(&out.join("hand_sample_clip.npy"), NpyType::I32, &[count])?;
+    let mut input_stats = ColumnStats::new(BODY_TARGET);
+    let mut target_stats = ColumnStats::new(FINGER_TARGET);
+    for (clip_id, (_, arrays)) in clips.iter().enumerate() {
+        input_stats.add_rows(&arrays.body);
+        target_stats.add_rows(&arrays.fingers);
+        for t in 1..arrays.frames - 1 {
+            inputs.write_f32(&arrays.body[(t - 1) * BODY_TARGET..(t + 2) * BODY_TARGET])?;
+            targets.write_f32(&arrays.fingers[t * FINGER_TARGET..(t + 1) * FINGER_TARGET])?;
+            clip_of.write_i32(&[clip_id as i32])?;
+        }
+    }
+    for w in [inputs, targets, clip_of] {
+        w.finish()?;
+    }
+    write_stats(out, "hand_input", &input_stats)?;
+    write_stats(out, "hand_target", &target_stats)?;
+    Ok(count)
+}
+
+fn write_stats(out: &Path, prefix: &str, stats: &ColumnStats) -> Result<(), DatasetError> {
+    let (mean, std) = stats.mean_std();
+    write_f32_array(&out.join(format!("{prefix}_mean.npy")), &[mean.len()], &mean)?;
+    write_f32_array(&out.join(format!("{prefix}_std.npy")), &[std.len()], &std)
+}

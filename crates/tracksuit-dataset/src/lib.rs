@@ -1,0 +1,21 @@
+//! The training-data builder behind `tracksuit dataset`.
+//!
+//! Motion folders in, `.npy` arrays out, which `numpy.load` (and so PyTorch) reads with no
+//! custom parsing; `docs/dataset.md` describes every file. The tracker features come from
+//! [`tracksuit_features::frame_features`], the same function the engine calls live, so what
+//! a model is trained on is, bit for bit, what it is fed.
+
+mod body;
+mod builder;
+mod error;
+mod hands;
+mod manifest;
+pub mod npy;
+mod options;
+mod stats;
+
+pub use body::{body_clip_arrays, BodyClipArrays};
+pub use builder::{build_dataset, DatasetInputs, DatasetSummary};
+pub use error::DatasetError;
+pub use hands::{hand_clip_arrays, HandClipArrays, HAND_CONTEXT_FRAMES};
+pub use options::{DatasetOptions, TrackerAugmentation};
