@@ -1,0 +1,93 @@
+//! `tracksuit dataset --body DIR --hands DIR -o OUT`: the training arrays of docs/dataset.md.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Result;
+use indicatif::{ProgressBar, ProgressStyle};
+
+use tracksuit_dataset::{build_dataset, DatasetInputs, DatasetOptions, TrackerAugmentation};
+use tracksuit_trackers::TrackerNoise;
+
+/// Arguments of `tracksuit dataset`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Folder of BVH motion for the body model (repeatable).
+    #[arg(long = "body", value_name = "DIR")]
+    body: Vec<PathBuf>,
+    /// Folder of BVH motion with fingers for the hand model (repeatable).
+    #[arg(long = "hands", value_name = "DIR")]
+    hands: Vec<PathBuf>,
+    /// Output folder (created; its dataset files are replaced).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Model frame rate.
+    #[arg(long, default_value_t = 30.0)]
+    fps: f32,
+    /// Frames between consecutive windows.
+    #[arg(long, default_value_t = 1)]
+    stride: usize,
+    /// Augmented copies of every body clip (each with fresh offsets and noise).
+    #[arg(long, default_value_t = 1)]
+    copies: usize,
+    /// White position noise per tracker reading and axis, millimetres (std).
+    #[arg(long, default_value_t = 0.0)]
+    noise_mm: f32,
+    /// White rotation noise per tracker reading and axis, degrees (std).
+    #[arg(long, default_value_t = 0.0)]
+    noise_deg: f32,
+    /// Per-clip rigid tracker offset per axis, millimetres (std).
+    #[arg(long, default_value_t = 0.0)]
+    offset_mm: f32,
+    /// Per-clip rigid tracker rotation offset per axis, degrees (std).
+    #[arg(long, default_value_t = 0.0)]
+    offset_deg: f32,
+    /// Seed of every random draw.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+}
+
+fn options(args: &Args) -> DatasetOptions {
+    DatasetOptions {
+        fps: args.fps,
+        stride: args.stride,
+        copies: args.copies,
+        augmentation: TrackerAugmentation {
+            noise: TrackerNoise::new(args.noise_mm * 1e-3, args.noise_deg.to_radians()),
+            offset_sigma_m: args.offset_mm * 1e-3,
+            offset_sigma_rad: args.offset_deg.to_radians(),
+        },
+        seed: args.seed,
+    }
+}
+
+/// Runs the subcommand.
+pub fn run(args: Args) -> Result<ExitCode> {
+    anyhow::ensure!(!args.body.is_empty() || !args.hands.is_empty(), "give at least one --body or --hands folder");
+    let inputs = DatasetInputs { body_dirs: args.body.clone(), hand_dirs: args.hands.clone() };
+    let (body, hands) = inputs.files()?;
+    let bar = ProgressBar::new((body.len() + hands.len()) as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} files ({per_sec}, {eta} left) {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let summary = build_dataset(&inputs, &args.output, &options(&args), &|_| bar.inc(1))?;
+    bar.finish_and_clear();
+    println!(
+        "{}: {} body clips -> {} windows, {} hand clips -> {} samples, in {:.1} s",
+        args.output.display(),
+        summary.body_clips,
+        summary.body_windows,
+        summary.hand_clips,
+        summary.hand_samples,
+        summary.seconds
+    );
+    if summary.failed.is_empty() {
+        return Ok(ExitCode::SUCCESS);
+    }
+    eprintln!("{} files could not be used (listed in manifest.json):", summary.failed.len());
+    for (path, error) in summary.failed.iter().take(20) {
+        eprintln!("  {}: {error}", path.display());
+    }
+    Ok(ExitCode::from(2))
+}

@@ -1,0 +1,68 @@
+//! `tracksuit`: full-body motion from six trackers. This binary is a thin layer over the
+//! library crates; each subcommand lives in its own module.
+
+mod cmd_dataset;
+mod cmd_info;
+mod cmd_retarget;
+mod cmd_trackers;
+mod output;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// tracksuit: full-body motion (fingers included) from six 6-DoF trackers.
+#[derive(Parser)]
+#[command(name = "tracksuit", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Write a tracker log (docs/tracker-log.md) of the six virtual trackers of a motion.
+    Trackers(cmd_trackers::Args),
+    /// Build the training dataset (docs/dataset.md) from folders of BVH motion.
+    Dataset(cmd_dataset::Args),
+    /// Retarget a BVH of a known rig (Bandai Namco, Mixamo) onto the tracksuit character.
+    Retarget(cmd_retarget::Args),
+    /// Describe a BVH motion or a tracker log.
+    Info(cmd_info::Args),
+}
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()))
+        .with_writer(std::io::stderr)
+        .init();
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Trackers(args) => cmd_trackers::run(args),
+        Command::Dataset(args) => cmd_dataset::run(args),
+        Command::Retarget(args) => cmd_retarget::run(args),
+        Command::Info(args) => cmd_info::run(args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(error) => {
+            eprintln!("error: {}", error_message(&error));
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The error and its causes, leaving out causes the message already quotes.
+fn error_message(error: &anyhow::Error) -> String {
+    let mut message = String::new();
+    for cause in error.chain() {
+        let text = cause.to_string();
+        if !message.contains(&text) {
+            if !message.is_empty() {
+                message.push_str(": ");
+            }
+            message.push_str(&text);
+        }
+    }
+    message
+}
