@@ -11,7 +11,7 @@ use tracksuit_mocap::{bvh_files, load_clip};
 use crate::body::{body_clip_arrays, BodyClipArrays};
 use crate::hands::{hand_clip_arrays, HandClipArrays, HAND_CONTEXT_FRAMES};
 use crate::manifest::{write_manifest, write_skeleton, ClipRecord};
-use crate::npy::{write_f32_array, NpyType, NpyWriter};
+use tracksuit_fs::npy::{write_f32_array, NpyType, NpyWriter};
 use crate::stats::ColumnStats;
 use crate::{DatasetError, DatasetOptions};
 
@@ -213,5 +213,6 @@ fn write_hands(out: &Path, clips: &[(ClipRecord, HandClipArrays)]) -> Result<usi
 fn write_stats(out: &Path, prefix: &str, stats: &ColumnStats) -> Result<(), DatasetError> {
     let (mean, std) = stats.mean_std();
     write_f32_array(&out.join(format!("{prefix}_mean.npy")), &[mean.len()], &mean)?;
-    write_f32_array(&out.join(format!("{prefix}_std.npy")), &[std.len()], &std)
+    write_f32_array(&out.join(format!("{prefix}_std.npy")), &[std.len()], &std)?;
+    Ok(())
 }

@@ -24,6 +24,9 @@ pub enum DatasetError {
         /// What failed.
         error: String,
     },
+    /// An output file could not be written or read back (the message names it).
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
     /// The options make no sense.
     #[error("invalid option: {0}")]
     Options(String),

@@ -10,7 +10,6 @@ mod builder;
 mod error;
 mod hands;
 mod manifest;
-pub mod npy;
 mod options;
 mod stats;
 

@@ -9,7 +9,6 @@ use tracksuit_math::character;
 use tracksuit_mocap::virtual_trackers::TRACKED_JOINTS;
 use tracksuit_trackers::TrackerRole;
 
-use crate::npy::write_text;
 use crate::{DatasetError, DatasetOptions, DatasetSummary};
 
 /// Format version of the dataset folder; bump on any change of meaning.
@@ -51,7 +50,7 @@ pub fn write_skeleton(out: &Path) -> Result<(), DatasetError> {
     });
     let path = out.join("skeleton.json");
     let text = serde_json::to_string_pretty(&value).map_err(|e| json_error(&path, e))?;
-    write_text(&path, &text)
+    Ok(tracksuit_fs::write_atomically(&path, text.as_bytes())?)
 }
 
 fn clips_json(clips: &[&ClipRecord]) -> serde_json::Value {
@@ -89,5 +88,5 @@ pub fn write_manifest(
     });
     let path = out.join("manifest.json");
     let text = serde_json::to_string_pretty(&value).map_err(|e| json_error(&path, e))?;
-    write_text(&path, &text)
+    Ok(tracksuit_fs::write_atomically(&path, text.as_bytes())?)
 }

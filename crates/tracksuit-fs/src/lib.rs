@@ -1,4 +1,4 @@
-//! Atomic file writes: everything tracksuit writes goes to a temporary file in the target's
+//! Files: [`npy`] arrays, and atomic writes: everything tracksuit writes goes to a temporary file in the target's
 //! folder, is flushed to disk, and is renamed over the target only when complete, so an
 //! interrupted run never leaves a half-written file (and an existing one stays intact).
 
@@ -6,6 +6,8 @@ use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use tempfile::NamedTempFile;
+
+pub mod npy;
 
 /// Buffer size of [`AtomicFile`].
 const BUFFER_BYTES: usize = 1 << 20;

@@ -1,11 +1,10 @@
-//! [`NpyWriter`]: streaming `.npy` (NumPy format 1.0) files, written atomically.
+//! `.npy` (NumPy format 1.0) arrays: [`NpyWriter`] streams one to disk atomically,
+//! [`read_f32_array`] reads one back. Errors name the file.
 
-use std::io::Write;
+use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
-use tracksuit_fs::AtomicFile;
-
-use crate::DatasetError;
+use crate::AtomicFile;
 
 /// Element types the dataset writes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -33,8 +32,8 @@ pub struct NpyWriter {
     written: usize,
 }
 
-fn write_error(path: &Path, error: impl std::fmt::Display) -> DatasetError {
-    DatasetError::Write { path: path.to_path_buf(), error: error.to_string() }
+fn file_error(path: &Path, error: impl std::fmt::Display) -> io::Error {
+    io::Error::other(format!("{}: {error}", path.display()))
 }
 
 /// The `.npy` header for `dtype` and `shape`, padded so the data starts on 64 bytes.
@@ -53,56 +52,51 @@ fn header(dtype: NpyType, shape: &[usize]) -> Vec<u8> {
 
 impl NpyWriter {
     /// Starts `path` as an array of `dtype` and `shape`.
-    pub fn create(path: &Path, dtype: NpyType, shape: &[usize]) -> Result<Self, DatasetError> {
-        let mut out = AtomicFile::create(path).map_err(|e| write_error(path, e))?;
-        out.write_all(&header(dtype, shape)).map_err(|e| write_error(path, e))?;
+    pub fn create(path: &Path, dtype: NpyType, shape: &[usize]) -> io::Result<Self> {
+        let mut out = AtomicFile::create(path).map_err(|e| file_error(path, e))?;
+        out.write_all(&header(dtype, shape)).map_err(|e| file_error(path, e))?;
         Ok(Self { out, path: path.to_path_buf(), expected: shape.iter().product(), written: 0 })
     }
 
     /// Appends f32 values.
-    pub fn write_f32(&mut self, values: &[f32]) -> Result<(), DatasetError> {
+    pub fn write_f32(&mut self, values: &[f32]) -> io::Result<()> {
         for v in values {
-            self.out.write_all(&v.to_le_bytes()).map_err(|e| write_error(&self.path, e))?;
+            self.out.write_all(&v.to_le_bytes()).map_err(|e| file_error(&self.path, e))?;
         }
         self.written += values.len();
         Ok(())
     }
 
     /// Appends i32 values.
-    pub fn write_i32(&mut self, values: &[i32]) -> Result<(), DatasetError> {
+    pub fn write_i32(&mut self, values: &[i32]) -> io::Result<()> {
         for v in values {
-            self.out.write_all(&v.to_le_bytes()).map_err(|e| write_error(&self.path, e))?;
+            self.out.write_all(&v.to_le_bytes()).map_err(|e| file_error(&self.path, e))?;
         }
         self.written += values.len();
         Ok(())
     }
 
     /// Checks the value count, flushes, syncs and renames the file into place.
-    pub fn finish(self) -> Result<(), DatasetError> {
+    pub fn finish(self) -> io::Result<()> {
         if self.written != self.expected {
             let msg = format!("wrote {} values, the shape holds {}", self.written, self.expected);
-            return Err(write_error(&self.path, msg));
+            return Err(file_error(&self.path, msg));
         }
-        self.out.commit().map_err(|e| write_error(&self.path, e))
+        self.out.commit().map_err(|e| file_error(&self.path, e))
     }
 }
 
 /// Writes a whole f32 array.
-pub fn write_f32_array(path: &Path, shape: &[usize], values: &[f32]) -> Result<(), DatasetError> {
+pub fn write_f32_array(path: &Path, shape: &[usize], values: &[f32]) -> io::Result<()> {
     let mut w = NpyWriter::create(path, NpyType::F32, shape)?;
     w.write_f32(values)?;
     w.finish()
 }
 
-/// Writes text atomically.
-pub fn write_text(path: &Path, text: &str) -> Result<(), DatasetError> {
-    tracksuit_fs::write_atomically(path, text.as_bytes()).map_err(|e| write_error(path, e))
-}
-
 /// Reads back a little-endian f32 `.npy` (for tests and tools): shape and values.
-pub fn read_f32_array(path: &Path) -> Result<(Vec<usize>, Vec<f32>), DatasetError> {
-    let bytes = std::fs::read(path).map_err(|e| DatasetError::Read { path: path.to_path_buf(), error: e.to_string() })?;
-    let bad = |what: &str| DatasetError::Read { path: path.to_path_buf(), error: what.to_string() };
+pub fn read_f32_array(path: &Path) -> io::Result<(Vec<usize>, Vec<f32>)> {
+    let bytes = std::fs::read(path).map_err(|e| file_error(path, e))?;
+    let bad = |what: &str| file_error(path, what);
     if bytes.get(..8) != Some(b"\x93NUMPY\x01\x00".as_slice()) {
         return Err(bad("not a version 1.0 .npy file"));
     }
