@@ -172,3 +172,42 @@ fn bandai_palms_face_the_body_when_arms_hang() {
     assert!(total > 0);
     assert!(inward * 10 >= total * 9, "palms face the body in only {inward}/{total} hanging arms");
 }
+
+/// Every file of both datasets loads through rig detection and retargeting, with finite poses.
+#[test]
+fn every_shared_file_retargets() {
+    let Some(root) = shared_data_dir() else {
+        eprintln!("skipping: TRACKSUIT_DATA (or ~/.cache/tracksuit-data) not found; run ../shared/data/unpack.sh");
+        return;
+    };
+    let files: Vec<PathBuf> = ["bandai-namco/train", "bandai-namco/test", "mixamo/train", "mixamo/test"]
+        .iter()
+        .flat_map(|split| bvh_files(&root.join(split)))
+        .collect();
+    assert!(files.len() > 3000, "expected the whole shared data, found {} files", files.len());
+    let failures: Vec<String> = std::thread::scope(|scope| {
+        let halves: Vec<_> = files
+            .chunks(files.len().div_ceil(2))
+            .map(|chunk| scope.spawn(move || chunk.iter().filter_map(|p| check_file(p).err()).collect::<Vec<_>>()))
+            .collect();
+        halves.into_iter().flat_map(|h| h.join().unwrap_or_else(|_| vec!["a worker panicked".into()])).collect()
+    });
+    assert!(failures.is_empty(), "{} files failed:\n{}", failures.len(), failures.join("\n"));
+}
+
+fn check_file(path: &std::path::Path) -> Result<(), String> {
+    let clip = tracksuit_mocap::load_clip(path).map_err(|e| e.to_string())?;
+    if clip.is_empty() || !clip.poses.iter().all(|p| p.is_finite()) {
+        return Err(format!("{}: empty or non-finite poses", path.display()));
+    }
+    // The actor's proportions, in the T-pose: head 0.3-1 m above the pelvis, legs 0.5-1.2 m.
+    let rest = clip.skeleton.rest_positions_world();
+    let at = |name: &str| clip.skeleton.index_of(name).map(|j| rest[j]).unwrap_or(Vec3::NAN);
+    let head = at("head").y - at("pelvis").y;
+    let leg = at("left_upper_leg").y - at("left_foot").y;
+    if (0.3..1.0).contains(&head) && (0.5..1.2).contains(&leg) {
+        Ok(())
+    } else {
+        Err(format!("{}: implausible proportions: head {head:.2} m above the pelvis, leg {leg:.2} m", path.display()))
+    }
+}

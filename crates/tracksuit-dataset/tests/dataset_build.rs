@@ -1,0 +1,134 @@
+//! The dataset builder on the project's own sample motion: shapes, the features being exactly
+//! the engine's, invariance to where the motion happens, augmentation, bad files.
+
+use std::path::{Path, PathBuf};
+
+use glam::{Quat, Vec3};
+use rand::SeedableRng;
+use tracksuit_dataset::{build_dataset, DatasetInputs, DatasetOptions, TrackerAugmentation};
+use tracksuit_features::{frame_features, FRAME_FEATURES, WINDOW_FRAMES};
+use tracksuit_fs::npy::read_f32_array;
+use tracksuit_mocap::virtual_trackers::{tracker_frames, VirtualTrackerOptions};
+use tracksuit_mocap::{load_clip, save_clip};
+use tracksuit_trackers::{TrackerNoise, TrackerPose};
+
+fn sample() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/samples/procedural_walk.bvh")
+}
+
+fn build(input: &Path, out: &Path, options: &DatasetOptions) -> tracksuit_dataset::DatasetSummary {
+    let inputs = DatasetInputs { body_dirs: vec![input.to_path_buf()], hand_dirs: vec![input.to_path_buf()] };
+    build_dataset(&inputs, out, options, &|_| {}).expect("dataset builds")
+}
+
+fn one_clip_dir(root: &Path, name: &str, clip: &tracksuit_mocap::Clip) -> PathBuf {
+    let dir = root.join(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    save_clip(clip, &dir.join("motion.bvh")).unwrap();
+    dir
+}
+
+#[test]
+fn shapes_and_features_match_the_engine_function() {
+    let tmp = tempfile::tempdir().unwrap();
+    let clip = load_clip(&sample()).unwrap();
+    let dir = one_clip_dir(tmp.path(), "in", &clip);
+    let out = tmp.path().join("ds");
+    let summary = build(&dir, &out, &DatasetOptions::default());
+    let frames = clip.len() - 1;
+    assert_eq!(summary.body_windows, frames + 1 - WINDOW_FRAMES);
+    assert_eq!(summary.hand_samples, clip.len() - 2);
+    let (shape, inputs) = read_f32_array(&out.join("body_inputs.npy")).unwrap();
+    assert_eq!(shape, vec![frames + 1 - WINDOW_FRAMES, WINDOW_FRAMES, FRAME_FEATURES]);
+    let (tshape, _) = read_f32_array(&out.join("body_targets.npy")).unwrap();
+    assert_eq!(tshape, vec![frames + 1 - WINDOW_FRAMES, WINDOW_FRAMES, 120]);
+    let (hshape, _) = read_f32_array(&out.join("hand_inputs.npy")).unwrap();
+    assert_eq!(hshape, vec![clip.len() - 2, 3, 120]);
+
+    // Recompute window 5's newest frame with the engine's own function: bit for bit.
+    let saved = load_clip(&dir.join("motion.bvh")).unwrap();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(0);
+    let trackers = tracker_frames(&saved, 30.0, &VirtualTrackerOptions::default(), &mut rng).unwrap();
+    let pose = |k: usize| -> [TrackerPose; 6] { std::array::from_fn(|r| trackers[k].poses[r].unwrap()) };
+    let (window, slot) = (5, WINDOW_FRAMES - 1);
+    let frame = window + slot + 1; // dataset frame 0 is clip frame 1
+    let expected = frame_features(&pose(frame - 1), &pose(frame), 1.0 / 30.0);
+    let start = (window * WINDOW_FRAMES + slot) * FRAME_FEATURES;
+    assert_eq!(&inputs[start..start + FRAME_FEATURES], &expected[..]);
+    let std = read_f32_array(&out.join("body_input_std.npy")).unwrap().1;
+    assert!(std.iter().all(|s| *s > 0.0 && s.is_finite()));
+}
+
+#[test]
+fn features_do_not_depend_on_where_the_motion_happens() {
+    let tmp = tempfile::tempdir().unwrap();
+    let clip = load_clip(&sample()).unwrap();
+    let mut moved = clip.clone();
+    let turn = Quat::from_rotation_y(2.1);
+    let shift = Vec3::new(4.0, 0.0, -7.5);
+    for pose in &mut moved.poses {
+        pose.root_pos_world = turn * pose.root_pos_world + shift;
+        pose.rot_local[0] = turn * pose.rot_local[0];
+    }
+    let a = build(&one_clip_dir(tmp.path(), "a", &clip), &tmp.path().join("da"), &DatasetOptions::default());
+    let b = build(&one_clip_dir(tmp.path(), "b", &moved), &tmp.path().join("db"), &DatasetOptions::default());
+    assert_eq!(a.body_windows, b.body_windows);
+    let fa = read_f32_array(&tmp.path().join("da/body_inputs.npy")).unwrap().1;
+    let fb = read_f32_array(&tmp.path().join("db/body_inputs.npy")).unwrap().1;
+    let worst = fa.iter().zip(&fb).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
+    assert!(worst < 2e-3, "features differ by {worst}");
+    let ta = read_f32_array(&tmp.path().join("da/body_targets.npy")).unwrap().1;
+    let tb = read_f32_array(&tmp.path().join("db/body_targets.npy")).unwrap().1;
+    assert!(ta.iter().zip(&tb).all(|(x, y)| (x - y).abs() < 1e-4), "body targets are local: unchanged");
+}
+
+#[test]
+fn augmentation_is_seeded_and_copies_multiply() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = one_clip_dir(tmp.path(), "in", &load_clip(&sample()).unwrap());
+    let options = DatasetOptions {
+        copies: 2,
+        augmentation: TrackerAugmentation {
+            noise: TrackerNoise::new(0.005, 1f32.to_radians()),
+            offset_sigma_m: 0.01,
+            offset_sigma_rad: 3f32.to_radians(),
+        },
+        seed: 7,
+        ..DatasetOptions::default()
+    };
+    let exact = build(&dir, &tmp.path().join("exact"), &DatasetOptions::default());
+    let noisy = build(&dir, &tmp.path().join("noisy"), &options);
+    build(&dir, &tmp.path().join("again"), &options);
+    assert_eq!(noisy.body_windows, 2 * exact.body_windows);
+    let read = |d: &str| read_f32_array(&tmp.path().join(d).join("body_inputs.npy")).unwrap().1;
+    let (e, n, a) = (read("exact"), read("noisy"), read("again"));
+    assert_eq!(n, a, "same seed, same data");
+    let half = e.len();
+    assert!(n[..half] != n[half..], "copies differ");
+    let mean_abs = e.iter().zip(&n[..half]).map(|(x, y)| (x - y).abs()).sum::<f32>() / half as f32;
+    assert!(mean_abs > 1e-3, "noise changes the features");
+}
+
+#[test]
+fn bad_files_are_listed_and_the_rest_is_built() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = one_clip_dir(tmp.path(), "in", &load_clip(&sample()).unwrap());
+    std::fs::write(dir.join("broken.bvh"), "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n").unwrap();
+    let summary = build(&dir, &tmp.path().join("ds"), &DatasetOptions::default());
+    assert_eq!(summary.body_clips, 1);
+    assert_eq!(summary.failed.len(), 2, "listed once for the body and once for the hands");
+    assert!(summary.failed[0].1.contains("broken.bvh:4"), "names the file and line: {}", summary.failed[0].1);
+    let manifest = std::fs::read_to_string(tmp.path().join("ds/manifest.json")).unwrap();
+    assert!(manifest.contains("broken.bvh"));
+}
+
+#[test]
+fn bad_options_and_empty_input_are_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let inputs = DatasetInputs { body_dirs: vec![tmp.path().to_path_buf()], hand_dirs: vec![] };
+    assert!(build_dataset(&inputs, &tmp.path().join("o"), &DatasetOptions::default(), &|_| {}).is_err());
+    let bad = DatasetOptions { stride: 0, ..DatasetOptions::default() };
+    assert!(build_dataset(&inputs, &tmp.path().join("o"), &bad, &|_| {}).is_err());
+    let missing = DatasetInputs { body_dirs: vec![tmp.path().join("nope")], hand_dirs: vec![] };
+    assert!(build_dataset(&missing, &tmp.path().join("o"), &DatasetOptions::default(), &|_| {}).is_err());
+}

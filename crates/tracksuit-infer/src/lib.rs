@@ -1,0 +1,30 @@
+//! Inference for tracksuit: finds the ONNX Runtime shared library at run time (no download at
+//! build time), loads ONNX models through the `ort` crate and runs them on plain `f32` buffers.
+//!
+//! - [`Runtime`] discovers and loads `libonnxruntime.so` once per process ([`describe`] reports it).
+//! - [`OnnxModel`] is a single-input, single-output model with a dynamic batch axis.
+//! - [`BodyModel`] and [`HandModel`] check the tracksuit model signatures at load time.
+//! - [`fixture_check`] compares a model against its `.npy` input/output fixtures.
+
+mod body;
+mod error;
+mod fixture;
+mod hand;
+mod model;
+mod options;
+mod runtime;
+mod tensor_info;
+
+pub use body::{
+    BODY_FEATURES, BODY_FRAMES, BODY_INPUT_NAME, BODY_OUTPUT_NAME, BODY_OUTPUT_SIZE, BODY_POSE_6D,
+    BodyModel,
+};
+pub use error::InferError;
+pub use fixture::{FixtureCheck, fixture_check};
+pub use hand::{
+    HAND_CONTEXT, HAND_INPUT_NAME, HAND_OUTPUT_NAME, HAND_OUTPUT_SIZE, HandModel,
+};
+pub use model::OnnxModel;
+pub use options::ModelOptions;
+pub use runtime::{INSTALL_HINT, Runtime, describe, runtime_search_paths};
+pub use tensor_info::TensorInfo;

@@ -1,0 +1,67 @@
+"""Writes tests/data/tiny.onnx (MatMul + Add + Elu, [batch, 4] -> [batch, 3], opset 17)
+and its fixtures tiny_input.npy / tiny_output.npy, computed here in numpy.
+
+Run from anywhere: `.venv/bin/python crates/tracksuit-infer/tests/make_test_model.py`.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import onnx
+from onnx import TensorProto, helper, numpy_helper
+
+OUT_DIR = Path(__file__).resolve().parent / "data"
+IN_DIM, OUT_DIM, BATCH = 4, 3, 5
+
+
+def make_weights(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    weight = rng.standard_normal((IN_DIM, OUT_DIM)).astype(np.float32)
+    bias = rng.standard_normal(OUT_DIM).astype(np.float32)
+    return weight, bias
+
+
+def make_model(weight: np.ndarray, bias: np.ndarray) -> onnx.ModelProto:
+    nodes = [
+        helper.make_node("MatMul", ["x", "weight"], ["xw"]),
+        helper.make_node("Add", ["xw", "bias"], ["xwb"]),
+        helper.make_node("Elu", ["xwb"], ["y"], alpha=1.0),
+    ]
+    graph = helper.make_graph(
+        nodes,
+        "tiny",
+        inputs=[helper.make_tensor_value_info("x", TensorProto.FLOAT, ["batch", IN_DIM])],
+        outputs=[helper.make_tensor_value_info("y", TensorProto.FLOAT, ["batch", OUT_DIM])],
+        initializer=[
+            numpy_helper.from_array(weight, "weight"),
+            numpy_helper.from_array(bias, "bias"),
+        ],
+    )
+    model = helper.make_model(
+        graph,
+        opset_imports=[helper.make_opsetid("", 17)],
+        producer_name="tracksuit-infer tests",
+    )
+    model.ir_version = 8
+    helper.set_model_props(model, {"tracksuit.kind": "tiny", "tracksuit.in_dim": str(IN_DIM)})
+    onnx.checker.check_model(model)
+    return model
+
+
+def elu(x: np.ndarray) -> np.ndarray:
+    return np.where(x > 0, x, np.expm1(x)).astype(np.float32)
+
+
+def main() -> None:
+    rng = np.random.default_rng(17)
+    weight, bias = make_weights(rng)
+    OUT_DIR.mkdir(parents=True, exist_ok=True)
+    onnx.save(make_model(weight, bias), OUT_DIR / "tiny.onnx")
+    x = rng.standard_normal((BATCH, IN_DIM)).astype(np.float32)
+    y = elu(x @ weight + bias)
+    np.save(OUT_DIR / "tiny_input.npy", x)
+    np.save(OUT_DIR / "tiny_output.npy", y)
+    print(f"wrote {OUT_DIR}/tiny.onnx, input {x.shape}, output {y.shape}")
+
+
+if __name__ == "__main__":
+    main()
