@@ -15,7 +15,7 @@ pub enum InferError {
         searched: String,
     },
     /// `ORT_DYLIB_PATH` is set but does not name an existing file.
-    #[error("ORT_DYLIB_PATH is set to `{}`, which is not a file; unset it or point it at libonnxruntime.so.*", path.display())]
+    #[error("ORT_DYLIB_PATH is set to `{}`, which is not a file; unset it, or {}", path.display(), crate::runtime::INSTALL_HINT)]
     DylibPathInvalid {
         /// The value of `ORT_DYLIB_PATH`.
         path: PathBuf,

@@ -6,6 +6,8 @@
 //! - [`BodyModel`] and [`HandModel`] check the tracksuit model signatures at load time.
 //! - [`fixture_check`] compares a model against its `.npy` input/output fixtures.
 
+#![warn(missing_docs)]
+
 mod body;
 mod error;
 mod fixture;
@@ -21,9 +23,7 @@ pub use body::{
 };
 pub use error::InferError;
 pub use fixture::{FixtureCheck, fixture_check};
-pub use hand::{
-    HAND_CONTEXT, HAND_INPUT_NAME, HAND_OUTPUT_NAME, HAND_OUTPUT_SIZE, HandModel,
-};
+pub use hand::{HAND_CONTEXT, HAND_INPUT_NAME, HAND_OUTPUT_NAME, HAND_OUTPUT_SIZE, HandModel};
 pub use model::OnnxModel;
 pub use options::ModelOptions;
 pub use runtime::{INSTALL_HINT, Runtime, describe, runtime_search_paths};

@@ -19,7 +19,12 @@ pub const INSTALL_HINT: &str = "to install it run: python3 -m venv .venv && .ven
 const DYLIB_ENV: &str = "ORT_DYLIB_PATH";
 
 /// System folders searched after `LD_LIBRARY_PATH`.
-const SYSTEM_DIRS: &[&str] = &["/usr/lib", "/usr/local/lib", "/usr/lib/x86_64-linux-gnu", "/usr/lib/aarch64-linux-gnu"];
+const SYSTEM_DIRS: &[&str] = &[
+    "/usr/lib",
+    "/usr/local/lib",
+    "/usr/lib/x86_64-linux-gnu",
+    "/usr/lib/aarch64-linux-gnu",
+];
 
 static RUNTIME: OnceLock<Runtime> = OnceLock::new();
 static INIT_LOCK: Mutex<()> = Mutex::new(());
@@ -40,7 +45,9 @@ impl Runtime {
         if let Some(runtime) = RUNTIME.get() {
             return Ok(runtime);
         }
-        let _guard = INIT_LOCK.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        let _guard = INIT_LOCK
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner());
         if let Some(runtime) = RUNTIME.get() {
             return Ok(runtime);
         }
@@ -69,7 +76,10 @@ impl Runtime {
     }
 
     fn load(path: &Path) -> Result<Self, InferError> {
-        let load_error = |message: String| InferError::RuntimeLoad { path: path.to_path_buf(), message };
+        let load_error = |message: String| InferError::RuntimeLoad {
+            path: path.to_path_buf(),
+            message,
+        };
         let environment = ort::init_from(path)
             .map_err(|e| load_error(e.to_string()))?
             .with_name("tracksuit")
@@ -78,7 +88,12 @@ impl Runtime {
         let build_info = ort::info().to_string();
         let version = version_parse(&build_info, path).unwrap_or_else(|| "unknown".to_string());
         tracing::info!(path = %path.display(), %version, "loaded ONNX Runtime");
-        Ok(Self { path: path.to_path_buf(), version, build_info, environment })
+        Ok(Self {
+            path: path.to_path_buf(),
+            version,
+            build_info,
+            environment,
+        })
     }
 }
 
@@ -86,7 +101,11 @@ impl Runtime {
 /// version, or the discovery error with what to run.
 pub fn describe() -> String {
     match Runtime::get() {
-        Ok(runtime) => format!("ONNX Runtime {} loaded from {}", runtime.version(), runtime.path().display()),
+        Ok(runtime) => format!(
+            "ONNX Runtime {} loaded from {}",
+            runtime.version(),
+            runtime.path().display()
+        ),
         Err(error) => error.to_string(),
     }
 }
@@ -122,9 +141,13 @@ fn runtime_find() -> Result<PathBuf, InferError> {
             Ok(path)
         }
         None => {
-            let searched: Vec<String> =
-                runtime_search_paths().iter().map(|p| format!("  {}", p.display())).collect();
-            Err(InferError::RuntimeMissing { searched: searched.join("\n") })
+            let searched: Vec<String> = runtime_search_paths()
+                .iter()
+                .map(|p| format!("  {}", p.display()))
+                .collect();
+            Err(InferError::RuntimeMissing {
+                searched: searched.join("\n"),
+            })
         }
     }
 }
@@ -149,7 +172,11 @@ fn venv_find(root: &Path) -> Option<PathBuf> {
     let mut pythons = dir_names(&lib, |name| name.starts_with("python3."));
     pythons.sort();
     pythons.iter().rev().find_map(|python| {
-        let capi = lib.join(python).join("site-packages").join("onnxruntime").join("capi");
+        let capi = lib
+            .join(python)
+            .join("site-packages")
+            .join("onnxruntime")
+            .join("capi");
         dir_find(&capi)
     })
 }
@@ -162,13 +189,20 @@ fn dir_find(dir: &Path) -> Option<PathBuf> {
     }
     let mut versioned = dir_names(dir, |name| name.starts_with("libonnxruntime.so.1"));
     versioned.sort();
-    versioned.pop().map(|name| dir.join(name)).filter(|path| path.is_file())
+    versioned
+        .pop()
+        .map(|name| dir.join(name))
+        .filter(|path| path.is_file())
 }
 
 /// `LD_LIBRARY_PATH` folders, then the system folders.
 fn system_dirs() -> Vec<PathBuf> {
     let mut dirs: Vec<PathBuf> = std::env::var_os("LD_LIBRARY_PATH")
-        .map(|paths| std::env::split_paths(&paths).filter(|p| !p.as_os_str().is_empty()).collect())
+        .map(|paths| {
+            std::env::split_paths(&paths)
+                .filter(|p| !p.as_os_str().is_empty())
+                .collect()
+        })
         .unwrap_or_default();
     dirs.extend(SYSTEM_DIRS.iter().map(PathBuf::from));
     dirs
@@ -209,7 +243,10 @@ mod tests {
     #[test]
     fn version_from_build_info_or_file_name() {
         let info = "ORT Build Info: git-branch=rel-1.31.1, git-commit-id=abc, build type=Release";
-        assert_eq!(version_parse(info, Path::new("x")).as_deref(), Some("1.31.1"));
+        assert_eq!(
+            version_parse(info, Path::new("x")).as_deref(),
+            Some("1.31.1")
+        );
         let path = Path::new("/a/libonnxruntime.so.1.32.0");
         assert_eq!(version_parse("no branch", path).as_deref(), Some("1.32.0"));
         assert_eq!(version_parse("", Path::new("/a/libonnxruntime.so")), None);
@@ -219,29 +256,49 @@ mod tests {
     fn dir_find_prefers_unversioned_then_newest() {
         let dir = tempfile::tempdir().expect("tempdir");
         assert_eq!(dir_find(dir.path()), None);
-        for name in ["libonnxruntime.so.1.30.0", "libonnxruntime.so.1.31.1", "libonnxruntime_providers_shared.so"] {
+        for name in [
+            "libonnxruntime.so.1.30.0",
+            "libonnxruntime.so.1.31.1",
+            "libonnxruntime_providers_shared.so",
+        ] {
             fs::write(dir.path().join(name), b"").expect("write");
         }
-        assert_eq!(dir_find(dir.path()), Some(dir.path().join("libonnxruntime.so.1.31.1")));
+        assert_eq!(
+            dir_find(dir.path()),
+            Some(dir.path().join("libonnxruntime.so.1.31.1"))
+        );
         fs::write(dir.path().join("libonnxruntime.so"), b"").expect("write");
-        assert_eq!(dir_find(dir.path()), Some(dir.path().join("libonnxruntime.so")));
+        assert_eq!(
+            dir_find(dir.path()),
+            Some(dir.path().join("libonnxruntime.so"))
+        );
     }
 
     #[test]
     fn venv_find_walks_python_site_packages() {
         let root = tempfile::tempdir().expect("tempdir");
         assert_eq!(venv_find(root.path()), None);
-        let capi = root.path().join(".venv/lib/python3.11/site-packages/onnxruntime/capi");
+        let capi = root
+            .path()
+            .join(".venv/lib/python3.11/site-packages/onnxruntime/capi");
         fs::create_dir_all(&capi).expect("mkdir");
         fs::write(capi.join("libonnxruntime.so.1.31.1"), b"").expect("write");
-        assert_eq!(venv_find(root.path()), Some(capi.join("libonnxruntime.so.1.31.1")));
+        assert_eq!(
+            venv_find(root.path()),
+            Some(capi.join("libonnxruntime.so.1.31.1"))
+        );
     }
 
     #[test]
     fn missing_runtime_message_says_what_to_run() {
-        let error = InferError::RuntimeMissing { searched: "  /nowhere".to_string() };
+        let error = InferError::RuntimeMissing {
+            searched: "  /nowhere".to_string(),
+        };
         let message = error.to_string();
-        assert!(message.contains("python3 -m venv .venv && .venv/bin/pip install \"onnxruntime==1.31.*\""));
+        assert!(
+            message
+                .contains("python3 -m venv .venv && .venv/bin/pip install \"onnxruntime==1.31.*\"")
+        );
         assert!(message.contains("ORT_DYLIB_PATH"));
     }
 }

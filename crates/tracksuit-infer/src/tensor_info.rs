@@ -27,14 +27,20 @@ impl TensorInfo {
             Some(ty) => (ty.to_string(), ty == ort::value::TensorElementType::Float32),
             None => (dtype.to_string(), false),
         };
-        Self { name: outlet.name().to_string(), element_type, shape, is_f32 }
+        Self {
+            name: outlet.name().to_string(),
+            element_type,
+            shape,
+            is_f32,
+        }
     }
 
     /// The product of all dimensions after the first (the batch axis), or `None` when one of
     /// them is dynamic or the tensor has no dimensions.
     pub fn row_size(&self) -> Option<usize> {
         let (_, rest) = self.shape.split_first()?;
-        rest.iter().try_fold(1usize, |acc, d| d.and_then(|d| acc.checked_mul(d)))
+        rest.iter()
+            .try_fold(1usize, |acc, d| d.and_then(|d| acc.checked_mul(d)))
     }
 
     /// Whether this is `name` with shape `[any, dims...]`.
@@ -42,7 +48,12 @@ impl TensorInfo {
         self.name == name
             && self.is_f32
             && self.shape.len() == row_dims.len() + 1
-            && self.shape.iter().skip(1).zip(row_dims).all(|(d, want)| *d == Some(*want))
+            && self
+                .shape
+                .iter()
+                .skip(1)
+                .zip(row_dims)
+                .all(|(d, want)| *d == Some(*want))
     }
 }
 

@@ -1,5 +1,7 @@
 """Writes tests/data/tiny.onnx (MatMul + Add + Elu, [batch, 4] -> [batch, 3], opset 17)
-and its fixtures tiny_input.npy / tiny_output.npy, computed here in numpy.
+and its fixtures tiny_input.npy / tiny_output.npy, computed here in numpy; also two
+weightless stand-ins with the body and hand model signatures (body_like.onnx,
+hand_like.onnx) for testing the typed wrappers.
 
 Run from anywhere: `.venv/bin/python crates/tracksuit-infer/tests/make_test_model.py`.
 """
@@ -47,6 +49,54 @@ def make_model(weight: np.ndarray, bias: np.ndarray) -> onnx.ModelProto:
     return model
 
 
+def make_body_like() -> onnx.ModelProto:
+    """features[batch, 900] -> body_pose_6d[batch, 10, 120]: concat(x, x[:, :300]) reshaped."""
+    consts = [
+        numpy_helper.from_array(np.array([0], np.int64), "starts"),
+        numpy_helper.from_array(np.array([300], np.int64), "ends"),
+        numpy_helper.from_array(np.array([1], np.int64), "axes"),
+        numpy_helper.from_array(np.array([-1, 10, 120], np.int64), "shape"),
+    ]
+    nodes = [
+        helper.make_node("Slice", ["features", "starts", "ends", "axes"], ["head"]),
+        helper.make_node("Concat", ["features", "head"], ["wide"], axis=1),
+        helper.make_node("Reshape", ["wide", "shape"], ["body_pose_6d"]),
+    ]
+    graph = helper.make_graph(
+        nodes,
+        "body_like",
+        inputs=[helper.make_tensor_value_info("features", TensorProto.FLOAT, ["batch", 900])],
+        outputs=[helper.make_tensor_value_info("body_pose_6d", TensorProto.FLOAT, ["batch", 10, 120])],
+        initializer=consts,
+    )
+    return finish(graph)
+
+
+def make_hand_like() -> onnx.ModelProto:
+    """body_pose_6d_context[batch, 360] -> finger_pose_6d[batch, 180]: the first 180 columns."""
+    consts = [
+        numpy_helper.from_array(np.array([0], np.int64), "starts"),
+        numpy_helper.from_array(np.array([180], np.int64), "ends"),
+        numpy_helper.from_array(np.array([1], np.int64), "axes"),
+    ]
+    nodes = [helper.make_node("Slice", ["body_pose_6d_context", "starts", "ends", "axes"], ["finger_pose_6d"])]
+    graph = helper.make_graph(
+        nodes,
+        "hand_like",
+        inputs=[helper.make_tensor_value_info("body_pose_6d_context", TensorProto.FLOAT, ["batch", 360])],
+        outputs=[helper.make_tensor_value_info("finger_pose_6d", TensorProto.FLOAT, ["batch", 180])],
+        initializer=consts,
+    )
+    return finish(graph)
+
+
+def finish(graph: onnx.GraphProto) -> onnx.ModelProto:
+    model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", 17)], producer_name="tracksuit-infer tests")
+    model.ir_version = 8
+    onnx.checker.check_model(model)
+    return model
+
+
 def elu(x: np.ndarray) -> np.ndarray:
     return np.where(x > 0, x, np.expm1(x)).astype(np.float32)
 
@@ -60,6 +110,8 @@ def main() -> None:
     y = elu(x @ weight + bias)
     np.save(OUT_DIR / "tiny_input.npy", x)
     np.save(OUT_DIR / "tiny_output.npy", y)
+    onnx.save(make_body_like(), OUT_DIR / "body_like.onnx")
+    onnx.save(make_hand_like(), OUT_DIR / "hand_like.onnx")
     print(f"wrote {OUT_DIR}/tiny.onnx, input {x.shape}, output {y.shape}")
 
 

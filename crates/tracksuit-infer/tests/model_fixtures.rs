@@ -1,0 +1,75 @@
+//! Parity of the trained models (workspace `models/`) with their Python fixtures.
+//! A model that is not trained yet is skipped; a model without fixtures fails.
+
+use std::path::{Path, PathBuf};
+
+use tracksuit_infer::{
+    BodyModel, FixtureCheck, HandModel, InferError, ModelOptions, Runtime, fixture_check,
+};
+
+const TOLERANCE: f32 = 1e-4;
+
+fn models_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models")
+}
+
+/// Loads through the typed wrapper that checks each model's signature, then runs the fixture.
+fn fixture_run(
+    name: &str,
+    path: &Path,
+    input: &Path,
+    output: &Path,
+) -> Result<FixtureCheck, InferError> {
+    let options = ModelOptions::default();
+    if name == "hand" {
+        fixture_check(HandModel::load(path, &options)?.model(), input, output)
+    } else {
+        fixture_check(BodyModel::load(path, &options)?.model(), input, output)
+    }
+}
+
+fn parity(name: &str) {
+    let dir = models_dir();
+    let model_path = dir.join(format!("{name}.onnx"));
+    if !model_path.is_file() {
+        println!("skipping: models/{name}.onnx not trained yet");
+        return;
+    }
+    let input = dir.join(format!("fixtures/{name}_input.npy"));
+    let output = dir.join(format!("fixtures/{name}_output.npy"));
+    assert!(
+        input.is_file() && output.is_file(),
+        "models/{name}.onnx has no fixtures: expected {} and {}",
+        input.display(),
+        output.display()
+    );
+    if let Err(error) = Runtime::get() {
+        println!("skipping models/{name}.onnx: {error}");
+        return;
+    }
+    let check = fixture_run(name, &model_path, &input, &output).unwrap_or_else(|e| panic!("{e}"));
+    println!(
+        "models/{name}.onnx: {} rows, max abs diff {:e}",
+        check.rows, check.max_abs_diff
+    );
+    assert!(
+        check.max_abs_diff <= TOLERANCE,
+        "models/{name}.onnx: max abs diff {} > {TOLERANCE}",
+        check.max_abs_diff
+    );
+}
+
+#[test]
+fn body_matches_fixtures() {
+    parity("body");
+}
+
+#[test]
+fn hand_matches_fixtures() {
+    parity("hand");
+}
+
+#[test]
+fn body_paper_matches_fixtures() {
+    parity("body_paper");
+}
