@@ -2,6 +2,8 @@
 //! library crates; each subcommand lives in its own module.
 
 mod cmd_dataset;
+mod cmd_eval;
+mod cmd_eval_hands;
 mod cmd_info;
 mod cmd_retarget;
 mod cmd_trackers;
@@ -29,6 +31,10 @@ enum Command {
     Retarget(cmd_retarget::Args),
     /// Describe a BVH motion or a tracker log.
     Info(cmd_info::Args),
+    /// Evaluate the body model on virtual trackers of a motion folder (MPJPE, MPJRE, jitter per delay).
+    Eval(cmd_eval::Args),
+    /// Evaluate the hand model against the mean-pose and flat-hand baselines.
+    EvalHands(cmd_eval_hands::Args),
 }
 
 fn main() -> ExitCode {
@@ -42,6 +48,8 @@ fn main() -> ExitCode {
         Command::Dataset(args) => cmd_dataset::run(args),
         Command::Retarget(args) => cmd_retarget::run(args),
         Command::Info(args) => cmd_info::run(args),
+        Command::Eval(args) => cmd_eval::run(args),
+        Command::EvalHands(args) => cmd_eval_hands::run(args),
     };
     match result {
         Ok(code) => code,

@@ -1,0 +1,19 @@
+//! Evaluation of the reconstruction on motion capture (`docs/metrics.md`).
+//!
+//! - [`TrackerCondition`]: `exact` trackers at the joints, or `noisy` (white noise on every
+//!   reading plus a per-clip rigid offset: an imperfect calibration), seeded.
+//! - [`evaluate_body`]: virtual trackers of every clip through the body model, at each delay;
+//!   MPJPE, geodesic MPJRE and jitter of the body joints, and the data's own jitter.
+//! - [`evaluate_hands`]: the hand model against the mean-pose and flat-hand baselines.
+
+mod body_eval;
+mod condition;
+mod error;
+mod hand_eval;
+mod windows;
+
+pub use body_eval::{evaluate_body, BodyEvalOptions, BodyMetrics, BodyReport};
+pub use condition::TrackerCondition;
+pub use error::EvalError;
+pub use hand_eval::{evaluate_hands, mean_finger_pose, HandMetrics, HandReport};
+pub use windows::{model_windows, pose_from_window, ModelWindows};

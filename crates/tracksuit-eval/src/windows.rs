@@ -1,0 +1,126 @@
+//! [`model_windows`]: a clip's tracker windows through the body model, offline and batched.
+
+use tracksuit_features::{frame_features, FeatureWindow, PoseEncoding, FRAME_FEATURES, WINDOW_FEATURES, WINDOW_FRAMES};
+use tracksuit_infer::{BodyModel, BODY_OUTPUT_SIZE};
+use tracksuit_math::{Pose, Skeleton};
+use tracksuit_trackers::{TrackerFrame, TrackerPose, TrackerRole};
+
+use crate::EvalError;
+
+/// Windows per model call.
+const BATCH: usize = 256;
+
+/// The body model's output for every full window of a clip.
+#[derive(Debug, Clone)]
+pub struct ModelWindows {
+    /// `windows x 10 x 120` decoded 6D body poses, window `w` ending at tracker frame `w + 10`.
+    pub outputs: Vec<f32>,
+    /// Number of windows.
+    pub windows: usize,
+}
+
+/// The six poses of a frame (a missing tracker holds identity).
+fn poses(frame: &TrackerFrame) -> [TrackerPose; TrackerRole::COUNT] {
+    std::array::from_fn(|k| frame.poses[k].unwrap_or(TrackerPose::IDENTITY))
+}
+
+/// Runs every full window of `trackers` (the clip's frames at the model rate) through `model`.
+/// Features of frame `k` use frame `k - 1` for velocities, so the first window ends at frame 10.
+pub fn model_windows(model: &mut BodyModel, trackers: &[TrackerFrame], fps: f32) -> Result<ModelWindows, EvalError> {
+    let mut window = FeatureWindow::new();
+    let mut inputs: Vec<f32> = Vec::new();
+    let mut buffer = [0.0; WINDOW_FEATURES];
+    for k in 1..trackers.len() {
+        let features: [f32; FRAME_FEATURES] = frame_features(&poses(&trackers[k - 1]), &poses(&trackers[k]), 1.0 / fps);
+        window.push(&features);
+        if window.is_full() {
+            window.write_to(&mut buffer);
+            inputs.extend_from_slice(&buffer);
+        }
+    }
+    let windows = inputs.len() / WINDOW_FEATURES;
+    let mut outputs = vec![0.0; windows * BODY_OUTPUT_SIZE];
+    for (chunk, out) in inputs.chunks(BATCH * WINDOW_FEATURES).zip(outputs.chunks_mut(BATCH * BODY_OUTPUT_SIZE)) {
+        model.run_into(chunk, chunk.len() / WINDOW_FEATURES, out)?;
+    }
+    Ok(ModelWindows { outputs, windows })
+}
+
+impl ModelWindows {
+    /// The tracker frame window `w` ends at.
+    pub fn end_frame(w: usize) -> usize {
+        w + WINDOW_FRAMES
+    }
+
+    /// Decoded 6D body pose of frame `frame` as seen with `delay` (1: the newest frame of the
+    /// window ending at `frame`; `d`: slot `10 - d` of the window ending at `frame + d - 1`).
+    pub fn body_6d(&self, frame: usize, delay: usize) -> Option<&[f32]> {
+        let end = frame.checked_add(delay.checked_sub(1)?)?;
+        let w = end.checked_sub(WINDOW_FRAMES)?;
+        let slot = WINDOW_FRAMES.checked_sub(delay)?;
+        if w >= self.windows {
+            return None;
+        }
+        let size = BODY_OUTPUT_SIZE / WINDOW_FRAMES;
+        let start = w * BODY_OUTPUT_SIZE + slot * size;
+        self.outputs.get(start..start + size)
+    }
+}
+
+/// The character pose of one frame: the pelvis from its tracker, the body joints from the
+/// model's 6D output, everything else at rest.
+pub fn pose_from_window(skeleton: &Skeleton, body: &PoseEncoding, body_6d: &[f32], pelvis: &TrackerPose) -> Pose {
+    let mut pose = Pose::rest(skeleton.len(), pelvis.pos_world);
+    pose.rot_local[0] = pelvis.rot_world;
+    body.decode(body_6d, &mut pose);
+    pose
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::{Quat, Vec3};
+    use tracksuit_math::character;
+    use tracksuit_math::rotation::rot6d_from_quat;
+
+    /// Windows whose every slot holds its own (window, slot) number in the first value.
+    fn numbered(windows: usize) -> ModelWindows {
+        let size = BODY_OUTPUT_SIZE / WINDOW_FRAMES;
+        let mut outputs = vec![0.0; windows * BODY_OUTPUT_SIZE];
+        for w in 0..windows {
+            for s in 0..WINDOW_FRAMES {
+                outputs[w * BODY_OUTPUT_SIZE + s * size] = (w * 100 + s) as f32;
+            }
+        }
+        ModelWindows { outputs, windows }
+    }
+
+    #[test]
+    fn delay_picks_the_slot_that_shows_the_frame() {
+        let m = numbered(20);
+        // Frame 10 at delay 1: window 0 (ends at frame 10), newest slot 9.
+        assert_eq!(m.body_6d(10, 1).unwrap()[0], 9.0);
+        // Frame 10 at delay 5: the window ending at frame 14 (window 4), slot 5.
+        assert_eq!(m.body_6d(10, 5).unwrap()[0], 405.0);
+        // Frame 12 at delay 10: the window ending at 21 (window 11), oldest slot 0.
+        assert_eq!(m.body_6d(12, 10).unwrap()[0], 1100.0);
+        assert!(m.body_6d(9, 1).is_none(), "no full window ends before frame 10");
+        assert!(m.body_6d(29, 2).is_none(), "past the last window");
+        assert!(m.body_6d(10, 0).is_none() && m.body_6d(10, 11).is_none());
+    }
+
+    #[test]
+    fn pose_takes_the_pelvis_from_its_tracker() {
+        let skeleton = character::skeleton();
+        let body = PoseEncoding::body(&skeleton).unwrap();
+        let bend = Quat::from_rotation_x(0.4);
+        let values: Vec<f32> = (0..body.joints().len()).flat_map(|_| rot6d_from_quat(bend)).collect();
+        let pelvis = TrackerPose::new(Vec3::new(1.0, 0.9, 2.0), Quat::from_rotation_y(1.0));
+        let pose = pose_from_window(&skeleton, &body, &values, &pelvis);
+        assert_eq!(pose.root_pos_world, pelvis.pos_world);
+        assert_eq!(pose.rot_local[0], pelvis.rot_world);
+        assert!(pose.rot_local[body.joints()[3]].dot(bend).abs() > 1.0 - 1e-5);
+        let finger = skeleton.index_of("left_index_1").unwrap();
+        assert_eq!(pose.rot_local[finger], Quat::IDENTITY);
+    }
+}
