@@ -1,0 +1,195 @@
+//! [`Engine`]: tracker samples in, a posed character out, one frame per model frame.
+
+use tracksuit_features::{frame_features, FeatureWindow, PoseEncoding, WINDOW_FEATURES, WINDOW_FRAMES};
+use tracksuit_infer::{BodyModel, HandModel, BODY_OUTPUT_SIZE, BODY_POSE_6D, HAND_OUTPUT_SIZE};
+use tracksuit_math::{forward_kinematics, Pose, Skeleton};
+use tracksuit_trackers::{Resampler, ResamplerConfig, TrackerFrame, TrackerPose, TrackerRole, TrackerSample};
+
+use crate::guard::TrackerGuard;
+use crate::history::PoseHistory;
+use crate::{EngineConfig, EngineError, EngineFrame, EngineStats, SmoothDelay};
+
+/// The networks the engine runs.
+pub struct Models {
+    /// The body autoencoder.
+    pub body: BodyModel,
+    /// The hand model, if fingers are wanted.
+    pub hand: Option<HandModel>,
+}
+
+/// The per-frame pipeline of the paper.
+pub struct Engine {
+    models: Models,
+    skeleton: Skeleton,
+    config: EngineConfig,
+    body: PoseEncoding,
+    fingers: PoseEncoding,
+    resampler: Resampler,
+    guard: TrackerGuard,
+    delay: SmoothDelay,
+    window: FeatureWindow,
+    history: PoseHistory,
+    previous: Option<[TrackerPose; TrackerRole::COUNT]>,
+    stats: EngineStats,
+    window_input: Box<[f32; WINDOW_FEATURES]>,
+    body_output: Vec<f32>,
+    hand_input: Vec<f32>,
+    hand_output: Vec<f32>,
+}
+
+/// Longest gap the resampler bridges by interpolation: longer dropouts are the guard's to
+/// hold and flag, so a frame's status says whether its readings are fresh.
+const RESAMPLER_MAX_GAP_SECS: f64 = 0.1;
+
+/// Joint each tracker role sits on, in role order (see `docs/skeleton.md`).
+const TRACKED_JOINTS: [&str; TrackerRole::COUNT] = ["head", "pelvis", "left_hand", "right_hand", "left_foot", "right_foot"];
+
+fn rest_trackers_in_pelvis(skeleton: &Skeleton) -> Result<[TrackerPose; TrackerRole::COUNT], EngineError> {
+    let rest = skeleton.rest_positions_world();
+    let pelvis = rest.first().copied().unwrap_or_default();
+    let mut out = [TrackerPose::IDENTITY; TrackerRole::COUNT];
+    for (slot, name) in out.iter_mut().zip(TRACKED_JOINTS) {
+        let j = skeleton.index_of(name).ok_or_else(|| EngineError::Skeleton(name.to_string()))?;
+        slot.pos_world = rest[j] - pelvis;
+    }
+    Ok(out)
+}
+
+impl Engine {
+    /// An engine posing `skeleton` (the character, or a user's calibrated proportions).
+    pub fn new(models: Models, skeleton: Skeleton, config: EngineConfig) -> Result<Self, EngineError> {
+        config.validate()?;
+        let body = PoseEncoding::body(&skeleton).map_err(EngineError::Skeleton)?;
+        let fingers = PoseEncoding::fingers(&skeleton).map_err(EngineError::Skeleton)?;
+        let resampler_config = ResamplerConfig::new(config.model_rate_hz).with_max_gap_secs(RESAMPLER_MAX_GAP_SECS);
+        let resampler = Resampler::with_config(resampler_config).map_err(|e| EngineError::Config(e.to_string()))?;
+        let guard = TrackerGuard::new(rest_trackers_in_pelvis(&skeleton)?, config.max_jump_m, config.hold_secs);
+        Ok(Self {
+            models,
+            skeleton,
+            delay: SmoothDelay::new(config.delay),
+            config,
+            body,
+            fingers,
+            resampler,
+            guard,
+            window: FeatureWindow::new(),
+            history: PoseHistory::default(),
+            previous: None,
+            stats: EngineStats::default(),
+            window_input: Box::new([0.0; WINDOW_FEATURES]),
+            body_output: vec![0.0; BODY_OUTPUT_SIZE],
+            hand_input: vec![0.0; 3 * BODY_POSE_6D],
+            hand_output: vec![0.0; HAND_OUTPUT_SIZE],
+        })
+    }
+
+    /// The skeleton being posed.
+    pub fn skeleton(&self) -> &Skeleton {
+        &self.skeleton
+    }
+
+    /// Asks for a new delay (1..=10); it takes effect smoothly over the next frames.
+    pub fn set_delay(&mut self, delay: usize) {
+        self.delay.set(delay);
+    }
+
+    /// The delay asked for.
+    pub fn delay(&self) -> usize {
+        self.delay.target()
+    }
+
+    /// Turns the hand model on or off (it only runs when loaded).
+    pub fn set_hands(&mut self, on: bool) {
+        self.config.hands = on;
+    }
+
+    /// Repair counts so far.
+    pub fn stats(&self) -> EngineStats {
+        EngineStats {
+            out_of_order_samples: self.resampler.dropped_out_of_order(),
+            invalid_samples: self.resampler.dropped_invalid(),
+            ..self.stats
+        }
+    }
+
+    /// Feeds one tracker reading (any rate, any order of roles). Bad readings are counted
+    /// and dropped; nothing here can fail.
+    pub fn push(&mut self, sample: &TrackerSample) {
+        self.resampler.push(sample);
+    }
+
+    /// Flushes the resampler at the end of a stream, so [`Engine::poll`] returns the tail.
+    pub fn finish(&mut self) {
+        self.resampler.finish();
+    }
+
+    /// The next output frame, once the trackers for it have arrived.
+    pub fn poll(&mut self) -> Result<Option<EngineFrame>, EngineError> {
+        match self.resampler.pop_frame() {
+            Some(frame) => self.process(&frame).map(Some),
+            None => Ok(None),
+        }
+    }
+
+    /// Runs the whole pipeline for one resampled tracker frame.
+    pub fn process(&mut self, frame: &TrackerFrame) -> Result<EngineFrame, EngineError> {
+        let dt = (1.0 / self.config.model_rate_hz) as f32;
+        let (poses, status) = self.guard.apply(frame, dt, &mut self.stats);
+        let previous = self.previous.unwrap_or(poses);
+        self.window.push(&frame_features(&previous, &poses, dt));
+        self.previous = Some(poses);
+        self.history.push(frame.time_secs, poses);
+        self.window.write_to(&mut self.window_input);
+        self.models.body.run_into(&self.window_input[..], 1, &mut self.body_output)?;
+        let delay = self.delay.step();
+        let pose = self.pose_at_delay(delay)?;
+        self.stats.frames += 1;
+        let (shown_time_secs, _) = self.history.at(delay - 1.0).unwrap_or((frame.time_secs, poses));
+        let joints_world = forward_kinematics(&self.skeleton, &pose);
+        Ok(EngineFrame { time_secs: frame.time_secs, shown_time_secs, delay, pose, joints_world, trackers: status, stats: self.stats() })
+    }
+
+    /// The body pose of the window slot `delay` frames from its end (fractional: slerped),
+    /// with the fingers and the root from the pelvis tracker of that frame.
+    fn pose_at_delay(&mut self, delay: f32) -> Result<Pose, EngineError> {
+        let slot = (WINDOW_FRAMES as f32 - delay).clamp(0.0, (WINDOW_FRAMES - 1) as f32);
+        let lower = slot.floor() as usize;
+        let t = slot - lower as f32;
+        let upper = (lower + 1).min(WINDOW_FRAMES - 1);
+        let mut pose = Pose::rest(self.skeleton.len(), glam::Vec3::ZERO);
+        self.body.decode(self.slot_6d(lower), &mut pose);
+        if t > 0.0 {
+            let mut next = pose.clone();
+            self.body.decode(self.slot_6d(upper), &mut next);
+            for &j in self.body.joints() {
+                pose.rot_local[j] = pose.rot_local[j].slerp(next.rot_local[j], t).normalize();
+            }
+        }
+        let (_, trackers) = self.history.at(delay - 1.0).unwrap_or_default();
+        let pelvis = trackers[TrackerRole::Pelvis.index()];
+        pose.root_pos_world = pelvis.pos_world;
+        pose.rot_local[0] = pelvis.rot_world;
+        if self.config.hands {
+            self.add_fingers(slot.round() as usize, &mut pose)?;
+        }
+        Ok(pose)
+    }
+
+    fn slot_6d(&self, slot: usize) -> &[f32] {
+        &self.body_output[slot * BODY_POSE_6D..(slot + 1) * BODY_POSE_6D]
+    }
+
+    /// Runs the hand model on the decoded window around `slot` (edge frames reused).
+    fn add_fingers(&mut self, slot: usize, pose: &mut Pose) -> Result<(), EngineError> {
+        let Some(hand) = self.models.hand.as_mut() else { return Ok(()) };
+        let frames = [slot.saturating_sub(1), slot, (slot + 1).min(WINDOW_FRAMES - 1)];
+        for (k, s) in frames.iter().enumerate() {
+            let src = &self.body_output[s * BODY_POSE_6D..(s + 1) * BODY_POSE_6D];
+            self.hand_input[k * BODY_POSE_6D..(k + 1) * BODY_POSE_6D].copy_from_slice(src);
+        }
+        hand.run_into(&self.hand_input, 1, &mut self.hand_output)?;
+        self.fingers.decode(&self.hand_output, pose);
+        Ok(())
+    }
+}

@@ -1,0 +1,54 @@
+//! [`EngineFrame`]: what the engine returns each model frame.
+
+use tracksuit_math::{JointTransform, Pose};
+use tracksuit_trackers::TrackerRole;
+
+/// How a tracker was used this frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TrackerStatus {
+    /// A fresh, plausible reading.
+    #[default]
+    Ok,
+    /// No usable reading (missing, non-finite or an implausible jump): its last good pose is
+    /// held, carried along with the pelvis.
+    Held,
+    /// Gone for longer than the hold time, or never seen: posed from the last hold (or the
+    /// character's rest pose) and flagged.
+    Lost,
+}
+
+/// Counts of what the engine had to repair, since it started.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct EngineStats {
+    /// Model frames produced.
+    pub frames: u64,
+    /// Samples the resampler dropped for going back in time.
+    pub out_of_order_samples: u64,
+    /// Samples the resampler dropped for NaN or infinite values.
+    pub invalid_samples: u64,
+    /// Tracker readings missing from a frame.
+    pub missing_readings: u64,
+    /// Readings rejected as implausible jumps.
+    pub rejected_jumps: u64,
+    /// Times a tracker that jumped was accepted at its new place after the hold time.
+    pub relocks: u64,
+}
+
+/// One output frame.
+#[derive(Debug, Clone)]
+pub struct EngineFrame {
+    /// Time of the newest tracker frame, seconds.
+    pub time_secs: f64,
+    /// Time the shown pose belongs to (newest minus the delay), seconds.
+    pub shown_time_secs: f64,
+    /// The delay in effect (fractional while it changes).
+    pub delay: f32,
+    /// The full character pose (body and fingers).
+    pub pose: Pose,
+    /// World transform of every joint.
+    pub joints_world: Vec<JointTransform>,
+    /// How each tracker was used, in [`TrackerRole::ALL`] order.
+    pub trackers: [TrackerStatus; TrackerRole::COUNT],
+    /// Repair counts so far.
+    pub stats: EngineStats,
+}

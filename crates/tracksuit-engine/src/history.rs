@@ -1,0 +1,61 @@
+//! [`PoseHistory`]: the last ten frames' tracker poses, to place the root at the shown delay.
+
+use tracksuit_features::WINDOW_FRAMES;
+use tracksuit_trackers::{TrackerPose, TrackerRole};
+
+/// A ring of the last [`WINDOW_FRAMES`] frames of tracker poses (with their times).
+#[derive(Debug, Clone, Default)]
+pub struct PoseHistory {
+    frames: Vec<(f64, [TrackerPose; TrackerRole::COUNT])>,
+}
+
+impl PoseHistory {
+    /// Adds the newest frame, dropping the oldest beyond ten.
+    pub fn push(&mut self, time_secs: f64, poses: [TrackerPose; TrackerRole::COUNT]) {
+        if self.frames.len() == WINDOW_FRAMES {
+            self.frames.remove(0);
+        }
+        self.frames.push((time_secs, poses));
+    }
+
+    /// Forgets everything.
+    pub fn clear(&mut self) {
+        self.frames.clear();
+    }
+
+    /// The poses `frames_back` frames before the newest (fractional: interpolated), clamped
+    /// to what is held, with their time.
+    pub fn at(&self, frames_back: f32) -> Option<(f64, [TrackerPose; TrackerRole::COUNT])> {
+        let newest = self.frames.len().checked_sub(1)?;
+        let back = frames_back.clamp(0.0, newest as f32);
+        let lower = back.floor() as usize;
+        let t = back - lower as f32;
+        let (ta, a) = &self.frames[newest - lower];
+        if t <= 0.0 || lower >= newest {
+            return Some((*ta, *a));
+        }
+        let (tb, b) = &self.frames[newest - lower - 1];
+        let poses = std::array::from_fn(|k| a[k].interpolate(&b[k], t));
+        Some((ta + (tb - ta) * f64::from(t), poses))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::{Quat, Vec3};
+
+    #[test]
+    fn looks_back_with_interpolation_and_clamps() {
+        let mut h = PoseHistory::default();
+        for k in 0..15 {
+            h.push(k as f64, [TrackerPose::new(Vec3::splat(k as f32), Quat::IDENTITY); 6]);
+        }
+        assert_eq!(h.at(0.0).unwrap().0, 14.0);
+        let (t, p) = h.at(2.5).unwrap();
+        assert_eq!(t, 11.5);
+        assert!((p[0].pos_world.x - 11.5).abs() < 1e-6);
+        assert_eq!(h.at(30.0).unwrap().0, 5.0, "clamped to the oldest held");
+        assert!(PoseHistory::default().at(0.0).is_none());
+    }
+}

@@ -1,0 +1,25 @@
+//! The real-time engine: the per-frame loop of the paper as a library the CLI and viewer use.
+//!
+//! Push [`TrackerSample`](tracksuit_trackers::TrackerSample)s as they arrive (any rate, any
+//! order of roles); [`Engine::poll`] returns one [`EngineFrame`] per model frame (30 fps): the
+//! trackers are resampled, checked ([`TrackerGuard`]: NaN, jumps, dropouts are held or
+//! posed without), turned into the 90 features of METHOD.md, pushed into the 10-frame window,
+//! decoded by the body model; the frame at the chosen delay (1..10, changed smoothly) is
+//! shown, the hand model adds the fingers, and the root comes from the pelvis tracker.
+
+mod config;
+mod delay;
+mod engine;
+mod error;
+mod frame;
+mod guard;
+mod history;
+
+pub use history::PoseHistory;
+
+pub use config::EngineConfig;
+pub use delay::SmoothDelay;
+pub use engine::{Engine, Models};
+pub use error::EngineError;
+pub use frame::{EngineFrame, EngineStats, TrackerStatus};
+pub use guard::TrackerGuard;

@@ -1,0 +1,149 @@
+//! Bad input never stops the engine: NaN, dropouts, trackers gone for good, time going
+//! backwards, jumps of metres, delay changes. Runs the trained models when `models/` has them,
+//! else the weightless stand-ins of tracksuit-infer's tests (the checks are about the
+//! pipeline, not the network); skips when ONNX Runtime is missing.
+
+use std::path::{Path, PathBuf};
+
+use glam::Vec3;
+use tracksuit_engine::{Engine, EngineConfig, EngineFrame, Models, TrackerStatus};
+use tracksuit_infer::{BodyModel, HandModel, ModelOptions, Runtime};
+use tracksuit_math::character;
+use tracksuit_trackers::{ReadMode, TrackerLogReader, TrackerRole, TrackerSample};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn model_path(name: &str, stand_in: &str) -> PathBuf {
+    let trained = root().join("models").join(name);
+    if trained.is_file() { trained } else { root().join("crates/tracksuit-infer/tests/data").join(stand_in) }
+}
+
+fn engine(config: EngineConfig) -> Option<Engine> {
+    if let Err(e) = Runtime::get() {
+        eprintln!("skipping: {e}");
+        return None;
+    }
+    let options = ModelOptions::default();
+    let body = BodyModel::load(&model_path("body.onnx", "body_like.onnx"), &options).expect("body model loads");
+    let hand = HandModel::load(&model_path("hand.onnx", "hand_like.onnx"), &options).expect("hand model loads");
+    Some(Engine::new(Models { body, hand: Some(hand) }, character::skeleton(), config).expect("engine starts"))
+}
+
+fn sample_log() -> Vec<TrackerSample> {
+    let path = root().join("assets/samples/procedural_walk_trackers.csv");
+    TrackerLogReader::open(&path, ReadMode::Strict).unwrap().collect::<Result<_, _>>().unwrap()
+}
+
+fn run(engine: &mut Engine, samples: &[TrackerSample], mut each: impl FnMut(&mut Engine, usize)) -> Vec<EngineFrame> {
+    let mut out = Vec::new();
+    for s in samples {
+        engine.push(s);
+        while let Some(frame) = engine.poll().expect("models run") {
+            out.push(frame);
+            each(engine, out.len());
+        }
+    }
+    engine.finish();
+    while let Some(frame) = engine.poll().expect("models run") {
+        out.push(frame);
+    }
+    out
+}
+
+/// Finite everywhere, every joint within 2.5 m of the pelvis, the pelvis on the pelvis tracker path.
+fn assert_sane(frames: &[EngineFrame], label: &str) {
+    assert!(frames.len() > 200, "{label}: only {} frames", frames.len());
+    for f in frames {
+        assert!(f.pose.is_finite(), "{label}: non-finite pose at {}", f.time_secs);
+        let pelvis = f.joints_world[0].pos_world;
+        for j in &f.joints_world {
+            assert!(j.pos_world.is_finite() && (j.pos_world - pelvis).length() < 2.5, "{label}: joint flew away at {}", f.time_secs);
+        }
+        assert!(pelvis.y > 0.3 && pelvis.y < 1.5, "{label}: pelvis at {pelvis:?}");
+    }
+}
+
+#[test]
+fn clean_stream_gives_one_frame_per_model_frame() {
+    let Some(mut e) = engine(EngineConfig::default()) else { return };
+    let frames = run(&mut e, &sample_log(), |_, _| {});
+    assert_eq!(frames.len(), 241, "8 s at 30 fps");
+    assert_sane(&frames, "clean");
+    assert!(frames.iter().all(|f| f.trackers == [TrackerStatus::Ok; 6]));
+}
+
+#[test]
+fn nan_values_are_dropped_and_counted() {
+    let Some(mut e) = engine(EngineConfig::default()) else { return };
+    let mut samples = sample_log();
+    for (k, s) in samples.iter_mut().enumerate() {
+        if k % 17 == 0 {
+            s.pose.pos_world.x = f32::NAN;
+        }
+        if k % 23 == 0 {
+            s.pose.rot_world.w = f32::INFINITY;
+        }
+    }
+    let frames = run(&mut e, &samples, |_, _| {});
+    assert_sane(&frames, "nan");
+    assert!(e.stats().invalid_samples > 300, "{:?}", e.stats());
+}
+
+#[test]
+fn dropouts_are_held_then_lost_and_a_tracker_gone_for_good_is_flagged() {
+    let Some(mut e) = engine(EngineConfig::default()) else { return };
+    let samples: Vec<TrackerSample> = sample_log()
+        .into_iter()
+        .filter(|s| !(s.role == TrackerRole::LeftWrist && (2.0..3.0).contains(&s.time_secs)))
+        .filter(|s| !(s.role == TrackerRole::RightAnkle && s.time_secs > 5.0))
+        .collect();
+    let frames = run(&mut e, &samples, |_, _| {});
+    assert_sane(&frames, "dropouts");
+    let status_at = |t: f64, role: TrackerRole| frames.iter().find(|f| f.time_secs >= t).map(|f| f.trackers[role.index()]);
+    assert_eq!(status_at(2.2, TrackerRole::LeftWrist), Some(TrackerStatus::Held));
+    assert_eq!(status_at(2.9, TrackerRole::LeftWrist), Some(TrackerStatus::Lost));
+    assert_eq!(status_at(3.5, TrackerRole::LeftWrist), Some(TrackerStatus::Ok), "back when the tracker is");
+    assert_eq!(status_at(7.5, TrackerRole::RightAnkle), Some(TrackerStatus::Lost));
+    assert!(frames.last().unwrap().time_secs > 7.9, "the stream went on to the end");
+}
+
+#[test]
+fn time_going_backwards_is_dropped() {
+    let Some(mut e) = engine(EngineConfig::default()) else { return };
+    let mut samples = sample_log();
+    for k in (600..samples.len()).step_by(97) {
+        samples[k].time_secs -= 0.5;
+    }
+    let repeated: Vec<TrackerSample> = samples.iter().flat_map(|s| [*s, *s]).collect();
+    let frames = run(&mut e, &repeated, |_, _| {});
+    assert_sane(&frames, "backwards");
+    assert!(e.stats().out_of_order_samples > 10, "{:?}", e.stats());
+}
+
+#[test]
+fn a_jump_of_metres_is_rejected() {
+    let Some(mut e) = engine(EngineConfig::default()) else { return };
+    let mut samples = sample_log();
+    for s in samples.iter_mut().filter(|s| s.role == TrackerRole::RightWrist && (4.0..4.1).contains(&s.time_secs)) {
+        s.pose.pos_world += Vec3::new(4.0, 3.0, 0.0);
+    }
+    let frames = run(&mut e, &samples, |_, _| {});
+    assert_sane(&frames, "jump");
+    assert!(e.stats().rejected_jumps >= 2, "{:?}", e.stats());
+    let during = frames.iter().find(|f| f.time_secs >= 4.05).unwrap();
+    assert_eq!(during.trackers[TrackerRole::RightWrist.index()], TrackerStatus::Held);
+}
+
+#[test]
+fn delay_changes_between_any_two_frames_without_a_jump_in_time() {
+    let Some(mut e) = engine(EngineConfig::default()) else { return };
+    let frames = run(&mut e, &sample_log(), |engine, n| engine.set_delay(1 + (n * 7) % 10));
+    assert_sane(&frames, "delay");
+    let dt = 1.0 / 30.0;
+    for w in frames.windows(2).skip(10) {
+        let advance = (w[1].shown_time_secs - w[0].shown_time_secs) / dt;
+        assert!((0.45..=1.55).contains(&advance), "shown time advanced {advance} frames at {}", w[1].time_secs);
+    }
+}
