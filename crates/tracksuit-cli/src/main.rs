@@ -2,6 +2,7 @@
 //! library crates; each subcommand lives in its own module.
 
 mod cmd_dataset;
+mod cmd_doctor;
 mod cmd_eval;
 mod cmd_eval_hands;
 mod cmd_info;
@@ -31,6 +32,8 @@ enum Command {
     Retarget(cmd_retarget::Args),
     /// Describe a BVH motion or a tracker log.
     Info(cmd_info::Args),
+    /// Report what tracksuit found: ONNX Runtime, the models, their versions.
+    Doctor(cmd_doctor::Args),
     /// Evaluate the body model on virtual trackers of a motion folder (MPJPE, MPJRE, jitter per delay).
     Eval(cmd_eval::Args),
     /// Evaluate the hand model against the mean-pose and flat-hand baselines.
@@ -48,6 +51,7 @@ fn main() -> ExitCode {
         Command::Dataset(args) => cmd_dataset::run(args),
         Command::Retarget(args) => cmd_retarget::run(args),
         Command::Info(args) => cmd_info::run(args),
+        Command::Doctor(args) => cmd_doctor::run(args),
         Command::Eval(args) => cmd_eval::run(args),
         Command::EvalHands(args) => cmd_eval_hands::run(args),
     };
