@@ -7,7 +7,7 @@ use tracksuit_trackers::{Resampler, ResamplerConfig, TrackerFrame, TrackerPose, 
 
 use crate::guard::TrackerGuard;
 use crate::history::PoseHistory;
-use crate::{EngineConfig, EngineError, EngineFrame, EngineStats, SmoothDelay};
+use crate::{Calibration, EngineConfig, EngineError, EngineFrame, EngineStats, SmoothDelay};
 
 /// The networks the engine runs.
 pub struct Models {
@@ -20,6 +20,7 @@ pub struct Models {
 /// The per-frame pipeline of the paper.
 pub struct Engine {
     models: Models,
+    calibration: Calibration,
     skeleton: Skeleton,
     config: EngineConfig,
     body: PoseEncoding,
@@ -42,7 +43,7 @@ pub struct Engine {
 const RESAMPLER_MAX_GAP_SECS: f64 = 0.1;
 
 /// Joint each tracker role sits on, in role order (see `docs/skeleton.md`).
-const TRACKED_JOINTS: [&str; TrackerRole::COUNT] = ["head", "pelvis", "left_hand", "right_hand", "left_foot", "right_foot"];
+pub(crate) const TRACKED_JOINTS: [&str; TrackerRole::COUNT] = ["head", "pelvis", "left_hand", "right_hand", "left_foot", "right_foot"];
 
 fn rest_trackers_in_pelvis(skeleton: &Skeleton) -> Result<[TrackerPose; TrackerRole::COUNT], EngineError> {
     let rest = skeleton.rest_positions_world();
@@ -56,9 +57,15 @@ fn rest_trackers_in_pelvis(skeleton: &Skeleton) -> Result<[TrackerPose; TrackerR
 }
 
 impl Engine {
-    /// An engine posing `skeleton` (the character, or a user's calibrated proportions).
+    /// An engine posing `skeleton` with trackers at the joints (no calibration).
     pub fn new(models: Models, skeleton: Skeleton, config: EngineConfig) -> Result<Self, EngineError> {
+        Self::with_calibration(models, &skeleton, Calibration::default(), config)
+    }
+
+    /// An engine posing `base` scaled by the calibration, mapping each tracker to its joint.
+    pub fn with_calibration(models: Models, base: &Skeleton, calibration: Calibration, config: EngineConfig) -> Result<Self, EngineError> {
         config.validate()?;
+        let skeleton = calibration.skeleton(base);
         let body = PoseEncoding::body(&skeleton).map_err(EngineError::Skeleton)?;
         let fingers = PoseEncoding::fingers(&skeleton).map_err(EngineError::Skeleton)?;
         let resampler_config = ResamplerConfig::new(config.model_rate_hz).with_max_gap_secs(RESAMPLER_MAX_GAP_SECS);
@@ -66,6 +73,7 @@ impl Engine {
         let guard = TrackerGuard::new(rest_trackers_in_pelvis(&skeleton)?, config.max_jump_m, config.hold_secs);
         Ok(Self {
             models,
+            calibration,
             skeleton,
             delay: SmoothDelay::new(config.delay),
             config,
@@ -135,7 +143,8 @@ impl Engine {
     /// Runs the whole pipeline for one resampled tracker frame.
     pub fn process(&mut self, frame: &TrackerFrame) -> Result<EngineFrame, EngineError> {
         let dt = (1.0 / self.config.model_rate_hz) as f32;
-        let (poses, status) = self.guard.apply(frame, dt, &mut self.stats);
+        let joints = self.calibration.joints_from_trackers(frame);
+        let (poses, status) = self.guard.apply(&joints, dt, &mut self.stats);
         let previous = self.previous.unwrap_or(poses);
         self.window.push(&frame_features(&previous, &poses, dt));
         self.previous = Some(poses);

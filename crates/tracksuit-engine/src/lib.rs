@@ -7,6 +7,7 @@
 //! decoded by the body model; the frame at the chosen delay (1..10, changed smoothly) is
 //! shown, the hand model adds the fingers, and the root comes from the pelvis tracker.
 
+mod calibration;
 mod config;
 mod delay;
 mod engine;
@@ -17,6 +18,7 @@ mod history;
 
 pub use history::PoseHistory;
 
+pub use calibration::{Calibration, CalibrationError, CalibrationOptions, CALIBRATION_VERSION};
 pub use config::EngineConfig;
 pub use delay::SmoothDelay;
 pub use engine::{Engine, Models};

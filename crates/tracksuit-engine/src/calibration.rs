@@ -1,0 +1,269 @@
+//! [`Calibration`]: each tracker's rigid offset to its joint and the user's body scale,
+//! estimated from a T-pose capture and saved to / loaded from a JSON file.
+
+use std::path::Path;
+
+use glam::{Mat3, Quat, Vec3};
+
+use tracksuit_math::Skeleton;
+use tracksuit_trackers::{TrackerFrame, TrackerOffset, TrackerPose, TrackerRole};
+
+use crate::engine::TRACKED_JOINTS;
+
+/// Format version of calibration files.
+pub const CALIBRATION_VERSION: u32 = 1;
+
+/// Why a calibration could not be made, read or written.
+#[derive(Debug, thiserror::Error)]
+pub enum CalibrationError {
+    /// A tracker was missing from too much of the capture.
+    #[error("tracker {0} was seen in fewer than half of the calibration frames")]
+    MissingTracker(&'static str),
+    /// The capture does not look like a T-pose (e.g. the wrists are not apart).
+    #[error("the capture is not a T-pose: {0}")]
+    NotATPose(String),
+    /// The skeleton lacks a tracked joint.
+    #[error("the skeleton lacks joint {0}")]
+    Skeleton(String),
+    /// The file could not be read or written.
+    #[error("{path}: {error}")]
+    File {
+        /// The file.
+        path: String,
+        /// What went wrong.
+        error: String,
+    },
+}
+
+/// What is known before a T-pose calibration.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CalibrationOptions {
+    /// The user's height (top of the head above the floor), metres.
+    pub height_m: Option<f32>,
+    /// The head tracker's (headset's) offset from the head joint, if known.
+    pub head_offset: Option<TrackerOffset>,
+}
+
+/// Rigid tracker-to-joint offsets (in the joint's frame) and a uniform body scale.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Calibration {
+    /// The user's size relative to the character skeleton.
+    pub scale: f32,
+    /// `tracker = joint * offset`, per role in [`TrackerRole::ALL`] order.
+    pub offsets: [TrackerOffset; TrackerRole::COUNT],
+}
+
+impl Default for Calibration {
+    fn default() -> Self {
+        Self { scale: 1.0, offsets: [TrackerOffset::IDENTITY; TrackerRole::COUNT] }
+    }
+}
+
+impl Calibration {
+    /// The joint pose under a tracker reading: `joint = tracker * offset^-1`.
+    pub fn joint_from_tracker(&self, role: TrackerRole, tracker: &TrackerPose) -> TrackerPose {
+        let offset = &self.offsets[role.index()];
+        let rot = (tracker.rot_world * offset.rot_local.inverse()).normalize();
+        TrackerPose::new(tracker.pos_world - rot * offset.pos_local, rot)
+    }
+
+    /// Every reading of `frame` mapped to its joint.
+    pub fn joints_from_trackers(&self, frame: &TrackerFrame) -> TrackerFrame {
+        let mut out = *frame;
+        for role in TrackerRole::ALL {
+            out.poses[role.index()] = frame.poses[role.index()].map(|p| self.joint_from_tracker(role, &p));
+        }
+        out
+    }
+
+    /// `base` scaled to the user.
+    pub fn skeleton(&self, base: &Skeleton) -> Skeleton {
+        let offsets = base.offsets_in_parent().iter().map(|o| *o * self.scale).collect();
+        base.with_offsets(offsets).unwrap_or_else(|_| base.clone())
+    }
+
+    /// Estimates the calibration from frames of the user standing in the character's T-pose
+    /// (arms out, palms down, facing any direction).
+    ///
+    /// One T-pose cannot tell a shift common to every tracker from where the user stands, so
+    /// something must anchor the body: with `options.head_offset` (the headset's known place on
+    /// the head) the head fixes position, heading and, without `height_m`, the scale, and every
+    /// other offset is recovered exactly; without it the common shift is split evenly over the
+    /// trackers by least squares (heading from the wrists), which leaves errors of about the
+    /// offsets' own spread.
+    pub fn from_tpose(frames: &[TrackerFrame], base: &Skeleton, options: &CalibrationOptions) -> Result<Self, CalibrationError> {
+        let trackers = average_poses(frames)?;
+        let rest = tracked_rest_positions(base)?;
+        let height_scale = match options.height_m {
+            Some(h) => Some(h / rest_height(base)?),
+            None => None,
+        };
+        let (scale, root, turn) = match options.head_offset {
+            Some(head) => anchor_on_head(&trackers, &rest, &head, height_scale)?,
+            None => {
+                let turn = Quat::from_rotation_y(heading_of(&trackers)?);
+                let rest_turned = rest.map(|r| turn * r);
+                let (scale, root) = match height_scale {
+                    Some(scale) => (scale, fit_root(&trackers, &rest_turned, scale)),
+                    None => fit_scale_and_root(&trackers, &rest_turned)?,
+                };
+                (scale, root, turn)
+            }
+        };
+        let inv = turn.inverse();
+        let offsets = std::array::from_fn(|k| {
+            let joint_pos = root + turn * rest[k] * scale;
+            TrackerOffset::new(inv * (trackers[k].pos_world - joint_pos), (inv * trackers[k].rot_world).normalize())
+        });
+        let mut calibration = Self { scale, offsets };
+        if let Some(head) = options.head_offset {
+            calibration.offsets[TrackerRole::Head.index()] = head;
+        }
+        Ok(calibration)
+    }
+
+    /// Writes the calibration as JSON (atomically).
+    pub fn save(&self, path: &Path) -> Result<(), CalibrationError> {
+        let offsets: serde_json::Map<String, serde_json::Value> = TrackerRole::ALL
+            .iter()
+            .map(|r| {
+                let o = &self.offsets[r.index()];
+                (r.name().to_string(), serde_json::json!({ "pos_local_m": o.pos_local.to_array(), "rot_local_xyzw": o.rot_local.to_array() }))
+            })
+            .collect();
+        let value = serde_json::json!({ "format": "tracksuit calibration", "version": CALIBRATION_VERSION, "scale": self.scale, "offsets": offsets });
+        let text = serde_json::to_string_pretty(&value).map_err(|e| file_error(path, e))?;
+        tracksuit_fs::write_atomically(path, text.as_bytes()).map_err(|e| file_error(path, e))
+    }
+
+    /// Reads a calibration file written by [`Calibration::save`].
+    pub fn load(path: &Path) -> Result<Self, CalibrationError> {
+        let text = std::fs::read_to_string(path).map_err(|e| file_error(path, e))?;
+        let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| file_error(path, e))?;
+        if value["version"].as_u64() != Some(u64::from(CALIBRATION_VERSION)) {
+            return Err(file_error(path, format!("not a version {CALIBRATION_VERSION} tracksuit calibration")));
+        }
+        let scale = value["scale"].as_f64().filter(|s| s.is_finite() && *s > 0.1 && *s < 10.0).ok_or_else(|| file_error(path, "bad scale"))? as f32;
+        let mut offsets = [TrackerOffset::IDENTITY; TrackerRole::COUNT];
+        for role in TrackerRole::ALL {
+            let entry = &value["offsets"][role.name()];
+            let pos = floats::<3>(&entry["pos_local_m"]).ok_or_else(|| file_error(path, format!("bad offset of {role}")))?;
+            let rot = floats::<4>(&entry["rot_local_xyzw"]).ok_or_else(|| file_error(path, format!("bad rotation of {role}")))?;
+            let q = Quat::from_array(rot);
+            if q.length_squared() < 0.5 {
+                return Err(file_error(path, format!("bad rotation of {role}")));
+            }
+            offsets[role.index()] = TrackerOffset::new(Vec3::from_array(pos), q.normalize());
+        }
+        Ok(Self { scale, offsets })
+    }
+}
+
+fn file_error(path: &Path, error: impl std::fmt::Display) -> CalibrationError {
+    CalibrationError::File { path: path.display().to_string(), error: error.to_string() }
+}
+
+fn floats<const N: usize>(value: &serde_json::Value) -> Option<[f32; N]> {
+    let list = value.as_array().filter(|a| a.len() == N)?;
+    let mut out = [0.0; N];
+    for (slot, v) in out.iter_mut().zip(list) {
+        *slot = v.as_f64().filter(|x| x.is_finite())? as f32;
+    }
+    Some(out)
+}
+
+/// The mean pose of every role over the capture.
+fn average_poses(frames: &[TrackerFrame]) -> Result<[TrackerPose; TrackerRole::COUNT], CalibrationError> {
+    let mut out = [TrackerPose::IDENTITY; TrackerRole::COUNT];
+    for role in TrackerRole::ALL {
+        let poses: Vec<TrackerPose> = frames.iter().filter_map(|f| f.poses[role.index()]).filter(|p| p.is_finite()).collect();
+        if poses.len() * 2 < frames.len().max(1) || poses.is_empty() {
+            return Err(CalibrationError::MissingTracker(role.name()));
+        }
+        let pos = poses.iter().map(|p| p.pos_world).sum::<Vec3>() / poses.len() as f32;
+        let first = poses[0].rot_world;
+        let sum = poses.iter().map(|p| if p.rot_world.dot(first) < 0.0 { -p.rot_world } else { p.rot_world }).fold(Quat::from_xyzw(0.0, 0.0, 0.0, 0.0), |a, b| a + b);
+        out[role.index()] = TrackerPose::new(pos, sum.normalize());
+    }
+    Ok(out)
+}
+
+/// Rest positions of the tracked joints (root on the floor at the origin).
+fn tracked_rest_positions(base: &Skeleton) -> Result<[Vec3; TrackerRole::COUNT], CalibrationError> {
+    let rest = base.rest_positions_world();
+    let mut out = [Vec3::ZERO; TrackerRole::COUNT];
+    for (slot, name) in out.iter_mut().zip(TRACKED_JOINTS) {
+        *slot = rest[base.index_of(name).ok_or_else(|| CalibrationError::Skeleton(name.to_string()))?];
+    }
+    Ok(out)
+}
+
+/// Height of the skeleton's top (its highest rest joint).
+fn rest_height(base: &Skeleton) -> Result<f32, CalibrationError> {
+    let top = base.rest_positions_world().iter().map(|p| p.y).fold(0.0, f32::max);
+    if top > 0.1 { Ok(top) } else { Err(CalibrationError::Skeleton("any joint above the floor".into())) }
+}
+
+/// The heading of a T-pose: the wrists span the body's left-right axis.
+fn heading_of(trackers: &[TrackerPose; TrackerRole::COUNT]) -> Result<f32, CalibrationError> {
+    let left = trackers[TrackerRole::LeftWrist.index()].pos_world - trackers[TrackerRole::RightWrist.index()].pos_world;
+    let left = Vec3::new(left.x, 0.0, left.z);
+    if left.length() < 0.5 {
+        return Err(CalibrationError::NotATPose(format!("the wrists are only {:.2} m apart", left.length())));
+    }
+    let forward = left.cross(Vec3::Y);
+    Ok(forward.x.atan2(forward.z))
+}
+
+/// Scale, floor root and heading from the head joint (the head tracker with its known offset).
+fn anchor_on_head(
+    trackers: &[TrackerPose; TrackerRole::COUNT],
+    rest: &[Vec3; TrackerRole::COUNT],
+    head_offset: &TrackerOffset,
+    scale: Option<f32>,
+) -> Result<(f32, Vec3, Quat), CalibrationError> {
+    let k = TrackerRole::Head.index();
+    let head = trackers[k];
+    let rot = (head.rot_world * head_offset.rot_local.inverse()).normalize();
+    let pos = head.pos_world - rot * head_offset.pos_local;
+    let forward = rot * Vec3::Z;
+    let turn = Quat::from_rotation_y(forward.x.atan2(forward.z));
+    let scale = match scale {
+        Some(s) => s,
+        None if rest[k].y > 0.1 => pos.y / rest[k].y,
+        None => return Err(CalibrationError::Skeleton("a head above the floor".into())),
+    };
+    if !(0.3..3.0).contains(&scale) {
+        return Err(CalibrationError::NotATPose(format!("implied body scale {scale:.2}")));
+    }
+    let root = pos - turn * rest[k] * scale;
+    Ok((scale, Vec3::new(root.x, 0.0, root.z), turn))
+}
+
+/// The floor point under the root, given the scale: the mean horizontal residual.
+fn fit_root(trackers: &[TrackerPose; TrackerRole::COUNT], rest: &[Vec3; TrackerRole::COUNT], scale: f32) -> Vec3 {
+    let mean = trackers.iter().zip(rest).map(|(t, r)| t.pos_world - *r * scale).sum::<Vec3>() / TrackerRole::COUNT as f32;
+    Vec3::new(mean.x, 0.0, mean.z)
+}
+
+/// Least squares for `tracker = (x0, 0, z0) + scale * rest` over every tracker and axis.
+fn fit_scale_and_root(trackers: &[TrackerPose; TrackerRole::COUNT], rest: &[Vec3; TrackerRole::COUNT]) -> Result<(f32, Vec3), CalibrationError> {
+    // Unknowns (scale, x0, z0); rows: x = x0 + s rx, y = s ry, z = z0 + s rz.
+    let mut ata = Mat3::ZERO;
+    let mut atb = Vec3::ZERO;
+    for (t, r) in trackers.iter().zip(rest) {
+        for (row, b) in [(Vec3::new(r.x, 1.0, 0.0), t.pos_world.x), (Vec3::new(r.y, 0.0, 0.0), t.pos_world.y), (Vec3::new(r.z, 0.0, 1.0), t.pos_world.z)] {
+            ata += Mat3::from_cols(row * row.x, row * row.y, row * row.z);
+            atb += row * b;
+        }
+    }
+    if ata.determinant().abs() < 1e-9 {
+        return Err(CalibrationError::NotATPose("the trackers do not fix the body's size".into()));
+    }
+    let solution = ata.inverse() * atb;
+    let scale = solution.x;
+    if !(0.3..3.0).contains(&scale) {
+        return Err(CalibrationError::NotATPose(format!("implied body scale {scale:.2}")));
+    }
+    Ok((scale, Vec3::new(solution.y, 0.0, solution.z)))
+}
