@@ -7,6 +7,7 @@ mod cmd_eval;
 mod cmd_eval_hands;
 mod cmd_info;
 mod cmd_retarget;
+mod cmd_run_model;
 mod cmd_trackers;
 mod output;
 
@@ -34,6 +35,8 @@ enum Command {
     Info(cmd_info::Args),
     /// Report what tracksuit found: ONNX Runtime, the models, their versions.
     Doctor(cmd_doctor::Args),
+    /// Run a model on rows from a .npy file and write its output as .npy (parity checks).
+    RunModel(cmd_run_model::Args),
     /// Evaluate the body model on virtual trackers of a motion folder (MPJPE, MPJRE, jitter per delay).
     Eval(cmd_eval::Args),
     /// Evaluate the hand model against the mean-pose and flat-hand baselines.
@@ -52,6 +55,7 @@ fn main() -> ExitCode {
         Command::Retarget(args) => cmd_retarget::run(args),
         Command::Info(args) => cmd_info::run(args),
         Command::Doctor(args) => cmd_doctor::run(args),
+        Command::RunModel(args) => cmd_run_model::run(args),
         Command::Eval(args) => cmd_eval::run(args),
         Command::EvalHands(args) => cmd_eval_hands::run(args),
     };
