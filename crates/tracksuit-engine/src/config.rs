@@ -1,6 +1,7 @@
 //! [`EngineConfig`]: the engine's settings.
 
 use tracksuit_features::WINDOW_FRAMES;
+use tracksuit_ik::KneeDamping;
 
 use crate::EngineError;
 
@@ -13,6 +14,14 @@ pub struct EngineConfig {
     pub model_rate_hz: f64,
     /// Run the hand model (when one is loaded).
     pub hands: bool,
+    /// After the networks, re-solve the legs so the feet reach the ankle trackers (METHOD.md).
+    pub foot_ik: bool,
+    /// Also re-solve the arms so the hands reach the wrist trackers.
+    pub wrist_ik: bool,
+    /// How the foot IK damps the knee (METHOD.md eq. 4-6). `StraighteningOnly` (the default)
+    /// damps the knee only as it straightens, so the knee never snaps straight but may bend
+    /// freely toward a lower tracker; `Integral` applies eq. 4 to either direction.
+    pub knee_damping: KneeDamping,
     /// A tracker moving farther than this between two model frames is rejected as a glitch.
     pub max_jump_m: f32,
     /// How long a lost tracker's last pose is held (relative to the pelvis) before it is
@@ -22,7 +31,16 @@ pub struct EngineConfig {
 
 impl Default for EngineConfig {
     fn default() -> Self {
-        Self { delay: 1, model_rate_hz: 30.0, hands: true, max_jump_m: 0.5, hold_secs: 0.5 }
+        Self {
+            delay: 1,
+            model_rate_hz: 30.0,
+            hands: true,
+            foot_ik: true,
+            wrist_ik: false,
+            knee_damping: KneeDamping::StraighteningOnly,
+            max_jump_m: 0.5,
+            hold_secs: 0.5,
+        }
     }
 }
 

@@ -5,9 +5,14 @@ use tracksuit_infer::{BodyModel, HandModel, BODY_OUTPUT_SIZE, BODY_POSE_6D, HAND
 use tracksuit_math::{forward_kinematics, Pose, Skeleton};
 use tracksuit_trackers::{Resampler, ResamplerConfig, TrackerFrame, TrackerPose, TrackerRole, TrackerSample};
 
+use std::time::Instant;
+
+use tracksuit_ik::{IkOnly, JointTarget, LimbTargets};
+
 use crate::guard::TrackerGuard;
 use crate::history::PoseHistory;
-use crate::{Calibration, EngineConfig, EngineError, EngineFrame, EngineStats, SmoothDelay};
+use crate::limbs::Limbs;
+use crate::{Calibration, EngineConfig, EngineError, EngineFrame, EngineStats, SmoothDelay, StageTimes};
 
 /// The networks the engine runs.
 pub struct Models {
@@ -17,10 +22,19 @@ pub struct Models {
     pub hand: Option<HandModel>,
 }
 
+/// How the body is posed.
+enum Solver {
+    /// The paper's networks (body autoencoder, hand model), then IK.
+    Network(Models),
+    /// The IK-only baseline of the paper's Table 1.
+    IkOnly(Box<IkOnly>),
+}
+
 /// The per-frame pipeline of the paper.
 pub struct Engine {
-    models: Models,
+    solver: Solver,
     calibration: Calibration,
+    limbs: Limbs,
     skeleton: Skeleton,
     config: EngineConfig,
     body: PoseEncoding,
@@ -64,16 +78,30 @@ impl Engine {
 
     /// An engine posing `base` scaled by the calibration, mapping each tracker to its joint.
     pub fn with_calibration(models: Models, base: &Skeleton, calibration: Calibration, config: EngineConfig) -> Result<Self, EngineError> {
+        Self::build(Solver::Network(models), base, calibration, config)
+    }
+
+    /// The IK-only baseline behind the same API: every frame posed from `neutral` (e.g. the
+    /// training set's mean pose) by IK alone, at delay 1 (it has no window to look into).
+    pub fn ik_only(neutral: Pose, base: &Skeleton, calibration: Calibration, config: EngineConfig) -> Result<Self, EngineError> {
+        let skeleton = calibration.skeleton(base);
+        let ik = IkOnly::new(skeleton, neutral).map_err(|e| EngineError::Skeleton(e.to_string()))?;
+        Self::build(Solver::IkOnly(Box::new(ik)), base, calibration, config)
+    }
+
+    fn build(solver: Solver, base: &Skeleton, calibration: Calibration, config: EngineConfig) -> Result<Self, EngineError> {
         config.validate()?;
         let skeleton = calibration.skeleton(base);
+        let limbs = Limbs::of(&skeleton)?;
         let body = PoseEncoding::body(&skeleton).map_err(EngineError::Skeleton)?;
         let fingers = PoseEncoding::fingers(&skeleton).map_err(EngineError::Skeleton)?;
         let resampler_config = ResamplerConfig::new(config.model_rate_hz).with_max_gap_secs(RESAMPLER_MAX_GAP_SECS);
         let resampler = Resampler::with_config(resampler_config).map_err(|e| EngineError::Config(e.to_string()))?;
         let guard = TrackerGuard::new(rest_trackers_in_pelvis(&skeleton)?, config.max_jump_m, config.hold_secs);
         Ok(Self {
-            models,
+            solver,
             calibration,
+            limbs,
             skeleton,
             delay: SmoothDelay::new(config.delay),
             config,
@@ -142,6 +170,7 @@ impl Engine {
 
     /// Runs the whole pipeline for one resampled tracker frame.
     pub fn process(&mut self, frame: &TrackerFrame) -> Result<EngineFrame, EngineError> {
+        let started = Instant::now();
         let dt = (1.0 / self.config.model_rate_hz) as f32;
         let joints = self.calibration.joints_from_trackers(frame);
         let (poses, status) = self.guard.apply(&joints, dt, &mut self.stats);
@@ -149,19 +178,51 @@ impl Engine {
         self.window.push(&frame_features(&previous, &poses, dt));
         self.previous = Some(poses);
         self.history.push(frame.time_secs, poses);
-        self.window.write_to(&mut self.window_input);
-        self.models.body.run_into(&self.window_input[..], 1, &mut self.body_output)?;
-        let delay = self.delay.step();
-        let pose = self.pose_at_delay(delay)?;
-        self.stats.frames += 1;
-        let (shown_time_secs, _) = self.history.at(delay - 1.0).unwrap_or((frame.time_secs, poses));
+        let mut times = StageTimes { features_us: micros(started), ..StageTimes::default() };
+        let delay = match self.solver {
+            Solver::Network(_) => self.delay.step(),
+            Solver::IkOnly(_) => 1.0,
+        };
+        let (shown_time_secs, targets) = self.history.at(delay - 1.0).unwrap_or((frame.time_secs, poses));
+        let pose = self.solve(delay, &targets, &mut times)?;
+        let fk_started = Instant::now();
         let joints_world = forward_kinematics(&self.skeleton, &pose);
-        Ok(EngineFrame { time_secs: frame.time_secs, shown_time_secs, delay, pose, joints_world, trackers: status, stats: self.stats() })
+        times.fk_us = micros(fk_started);
+        times.frame_us = micros(started);
+        self.stats.frames += 1;
+        Ok(EngineFrame { time_secs: frame.time_secs, shown_time_secs, delay, pose, joints_world, trackers: status, stats: self.stats(), times })
+    }
+
+    /// The pose of the shown frame: networks then IK, or IK alone.
+    fn solve(&mut self, delay: f32, targets: &[TrackerPose; TrackerRole::COUNT], times: &mut StageTimes) -> Result<Pose, EngineError> {
+        if let Solver::IkOnly(ik) = &self.solver {
+            let ik_started = Instant::now();
+            let pose = ik.solve(&limb_targets(targets));
+            times.ik_us = micros(ik_started);
+            return Ok(pose);
+        }
+        let body_started = Instant::now();
+        self.window.write_to(&mut self.window_input);
+        if let Solver::Network(models) = &mut self.solver {
+            models.body.run_into(&self.window_input[..], 1, &mut self.body_output)?;
+        }
+        times.body_us = micros(body_started);
+        let mut pose = self.pose_at_delay(delay, targets)?;
+        let hands_started = Instant::now();
+        if self.config.hands {
+            let slot = (WINDOW_FRAMES as f32 - delay).round().clamp(0.0, (WINDOW_FRAMES - 1) as f32) as usize;
+            self.add_fingers(slot, &mut pose)?;
+        }
+        times.hands_us = micros(hands_started);
+        let ik_started = Instant::now();
+        self.limbs.apply(&self.skeleton, &mut pose, targets, &self.config);
+        times.ik_us = micros(ik_started);
+        Ok(pose)
     }
 
     /// The body pose of the window slot `delay` frames from its end (fractional: slerped),
-    /// with the fingers and the root from the pelvis tracker of that frame.
-    fn pose_at_delay(&mut self, delay: f32) -> Result<Pose, EngineError> {
+    /// with the root from the pelvis tracker of that frame.
+    fn pose_at_delay(&self, delay: f32, targets: &[TrackerPose; TrackerRole::COUNT]) -> Result<Pose, EngineError> {
         let slot = (WINDOW_FRAMES as f32 - delay).clamp(0.0, (WINDOW_FRAMES - 1) as f32);
         let lower = slot.floor() as usize;
         let t = slot - lower as f32;
@@ -175,13 +236,9 @@ impl Engine {
                 pose.rot_local[j] = pose.rot_local[j].slerp(next.rot_local[j], t).normalize();
             }
         }
-        let (_, trackers) = self.history.at(delay - 1.0).unwrap_or_default();
-        let pelvis = trackers[TrackerRole::Pelvis.index()];
+        let pelvis = targets[TrackerRole::Pelvis.index()];
         pose.root_pos_world = pelvis.pos_world;
         pose.rot_local[0] = pelvis.rot_world;
-        if self.config.hands {
-            self.add_fingers(slot.round() as usize, &mut pose)?;
-        }
         Ok(pose)
     }
 
@@ -191,7 +248,7 @@ impl Engine {
 
     /// Runs the hand model on the decoded window around `slot` (edge frames reused).
     fn add_fingers(&mut self, slot: usize, pose: &mut Pose) -> Result<(), EngineError> {
-        let Some(hand) = self.models.hand.as_mut() else { return Ok(()) };
+        let Solver::Network(Models { hand: Some(hand), .. }) = &mut self.solver else { return Ok(()) };
         let frames = [slot.saturating_sub(1), slot, (slot + 1).min(WINDOW_FRAMES - 1)];
         for (k, s) in frames.iter().enumerate() {
             let src = &self.body_output[s * BODY_POSE_6D..(s + 1) * BODY_POSE_6D];
@@ -200,5 +257,25 @@ impl Engine {
         hand.run_into(&self.hand_input, 1, &mut self.hand_output)?;
         self.fingers.decode(&self.hand_output, pose);
         Ok(())
+    }
+}
+
+fn micros(since: Instant) -> f32 {
+    since.elapsed().as_secs_f32() * 1e6
+}
+
+/// The six joint poses as IK targets.
+pub(crate) fn limb_targets(poses: &[TrackerPose; TrackerRole::COUNT]) -> LimbTargets {
+    let t = |role: TrackerRole| {
+        let p = poses[role.index()];
+        JointTarget::new(p.pos_world, p.rot_world)
+    };
+    LimbTargets {
+        head: t(TrackerRole::Head),
+        pelvis: t(TrackerRole::Pelvis),
+        left_wrist: t(TrackerRole::LeftWrist),
+        right_wrist: t(TrackerRole::RightWrist),
+        left_ankle: t(TrackerRole::LeftAnkle),
+        right_ankle: t(TrackerRole::RightAnkle),
     }
 }

@@ -34,6 +34,23 @@ pub struct EngineStats {
     pub relocks: u64,
 }
 
+/// Time spent in each stage of one frame, microseconds.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StageTimes {
+    /// Calibration, tracker guard and the 90 features.
+    pub features_us: f32,
+    /// The body model (window copy and inference).
+    pub body_us: f32,
+    /// The hand model.
+    pub hands_us: f32,
+    /// The IK pass (or the whole IK-only solve).
+    pub ik_us: f32,
+    /// Forward kinematics of the output pose.
+    pub fk_us: f32,
+    /// The whole frame.
+    pub frame_us: f32,
+}
+
 /// One output frame.
 #[derive(Debug, Clone)]
 pub struct EngineFrame {
@@ -51,4 +68,6 @@ pub struct EngineFrame {
     pub trackers: [TrackerStatus; TrackerRole::COUNT],
     /// Repair counts so far.
     pub stats: EngineStats,
+    /// Time spent in each stage.
+    pub times: StageTimes,
 }

@@ -15,6 +15,7 @@ mod error;
 mod frame;
 mod guard;
 mod history;
+mod limbs;
 
 pub use history::PoseHistory;
 
@@ -23,5 +24,5 @@ pub use config::EngineConfig;
 pub use delay::SmoothDelay;
 pub use engine::{Engine, Models};
 pub use error::EngineError;
-pub use frame::{EngineFrame, EngineStats, TrackerStatus};
+pub use frame::{EngineFrame, EngineStats, StageTimes, TrackerStatus};
 pub use guard::TrackerGuard;
