@@ -1,5 +1,6 @@
-//! `tracksuit eval --data DIR --model body.onnx`: the body model on virtual trackers of a
-//! motion folder, per delay (MPJPE, MPJRE, jitter); writes `metrics.json` and `report.md`.
+//! `tracksuit eval --data DIR`: the IK-only baseline, the model, and the model with IK on
+//! virtual trackers of a motion folder, per delay; writes `metrics.json`, `report.md` (the
+//! paper's Tables 1 and 2) and `figure5.svg` (tracker-to-joint distance per delay).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -7,9 +8,13 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use tracksuit_eval::{evaluate_body, BodyEvalOptions, BodyReport, TrackerCondition};
+use tracksuit_engine::EngineConfig;
+use tracksuit_eval::{evaluate_body, mean_pose, BodyEvalOptions, BodyReport, TrackerCondition};
+use tracksuit_ik::KneeDamping;
 use tracksuit_infer::{BodyModel, ModelOptions};
 use tracksuit_mocap::bvh_files;
+
+use crate::report_svg::{line_chart, Series};
 
 /// Arguments of `tracksuit eval`.
 #[derive(clap::Args)]
@@ -21,18 +26,28 @@ pub struct Args {
     #[arg(long, default_value = "models/body.onnx")]
     model: PathBuf,
     /// Delays to report: a list (`1,5`) or a range (`1..10`).
-    #[arg(long, default_value = "1,5")]
+    #[arg(long, default_value = "1..10")]
     delays: String,
-    /// Tracker condition: `exact` (at the joints) or `noisy` (5 mm / 1 deg noise, 1 cm / 3 deg offsets).
+    /// Tracker condition: `noisy` (5 mm / 1 deg noise, 1 cm / 3 deg per-clip offsets) or `exact`.
     #[arg(long, default_value = "noisy")]
     trackers: String,
     /// Seed of the noisy condition.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Training folder whose mean pose is the IK-only baseline's neutral pose
+    /// (default: the `train` folder beside DATA, if there is one).
+    #[arg(long)]
+    neutral_from: Option<PathBuf>,
+    /// Also pin the hands to the wrist trackers in `model_ik`.
+    #[arg(long)]
+    wrist_ik: bool,
+    /// Knee damping of the foot IK: `straightening` (default), `integral` (eq. 4 both ways) or `off`.
+    #[arg(long, default_value = "straightening")]
+    knee_damping: String,
     /// ONNX Runtime intra-op threads.
     #[arg(long, default_value_t = 2)]
     threads: usize,
-    /// Folder for metrics.json and report.md (default: print only).
+    /// Folder for metrics.json, report.md and figure5.svg (default: print only).
     #[arg(long)]
     out: Option<PathBuf>,
 }
@@ -48,53 +63,128 @@ pub fn parse_delays(text: &str) -> Result<Vec<usize>> {
     text.split(',').map(parse).collect()
 }
 
+fn knee_damping(name: &str) -> Result<KneeDamping> {
+    match name {
+        "straightening" => Ok(KneeDamping::StraighteningOnly),
+        "integral" => Ok(KneeDamping::Integral),
+        "off" => Ok(KneeDamping::Off),
+        other => anyhow::bail!("--knee-damping must be straightening, integral or off, got {other:?}"),
+    }
+}
+
 fn bar(len: usize) -> ProgressBar {
     let bar = ProgressBar::new(len as u64);
     bar.set_style(
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} clips ({eta} left)")
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} clips ({eta} left) {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     bar
+}
+
+fn neutral_folder(args: &Args) -> Option<PathBuf> {
+    args.neutral_from.clone().or_else(|| {
+        let sibling = args.data.parent()?.join("train");
+        (sibling.is_dir() && sibling != args.data).then_some(sibling)
+    })
 }
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<ExitCode> {
     let condition = TrackerCondition::from_name(&args.trackers)
         .with_context(|| format!("--trackers must be exact or noisy, got {:?}", args.trackers))?;
-    let options = BodyEvalOptions { delays: parse_delays(&args.delays)?, condition, seed: args.seed, fps: 30.0 };
     let files = bvh_files(&args.data);
     anyhow::ensure!(!files.is_empty(), "no .bvh files in {}", args.data.display());
-    let mut model = BodyModel::load(&args.model, &ModelOptions { intra_threads: args.threads, ..ModelOptions::default() })?;
+    let neutral_dir = neutral_folder(&args);
+    let neutral = match &neutral_dir {
+        Some(dir) => {
+            eprintln!("IK-only neutral pose: the mean pose of {}", dir.display());
+            Some(mean_pose(&bvh_files(dir), 30.0)?)
+        }
+        None => {
+            eprintln!("no training folder for the IK-only neutral pose (--neutral-from): ik_only is left out");
+            None
+        }
+    };
+    let ik = EngineConfig { wrist_ik: args.wrist_ik, knee_damping: knee_damping(&args.knee_damping)?, ..EngineConfig::default() };
+    let options = BodyEvalOptions { delays: parse_delays(&args.delays)?, condition, seed: args.seed, fps: 30.0, ik, neutral };
+    let mut model = BodyModel::load(&args.model, &ModelOptions { intra_threads: args.threads })?;
     let progress = bar(files.len());
     let report = evaluate_body(&mut model, &files, &options, &mut || progress.inc(1))?;
     progress.finish_and_clear();
-    let markdown = markdown(&report, &args.model, &args.data);
+    let markdown = markdown(&report, &args, neutral_dir.as_deref());
     println!("{markdown}");
     if let Some(out) = &args.out {
-        write_outputs(out, &report, &markdown, &args.model, &args.data)?;
+        write_outputs(out, &report, &markdown, &args)?;
     }
     Ok(ExitCode::SUCCESS)
 }
 
-fn markdown(report: &BodyReport, model: &Path, data: &Path) -> String {
+fn markdown(report: &BodyReport, args: &Args, neutral: Option<&Path>) -> String {
     let mut text = format!(
-        "# Body model evaluation\n\nmodel `{}`, data `{}`, trackers `{}`, {} clips, {} frames at {} fps\n\n| delay | MPJPE (cm) | MPJRE (deg, geodesic) | jitter (10^2 m/s^3) | data jitter |\n| --- | --- | --- | --- | --- |\n",
-        model.display(), data.display(), report.trackers, report.clips, report.frames, report.fps
+        "# Evaluation\n\nmodel `{}`, data `{}`, trackers `{}` (seed {}), {} clips, {} frames per delay at {} fps; IK-only neutral pose: {}; model_ik: foot IK ({} knee damping){}.\n\n",
+        args.model.display(),
+        args.data.display(),
+        report.trackers,
+        args.seed,
+        report.clips,
+        report.frames,
+        report.fps,
+        neutral.map_or("none".to_string(), |p| format!("mean of `{}`", p.display())),
+        args.knee_damping,
+        if args.wrist_ik { " and wrist IK" } else { "" }
     );
-    for d in &report.delays {
-        text.push_str(&format!("| {} | {:.2} | {:.2} | {:.4} | {:.4} |\n", d.delay, d.mpjpe_cm, d.mpjre_deg, d.jitter, d.data_jitter));
+    text += "## Table 1: accuracy and smoothness\n\nMPJPE and MPJRE over the 21 body joints (MPJRE: geodesic angle of the local rotation error); jitter in 10^2 m/s^3.\n\n| method | delay | MPJPE (cm) | MPJRE (deg) | jitter | tracker-to-joint (cm) |\n| --- | --- | --- | --- | --- | --- |\n";
+    for (method, delays) in &report.methods {
+        for (delay, m) in delays {
+            text += &format!("| {method} | {delay} | {:.2} | {:.2} | {:.4} | {:.2} |\n", m.mpjpe_cm, m.mpjre_deg, m.jitter, m.tracker_dist_cm);
+        }
     }
+    text += &format!("| motion data | | | | {:.4} | |\n\n", report.data.jitter);
+    text += "## Table 2: foot skating (cm per frame)\n\n| method | delay | FS1 (H = 25 cm) | FS2 (contact from the data) |\n| --- | --- | --- | --- |\n";
+    for (method, delays) in &report.methods {
+        for (delay, m) in delays {
+            text += &format!("| {method} | {delay} | {:.4} | {:.4} |\n", m.fs1, m.fs2);
+        }
+    }
+    text += &format!("| motion data | | {:.4} | {:.4} |\n\n", report.data.fs1, report.data.fs2);
+    text += "## Figure 5: mean distance between the live trackers and their joints, per delay\n\n![figure 5](figure5.svg)\n";
     if !report.skipped.is_empty() {
-        text.push_str(&format!("\n{} files skipped (listed in metrics.json)\n", report.skipped.len()));
+        text += &format!("\n{} files skipped (listed in metrics.json)\n", report.skipped.len());
     }
     text
 }
 
-fn write_outputs(out: &Path, report: &BodyReport, markdown: &str, model: &Path, data: &Path) -> Result<()> {
+fn figure5(report: &BodyReport) -> String {
+    let colours = [("ik_only", "#888888"), ("model", "#d62728"), ("model_ik", "#1f77b4")];
+    let series: Vec<Series<'_>> = colours
+        .iter()
+        .filter_map(|(name, colour)| {
+            let delays = report.methods.get(*name)?;
+            Some(Series { name, colour, points: delays.iter().map(|(d, m)| (*d as f64, m.tracker_dist_cm)).collect() })
+        })
+        .collect();
+    line_chart("Tracker-to-joint distance per delay", "delay (frames)", "distance (cm)", &series)
+}
+
+fn write_outputs(out: &Path, report: &BodyReport, markdown: &str, args: &Args) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    let json = serde_json::json!({ "model": model.display().to_string(), "data": data.display().to_string(), "report": report });
+    let json = serde_json::json!({
+        "model": args.model.display().to_string(),
+        "data": args.data.display().to_string(),
+        "seed": args.seed,
+        "knee_damping": args.knee_damping,
+        "wrist_ik": args.wrist_ik,
+        "trackers": report.trackers,
+        "clips": report.clips,
+        "frames": report.frames,
+        "fps": report.fps,
+        "methods": report.methods,
+        "data_metrics": report.data,
+        "skipped": report.skipped,
+    });
     tracksuit_fs::write_atomically(&out.join("metrics.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
     tracksuit_fs::write_atomically(&out.join("report.md"), markdown.as_bytes())?;
+    tracksuit_fs::write_atomically(&out.join("figure5.svg"), figure5(report).as_bytes())?;
     Ok(())
 }
 

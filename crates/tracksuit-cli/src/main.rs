@@ -10,6 +10,7 @@ mod cmd_retarget;
 mod cmd_run_model;
 mod cmd_trackers;
 mod output;
+mod report_svg;
 
 use std::process::ExitCode;
 
@@ -37,7 +38,7 @@ enum Command {
     Doctor(cmd_doctor::Args),
     /// Run a model on rows from a .npy file and write its output as .npy (parity checks).
     RunModel(cmd_run_model::Args),
-    /// Evaluate the body model on virtual trackers of a motion folder (MPJPE, MPJRE, jitter per delay).
+    /// Evaluate IK only, the model and the model with IK on virtual trackers of a motion folder, per delay.
     Eval(cmd_eval::Args),
     /// Evaluate the hand model against the mean-pose and flat-hand baselines.
     EvalHands(cmd_eval_hands::Args),

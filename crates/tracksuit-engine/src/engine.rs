@@ -265,7 +265,7 @@ fn micros(since: Instant) -> f32 {
 }
 
 /// The six joint poses as IK targets.
-pub(crate) fn limb_targets(poses: &[TrackerPose; TrackerRole::COUNT]) -> LimbTargets {
+pub fn limb_targets(poses: &[TrackerPose; TrackerRole::COUNT]) -> LimbTargets {
     let t = |role: TrackerRole| {
         let p = poses[role.index()];
         JointTarget::new(p.pos_world, p.rot_world)

@@ -17,12 +17,14 @@ mod guard;
 mod history;
 mod limbs;
 
+pub use limbs::Limbs;
+
 pub use history::PoseHistory;
 
 pub use calibration::{Calibration, CalibrationError, CalibrationOptions, CALIBRATION_VERSION};
 pub use config::EngineConfig;
 pub use delay::SmoothDelay;
-pub use engine::{Engine, Models};
+pub use engine::{limb_targets, Engine, Models};
 pub use error::EngineError;
 pub use frame::{EngineFrame, EngineStats, StageTimes, TrackerStatus};
 pub use guard::TrackerGuard;

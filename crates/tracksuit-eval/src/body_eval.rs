@@ -1,21 +1,27 @@
-//! [`evaluate_body`]: the body model on virtual trackers of motion capture, per delay.
+//! [`evaluate_body`]: the reconstruction methods on virtual trackers of motion capture, per delay.
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use rand::rngs::StdRng;
 use rand::SeedableRng;
 use serde::Serialize;
 
+use tracksuit_engine::{limb_targets, EngineConfig, Limbs};
 use tracksuit_features::{PoseEncoding, WINDOW_FRAMES};
+use tracksuit_ik::IkOnly;
 use tracksuit_infer::BodyModel;
-use tracksuit_math::{character, forward_kinematics, JointTransform};
-use tracksuit_metrics::{jitter, mpjpe_cm, mpjre_deg};
-use tracksuit_mocap::virtual_trackers::tracker_frames;
+use tracksuit_math::{character, forward_kinematics, JointTransform, Pose};
+use tracksuit_metrics::{foot_skating, jitter, mpjpe_cm, mpjre_deg};
+use tracksuit_mocap::virtual_trackers::{tracked_joint_indices, tracker_frames};
 use tracksuit_mocap::{load_clip, Clip};
-use tracksuit_trackers::TrackerRole;
+use tracksuit_trackers::{TrackerFrame, TrackerPose, TrackerRole};
 
-use crate::windows::{model_windows, pose_from_window};
+use crate::windows::{model_windows, pose_from_window, ModelWindows};
 use crate::{EvalError, TrackerCondition};
+
+/// The methods compared, as named in `metrics.json`.
+pub const METHODS: [&str; 3] = ["ik_only", "model", "model_ik"];
 
 /// What to evaluate.
 #[derive(Debug, Clone)]
@@ -28,52 +34,145 @@ pub struct BodyEvalOptions {
     pub seed: u64,
     /// Model frame rate.
     pub fps: f32,
+    /// The IK pass of `model_ik` (foot IK always; wrist IK and the knee damping as set).
+    pub ik: EngineConfig,
+    /// The neutral pose of the IK-only baseline (local rotations; the training set's mean).
+    pub neutral: Option<Pose>,
 }
 
-/// Metrics of one delay, means over every evaluated frame and body joint.
+/// Metrics of one method at one delay, means over every evaluated frame.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct BodyMetrics {
-    /// Delay in frames.
-    pub delay: usize,
     /// Mean per-joint position error of the 21 body joints, cm.
     pub mpjpe_cm: f64,
     /// Mean geodesic local rotation error of the 21 body joints, degrees.
     pub mpjre_deg: f64,
-    /// Mean jerk of the reconstructed body joints, 10^2 m/s^3.
+    /// Mean jerk of the body joints, 10^2 m/s^3.
     pub jitter: f64,
-    /// Mean jerk of the ground truth over the same frames, 10^2 m/s^3.
-    pub data_jitter: f64,
+    /// Foot skating FS1 (eq. 7, H = 25 cm), cm per frame.
+    pub fs1: f64,
+    /// Foot skating FS2 (contact from the ground truth), cm per frame.
+    pub fs2: f64,
+    /// Mean distance between the live trackers and the matching joints of the shown pose, cm.
+    pub tracker_dist_cm: f64,
 }
 
-/// The evaluation of one model on one folder.
+/// The motion data's own jitter and foot skating over the evaluated frames.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct DataMetrics {
+    /// Mean jerk of the ground truth, 10^2 m/s^3.
+    pub jitter: f64,
+    /// FS1 of the ground truth, cm per frame.
+    pub fs1: f64,
+    /// FS2 of the ground truth, cm per frame.
+    pub fs2: f64,
+}
+
+/// The evaluation of every method on one folder.
 #[derive(Debug, Clone, Serialize)]
 pub struct BodyReport {
     /// Tracker condition name.
     pub trackers: &'static str,
     /// Clips evaluated.
     pub clips: usize,
-    /// Frames evaluated per delay (the same frames for every delay).
+    /// Frames evaluated per delay (the same frames for every delay and method).
     pub frames: usize,
     /// Frame rate of the evaluation.
     pub fps: f32,
-    /// One entry per delay.
-    pub delays: Vec<BodyMetrics>,
+    /// Per method (`ik_only`, `model`, `model_ik`), per delay: the metrics. `ik_only` has no
+    /// window, so its numbers are the same at every delay.
+    pub methods: BTreeMap<String, BTreeMap<usize, BodyMetrics>>,
+    /// The data's own jitter and foot skating.
+    pub data: DataMetrics,
     /// Files skipped, with the reason.
     pub skipped: Vec<(PathBuf, String)>,
 }
 
-/// Running frame-weighted sums of one delay.
+/// Frame-weighted running sums of one method at one delay.
 #[derive(Default, Clone)]
 struct Sums {
-    mpjpe: f64,
-    mpjre: f64,
-    jitter: f64,
-    data_jitter: f64,
-    frames: usize,
-    jitter_frames: usize,
+    m: BodyMetrics,
+    frames: f64,
+    jerk_frames: f64,
 }
 
-/// Evaluates `model` on every `.bvh` of `files`, calling `on_file` after each.
+impl Sums {
+    fn add(&mut self, m: &BodyMetrics, frames: usize) {
+        let (n, nj) = (frames as f64, frames.saturating_sub(3) as f64);
+        self.m.mpjpe_cm += m.mpjpe_cm * n;
+        self.m.mpjre_deg += m.mpjre_deg * n;
+        self.m.fs1 += m.fs1 * n;
+        self.m.fs2 += m.fs2 * n;
+        self.m.tracker_dist_cm += m.tracker_dist_cm * n;
+        self.m.jitter += m.jitter * nj;
+        self.frames += n;
+        self.jerk_frames += nj;
+    }
+
+    fn mean(&self) -> BodyMetrics {
+        let (n, nj) = (self.frames.max(1.0), self.jerk_frames.max(1.0));
+        BodyMetrics {
+            mpjpe_cm: self.m.mpjpe_cm / n,
+            mpjre_deg: self.m.mpjre_deg / n,
+            jitter: self.m.jitter / nj,
+            fs1: self.m.fs1 / n,
+            fs2: self.m.fs2 / n,
+            tracker_dist_cm: self.m.tracker_dist_cm / n,
+        }
+    }
+}
+
+/// One clip prepared for scoring.
+struct Scored<'a> {
+    clip: &'a Clip,
+    trackers: Vec<TrackerFrame>,
+    truth: Vec<Vec<JointTransform>>,
+    truth_rot: Vec<Vec<glam::Quat>>,
+    first: usize,
+    joints: Vec<usize>,
+    feet: Vec<usize>,
+    tracked: [usize; TrackerRole::COUNT],
+    fps: f64,
+}
+
+impl Scored<'_> {
+    /// Metrics of `poses` (frames `first..`), shown `delay` frames late.
+    fn score(&self, poses: &[Pose], delay: usize) -> BodyMetrics {
+        let pred: Vec<Vec<JointTransform>> = poses.iter().map(|p| forward_kinematics(&self.clip.skeleton, p)).collect();
+        let rot: Vec<Vec<glam::Quat>> = poses.iter().map(|p| p.rot_local.clone()).collect();
+        let fs = foot_skating(&pred, &self.truth, &self.feet);
+        BodyMetrics {
+            mpjpe_cm: mpjpe_cm(&pred, &self.truth, &self.joints),
+            mpjre_deg: mpjre_deg(&rot, &self.truth_rot, &self.joints),
+            jitter: jitter(&pred, &self.joints, self.fps),
+            fs1: fs.fs1_cm,
+            fs2: fs.fs2_cm,
+            tracker_dist_cm: self.tracker_distance(&pred, delay),
+        }
+    }
+
+    /// Mean distance from each live tracker (at the newest frame) to its joint in the shown pose.
+    fn tracker_distance(&self, pred: &[Vec<JointTransform>], delay: usize) -> f64 {
+        let mut sum = 0.0;
+        let mut count = 0usize;
+        for (k, joints) in pred.iter().enumerate() {
+            let Some(live) = self.trackers.get(self.first + k + delay - 1) else { continue };
+            for (role, &j) in TrackerRole::ALL.iter().zip(&self.tracked) {
+                if let (Some(t), Some(joint)) = (live.poses[role.index()], joints.get(j)) {
+                    sum += f64::from((t.pos_world - joint.pos_world).length()) * 100.0;
+                    count += 1;
+                }
+            }
+        }
+        if count == 0 { 0.0 } else { sum / count as f64 }
+    }
+
+    fn targets(&self, f: usize) -> [TrackerPose; TrackerRole::COUNT] {
+        std::array::from_fn(|k| self.trackers[f].poses[k].unwrap_or_default())
+    }
+}
+
+/// Evaluates the methods on every `.bvh` of `files`, calling `on_file` after each.
 pub fn evaluate_body(
     model: &mut BodyModel,
     files: &[PathBuf],
@@ -83,68 +182,117 @@ pub fn evaluate_body(
     if options.delays.is_empty() || options.delays.iter().any(|d| !(1..=WINDOW_FRAMES).contains(d)) {
         return Err(EvalError::Input(format!("delays must be in 1..={WINDOW_FRAMES}")));
     }
-    let mut sums = vec![Sums::default(); options.delays.len()];
+    let mut sums: BTreeMap<(usize, usize), Sums> = BTreeMap::new();
+    let mut data = Sums::default();
     let (mut clips, mut skipped) = (0, Vec::new());
     for (index, path) in files.iter().enumerate() {
         match load_clip(path) {
-            Ok(clip) => {
-                if evaluate_clip(model, &clip.resampled(options.fps), index, options, &mut sums)? {
-                    clips += 1;
-                } else {
-                    skipped.push((path.clone(), "too short for every delay".to_string()));
-                }
-            }
+            Ok(clip) => match evaluate_clip(model, &clip.resampled(options.fps), index, options, &mut sums, &mut data)? {
+                true => clips += 1,
+                false => skipped.push((path.clone(), "too short for every delay".to_string())),
+            },
             Err(e) => skipped.push((path.clone(), e.to_string())),
         }
         on_file();
     }
-    let frames = sums.first().map_or(0, |s| s.frames);
-    let delays = options.delays.iter().zip(&sums).map(|(d, s)| finish(*d, s)).collect();
-    Ok(BodyReport { trackers: options.condition.name(), clips, frames, fps: options.fps, delays, skipped })
+    let mut methods: BTreeMap<String, BTreeMap<usize, BodyMetrics>> = BTreeMap::new();
+    for ((method, delay), s) in &sums {
+        methods.entry(METHODS[*method].to_string()).or_default().insert(*delay, s.mean());
+    }
+    let d = data.mean();
+    let data = DataMetrics { jitter: d.jitter, fs1: d.fs1, fs2: d.fs2 };
+    Ok(BodyReport { trackers: options.condition.name(), clips, frames: data_frames(&sums), fps: options.fps, methods, data, skipped })
 }
 
-fn finish(delay: usize, s: &Sums) -> BodyMetrics {
-    let n = s.frames.max(1) as f64;
-    let nj = s.jitter_frames.max(1) as f64;
-    BodyMetrics { delay, mpjpe_cm: s.mpjpe / n, mpjre_deg: s.mpjre / n, jitter: s.jitter / nj, data_jitter: s.data_jitter / nj }
+fn data_frames(sums: &BTreeMap<(usize, usize), Sums>) -> usize {
+    sums.values().next().map_or(0, |s| s.frames as usize)
 }
 
 /// Adds one clip to the sums; false when it is too short to evaluate.
-fn evaluate_clip(model: &mut BodyModel, clip: &Clip, index: usize, options: &BodyEvalOptions, sums: &mut [Sums]) -> Result<bool, EvalError> {
+fn evaluate_clip(
+    model: &mut BodyModel,
+    clip: &Clip,
+    index: usize,
+    options: &BodyEvalOptions,
+    sums: &mut BTreeMap<(usize, usize), Sums>,
+    data: &mut Sums,
+) -> Result<bool, EvalError> {
     let mut rng = StdRng::seed_from_u64(options.seed ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
     let vt = options.condition.options(&mut rng);
     let trackers = tracker_frames(clip, options.fps, &vt, &mut rng).map_err(|j| EvalError::Input(format!("no tracked joint {j}")))?;
     let max_delay = options.delays.iter().copied().max().unwrap_or(1);
-    // Frames every delay can show: a full window ends at the frame, and one ends max_delay - 1 later.
     let first = WINDOW_FRAMES;
-    let last = trackers.len().min(clip.len()).saturating_sub(max_delay);
+    let last = trackers.len().min(clip.len()).saturating_sub(max_delay - 1);
     if last < first + 4 {
         return Ok(false);
     }
-    let windows = model_windows(model, &trackers, options.fps)?;
+    let scored = prepare(clip, trackers, first, last, options.fps)?;
+    let n = last - first;
+    data.add(&data_metrics(&scored), n);
+    let windows = model_windows(model, &scored.trackers, options.fps)?;
     let body = PoseEncoding::body(&clip.skeleton).map_err(|j| EvalError::Input(format!("no body joint {j}")))?;
-    let joints = character::indices_of(&clip.skeleton, &character::BODY_JOINTS).map_err(EvalError::Input)?;
-    let truth_poses = &clip.poses[first..last];
-    let truth: Vec<Vec<JointTransform>> = truth_poses.iter().map(|p| forward_kinematics(&clip.skeleton, p)).collect();
-    let truth_rot: Vec<_> = truth_poses.iter().map(|p| p.rot_local.clone()).collect();
-    let pelvis = TrackerRole::Pelvis.index();
-    for (delay, sum) in options.delays.iter().zip(sums.iter_mut()) {
-        let mut poses = Vec::with_capacity(last - first);
-        for f in first..last {
-            let out = windows.body_6d(f, *delay).ok_or_else(|| EvalError::Input(format!("no window for frame {f}")))?;
-            let pelvis_pose = trackers[f].poses[pelvis].unwrap_or_default();
-            poses.push(pose_from_window(&clip.skeleton, &body, out, &pelvis_pose));
+    let limbs = Limbs::of(&clip.skeleton).map_err(|e| EvalError::Input(e.to_string()))?;
+    let ik_only = match &options.neutral {
+        Some(neutral) => {
+            let ik = IkOnly::new(clip.skeleton.clone(), neutral.clone()).map_err(|e| EvalError::Input(e.to_string()))?;
+            let poses: Vec<Pose> = (first..last).map(|f| ik.solve(&limb_targets(&scored.targets(f)))).collect();
+            Some(poses)
         }
-        let pred: Vec<Vec<JointTransform>> = poses.iter().map(|p| forward_kinematics(&clip.skeleton, p)).collect();
-        let pred_rot: Vec<_> = poses.into_iter().map(|p| p.rot_local).collect();
-        let n = truth.len();
-        sum.mpjpe += mpjpe_cm(&pred, &truth, &joints) * n as f64;
-        sum.mpjre += mpjre_deg(&pred_rot, &truth_rot, &joints) * n as f64;
-        let nj = n.saturating_sub(3);
-        sum.jitter += jitter(&pred, &joints, f64::from(options.fps)) * nj as f64;
-        sum.data_jitter += jitter(&truth, &joints, f64::from(options.fps)) * nj as f64;
-        sum.frames += n;
-        sum.jitter_frames += nj;
+        None => None,
+    };
+    for &delay in &options.delays {
+        let model_poses = model_poses(&scored, &windows, &body, delay, first, last)?;
+        let mut ik_config = options.ik.clone();
+        ik_config.foot_ik = true;
+        let model_ik: Vec<Pose> = model_poses
+            .iter()
+            .zip(first..last)
+            .map(|(p, f)| {
+                let mut pose = p.clone();
+                limbs.apply(&clip.skeleton, &mut pose, &scored.targets(f), &ik_config);
+                pose
+            })
+            .collect();
+        sums.entry((1, delay)).or_default().add(&scored.score(&model_poses, delay), n);
+        sums.entry((2, delay)).or_default().add(&scored.score(&model_ik, delay), n);
+        if let Some(poses) = &ik_only {
+            // IK alone poses the live frame: it has no delay, whatever the others show.
+            sums.entry((0, delay)).or_default().add(&scored.score(poses, 1), n);
+        }
     }
     Ok(true)
+}
+
+fn prepare(clip: &Clip, trackers: Vec<TrackerFrame>, first: usize, last: usize, fps: f32) -> Result<Scored<'_>, EvalError> {
+    let joints = character::indices_of(&clip.skeleton, &character::BODY_JOINTS).map_err(EvalError::Input)?;
+    let feet = character::indices_of(&clip.skeleton, &["left_toes", "right_toes"]).map_err(EvalError::Input)?;
+    let tracked = tracked_joint_indices(&clip.skeleton).map_err(EvalError::Input)?;
+    let truth_poses = &clip.poses[first..last];
+    Ok(Scored {
+        clip,
+        trackers,
+        truth: truth_poses.iter().map(|p| forward_kinematics(&clip.skeleton, p)).collect(),
+        truth_rot: truth_poses.iter().map(|p| p.rot_local.clone()).collect(),
+        first,
+        joints,
+        feet,
+        tracked,
+        fps: f64::from(fps),
+    })
+}
+
+fn data_metrics(s: &Scored<'_>) -> BodyMetrics {
+    let fs = foot_skating(&s.truth, &s.truth, &s.feet);
+    BodyMetrics { jitter: jitter(&s.truth, &s.joints, s.fps), fs1: fs.fs1_cm, fs2: fs.fs2_cm, ..BodyMetrics::default() }
+}
+
+/// The body model's poses of frames `first..last` at `delay`.
+fn model_poses(s: &Scored<'_>, windows: &ModelWindows, body: &PoseEncoding, delay: usize, first: usize, last: usize) -> Result<Vec<Pose>, EvalError> {
+    (first..last)
+        .map(|f| {
+            let out = windows.body_6d(f, delay).ok_or_else(|| EvalError::Input(format!("no window for frame {f}")))?;
+            let pelvis = s.trackers[f].poses[TrackerRole::Pelvis.index()].unwrap_or_default();
+            Ok(pose_from_window(&s.clip.skeleton, body, out, &pelvis))
+        })
+        .collect()
 }

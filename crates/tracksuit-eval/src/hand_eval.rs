@@ -6,12 +6,12 @@ use serde::Serialize;
 
 use tracksuit_features::PoseEncoding;
 use tracksuit_infer::HandModel;
-use tracksuit_math::rotation::{quat_from_rot6d, rot6d_from_quat};
+use tracksuit_math::rotation::rot6d_from_quat;
 use tracksuit_math::{character, forward_kinematics, JointTransform, Pose};
 use tracksuit_metrics::{mpjre_deg, relative_position_error_cm};
 use tracksuit_mocap::{load_clip, Clip};
 
-use crate::EvalError;
+use crate::{mean_pose, EvalError};
 
 /// Errors of one method.
 #[derive(Debug, Clone, Default, Serialize)]
@@ -45,29 +45,13 @@ fn encodings(clip: &Clip) -> Result<(PoseEncoding, PoseEncoding), EvalError> {
     Ok((body, fingers))
 }
 
-/// The mean finger pose of `files` (the mean 6D vector per joint, orthonormalised), as 6D.
+/// The mean finger pose of `files` (see [`mean_pose`]) as the hand model's 6D output.
 pub fn mean_finger_pose(files: &[PathBuf], fps: f32) -> Result<Vec<f32>, EvalError> {
-    let mut sum: Vec<f64> = Vec::new();
-    let mut count = 0usize;
-    for path in files {
-        let clip = load_clip(path)?.resampled(fps);
-        let (_, fingers) = encodings(&clip)?;
-        let mut row = vec![0.0; fingers.len()];
-        sum.resize(fingers.len(), 0.0);
-        for pose in &clip.poses {
-            fingers.encode(pose, &mut row);
-            sum.iter_mut().zip(&row).for_each(|(s, v)| *s += f64::from(*v));
-            count += 1;
-        }
-    }
-    if count == 0 {
-        return Err(EvalError::Input("no frames to average the finger pose over".into()));
-    }
-    let mean: Vec<f32> = sum.iter().map(|s| (s / count as f64) as f32).collect();
-    Ok(mean
-        .chunks_exact(6)
-        .flat_map(|c| rot6d_from_quat(quat_from_rot6d(&[c[0], c[1], c[2], c[3], c[4], c[5]])))
-        .collect())
+    let pose = mean_pose(files, fps)?;
+    let fingers = PoseEncoding::fingers(&tracksuit_math::character::skeleton()).map_err(|j| EvalError::Input(format!("no finger joint {j}")))?;
+    let mut out = vec![0.0; fingers.len()];
+    fingers.encode(&pose, &mut out);
+    Ok(out)
 }
 
 /// Running sums of one method.

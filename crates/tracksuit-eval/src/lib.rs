@@ -10,10 +10,12 @@ mod body_eval;
 mod condition;
 mod error;
 mod hand_eval;
+mod mean_pose;
 mod windows;
 
-pub use body_eval::{evaluate_body, BodyEvalOptions, BodyMetrics, BodyReport};
+pub use body_eval::{evaluate_body, BodyEvalOptions, BodyMetrics, BodyReport, DataMetrics, METHODS};
 pub use condition::TrackerCondition;
 pub use error::EvalError;
+pub use mean_pose::mean_pose;
 pub use hand_eval::{evaluate_hands, mean_finger_pose, HandMetrics, HandReport};
 pub use windows::{model_windows, pose_from_window, ModelWindows};
