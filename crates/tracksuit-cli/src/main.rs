@@ -1,6 +1,7 @@
 //! `tracksuit`: full-body motion from six trackers. This binary is a thin layer over the
 //! library crates; each subcommand lives in its own module.
 
+mod cmd_bench;
 mod cmd_dataset;
 mod cmd_doctor;
 mod cmd_eval;
@@ -36,6 +37,8 @@ enum Command {
     Info(cmd_info::Args),
     /// Report what tracksuit found: ONNX Runtime, the models, their versions.
     Doctor(cmd_doctor::Args),
+    /// Time the engine per stage and per frame (p50/p99 microseconds, JSON).
+    Bench(cmd_bench::Args),
     /// Run a model on rows from a .npy file and write its output as .npy (parity checks).
     RunModel(cmd_run_model::Args),
     /// Evaluate IK only, the model and the model with IK on virtual trackers of a motion folder, per delay.
@@ -57,6 +60,7 @@ fn main() -> ExitCode {
         Command::Info(args) => cmd_info::run(args),
         Command::Doctor(args) => cmd_doctor::run(args),
         Command::RunModel(args) => cmd_run_model::run(args),
+        Command::Bench(args) => cmd_bench::run(args),
         Command::Eval(args) => cmd_eval::run(args),
         Command::EvalHands(args) => cmd_eval_hands::run(args),
     };
