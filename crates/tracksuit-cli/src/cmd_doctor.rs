@@ -25,8 +25,8 @@ fn report_model(path: &Path) -> bool {
     match OnnxModel::load(path, &ModelOptions::default()) {
         Ok(model) => {
             let meta = model.metadata();
-            let config = meta.get("config").map_or("?", String::as_str);
-            let date = meta.get("date").or_else(|| meta.get("trained")).map_or("?", String::as_str);
+            let config = meta.get("tracksuit.config").map_or("?", String::as_str);
+            let date = meta.get("tracksuit.created").map_or("?", String::as_str);
             let size_mb = std::fs::metadata(path).map(|m| m.len() as f64 / 1e6).unwrap_or(0.0);
             println!("  {:<18} ok: {} ({size_mb:.1} MB, config {config}, trained {date})", file_name(path), model.signature());
             true
