@@ -97,8 +97,10 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let neutral_dir = neutral_folder(&args);
     let neutral = match &neutral_dir {
         Some(dir) => {
-            eprintln!("IK-only neutral pose: the mean pose of {}", dir.display());
-            Some(mean_pose(&bvh_files(dir), 30.0)?)
+            let train = bvh_files(dir);
+            anyhow::ensure!(!train.is_empty(), "no .bvh files in {} (--neutral-from)", dir.display());
+            eprintln!("IK-only neutral pose: the mean pose of {} ({} files)", dir.display(), train.len());
+            Some(mean_pose(&train, 30.0)?)
         }
         None => {
             eprintln!("no training folder for the IK-only neutral pose (--neutral-from): ik_only is left out");
