@@ -17,8 +17,8 @@ pub struct Args {
     /// Frames to time (the tracker log is looped, shifted in time).
     #[arg(long, default_value_t = 3000)]
     frames: usize,
-    /// Body model.
-    #[arg(long, default_value = "models/body.onnx")]
+    /// Body model (the default is the int8 fast path of models/body.onnx).
+    #[arg(long, default_value = "models/body_int8.onnx")]
     model: PathBuf,
     /// Hand model.
     #[arg(long, default_value = "models/hand.onnx")]

@@ -22,8 +22,8 @@ pub struct Args {
     /// Folder of BVH motion (e.g. $TRACKSUIT_DATA/bandai-namco/test).
     #[arg(long)]
     data: PathBuf,
-    /// Body model (ONNX).
-    #[arg(long, default_value = "models/body.onnx")]
+    /// Body model (ONNX; the default is the int8 fast path of models/body.onnx).
+    #[arg(long, default_value = "models/body_int8.onnx")]
     model: PathBuf,
     /// Delays to report: a list (`1,5`) or a range (`1..10`).
     #[arg(long, default_value = "1..10")]

@@ -21,7 +21,7 @@ fn fixture_run(
     output: &Path,
 ) -> Result<FixtureCheck, InferError> {
     let options = ModelOptions::default();
-    if name == "hand" {
+    if name.starts_with("hand") {
         fixture_check(HandModel::load(path, &options)?.model(), input, output)
     } else {
         fixture_check(BodyModel::load(path, &options)?.model(), input, output)
@@ -72,4 +72,14 @@ fn hand_matches_fixtures() {
 #[test]
 fn body_paper_matches_fixtures() {
     parity("body_paper");
+}
+
+#[test]
+fn hand_paper_matches_fixtures() {
+    parity("hand_paper");
+}
+
+#[test]
+fn body_int8_matches_fixtures() {
+    parity("body_int8");
 }

@@ -1,0 +1,97 @@
+"""Shapes and sizes of the paper networks, and the 6D / FK helpers."""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from tracksuit_train.config import DEFAULTS, TRAINING_DIR, load_config
+from tracksuit_train.data import choose_val_files
+from tracksuit_train.kinematics import BodyFK, rot6d_to_matrix
+from tracksuit_train.models import BodyAutoencoder, HandNet, build_model, count_parameters
+
+CONFIGS = TRAINING_DIR / "configs"
+
+# 900->1024, 3x(1024+900)->..., ->300 ; 300->512, (512+300)->512 x2, (512+300)->1200
+PAPER_BODY_PARAMS = (900 * 1024 + 1024) + 2 * (1924 * 1024 + 1024) + (1924 * 300 + 300) + (300 * 512 + 512) + 2 * (812 * 512 + 512) + (812 * 1200 + 1200)
+PAPER_HAND_PARAMS = (360 * 64 + 64) + 2 * (64 * 64 + 64) + (64 * 180 + 180)
+
+
+def test_paper_body_parameter_count():
+    cfg = load_config(CONFIGS / "body_paper.toml")
+    model = build_model(cfg)
+    assert count_parameters(model) == PAPER_BODY_PARAMS == 7_404_748
+
+
+def test_paper_body_concatenation_layout():
+    m = BodyAutoencoder()
+    assert [l.in_features for l in m.encoder] == [900, 1924, 1924, 1924]
+    assert [l.out_features for l in m.encoder] == [1024, 1024, 1024, 300]
+    assert [l.in_features for l in m.decoder] == [300, 812, 812, 812]
+    assert [l.out_features for l in m.decoder] == [512, 512, 512, 1200]
+
+
+def test_body_shapes_and_raw_io():
+    m = BodyAutoencoder(input_mean=np.full(90, 2.0), input_std=np.full(90, 3.0), target_mean=np.full(120, 0.5), target_std=np.full(120, 4.0)).eval()
+    x = torch.randn(3, 900)
+    y = m(x)
+    assert y.shape == (3, 10, 120)
+    assert m.forward_normalised(x.reshape(3, 10, 90)).shape == (3, 1200)
+    torch.testing.assert_close(m.normalise_targets(y), m.forward_normalised(x), rtol=1e-5, atol=1e-5)
+
+
+def test_paper_hand_parameter_count_and_shapes():
+    cfg = load_config(CONFIGS / "hand_paper.toml")
+    model = build_model(cfg)
+    assert isinstance(model, HandNet)
+    assert count_parameters(model) == PAPER_HAND_PARAMS == 43_124
+    assert model.eval()(torch.randn(4, 360)).shape == (4, 180)
+
+
+@pytest.mark.parametrize("name", sorted(p.stem for p in CONFIGS.glob("*.toml")))
+def test_every_config_loads_and_builds(name):
+    cfg = load_config(CONFIGS / f"{name}.toml")
+    assert cfg["kind"] in ("body", "hand")
+    assert cfg["export"]["opset"] == 17
+    build_model(cfg)
+
+
+def test_paper_config_matches_paper_sizes():
+    m = load_config(CONFIGS / "body_paper.toml")["model"]
+    assert (m["window"], m["encoder_layers"], m["encoder_hidden"], m["latent"], m["decoder_layers"], m["decoder_hidden"], m["dropout"]) == (10, 4, 1024, 300, 4, 512, 0.0)
+    t = load_config(CONFIGS / "body_paper.toml")["train"]
+    assert t["fk_weight"] == 0.0
+    d = load_config(CONFIGS / "body_paper.toml")["data"]
+    assert (d["copies"], d["noise_mm"], d["noise_deg"], d["offset_mm"], d["offset_deg"]) == (1, 0.0, 0.0, 0.0, 0.0)
+
+
+def test_rot6d_identity_and_orthonormal():
+    eye6 = torch.tensor([1.0, 0, 0, 0, 1, 0])
+    torch.testing.assert_close(rot6d_to_matrix(eye6), torch.eye(3))
+    r = rot6d_to_matrix(torch.randn(50, 6))
+    torch.testing.assert_close(r.transpose(-1, -2) @ r, torch.eye(3).expand(50, 3, 3), atol=1e-5, rtol=0)
+    assert torch.allclose(torch.linalg.det(r), torch.ones(50), atol=1e-5)
+
+
+def test_fk_identity_pose_adds_offsets():
+    skeleton = {
+        "joints": ["pelvis", "spine", "head", "leg"],
+        "parents": [-1, 0, 1, 0],
+        "body_joints": ["pelvis", "spine", "head", "leg"],
+        "body_target_joints": ["spine", "head", "leg"],
+    }
+    fk = BodyFK(skeleton)
+    pose = torch.tensor([1.0, 0, 0, 0, 1, 0]).repeat(1, 2, 3)  # [1, 2 frames, 18]
+    offsets = torch.tensor([[[0, 1.0, 0], [0, 0.1, 0], [0, 0.2, 0], [0.1, -0.1, 0]]])
+    pos = fk.positions(pose, offsets)
+    torch.testing.assert_close(pos[0, 1], torch.tensor([[0, 0.1, 0], [0, 0.3, 0], [0.1, -0.1, 0]]))
+
+
+def test_val_split_is_by_file_and_stable():
+    files = [f"clip_{i:04d}.bvh" for i in range(200)]
+    a = choose_val_files(files, 0.05, 1234)
+    assert len(a) == 10
+    assert a == choose_val_files(list(reversed(files)) + files, 0.05, 1234)
+    assert choose_val_files(["only.bvh"], 0.05, 1) == set()

@@ -1,0 +1,116 @@
+"""End to end on the shipped sample motion: build a dataset with the tracksuit binary, train tiny
+body (with the FK loss) and hand configs for a few steps, export ONNX, check onnxruntime == PyTorch."""
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from tracksuit_train.build import BinaryUnavailable, build_dataset, tracksuit_binary
+from tracksuit_train.config import REPO_DIR, TRAINING_DIR, load_config
+from tracksuit_train.export import export_model, fixture_inputs, onnx_max_diff
+from tracksuit_train.train import load_checkpoint, train
+
+SAMPLE = REPO_DIR / "assets" / "samples" / "procedural_walk.bvh"
+
+TINY = """
+name = "{name}"
+kind = "{kind}"
+seed = 0
+threads = 1
+[data]
+dataset = "{ds}"
+body = ["{bvh}"]
+hands = ["{bvh}"]
+val_fraction = 0.5
+[model]
+encoder_hidden = 32
+latent = 8
+decoder_hidden = 16
+hand_hidden = 16
+[train]
+epochs = 2
+batch_size = 32
+samples_per_epoch = 96
+max_steps = 5
+fk_weight = {fk}
+val_batch_size = 64
+[output]
+dir = "{out}"
+[export]
+path = "{out}/{name}.onnx"
+fixture_name = ""
+"""
+
+
+@pytest.fixture(scope="module")
+def tiny_dataset(tmp_path_factory):
+    try:
+        binary = tracksuit_binary()
+    except BinaryUnavailable as e:
+        pytest.skip(f"tracksuit binary unavailable: {e} (set TRACKSUIT_BIN or install cargo)")
+    except subprocess.CalledProcessError as e:
+        pytest.skip(f"cargo build of the tracksuit binary failed: {e}")
+    root = tmp_path_factory.mktemp("smoke")
+    bvh = root / "bvh"
+    bvh.mkdir()
+    # two copies so the by-clip validation split has a clip on each side
+    shutil.copyfile(SAMPLE, bvh / "walk_a.bvh")
+    shutil.copyfile(SAMPLE, bvh / "walk_b.bvh")
+    return root, bvh, binary
+
+
+def _config(root: Path, bvh: Path, kind: str, fk: float) -> dict:
+    name = f"tiny_{kind}"
+    text = TINY.format(name=name, kind=kind, ds=root / "ds", bvh=bvh, out=root / name, fk=fk)
+    path = root / f"{name}.toml"
+    path.write_text(text)
+    return load_config(path)
+
+
+def test_build_train_export_body_and_hand(tiny_dataset):
+    root, bvh, binary = tiny_dataset
+    body = _config(root, bvh, "body", fk=1.0)
+    ds = build_dataset(body, binary=binary)
+    manifest = json.loads((ds / "manifest.json").read_text())
+    assert manifest["counts"]["body_windows"] > 0 and manifest["counts"]["hand_samples"] > 0
+    for cfg in (body, _config(root, bvh, "hand", fk=0.0)):
+        summary = train(cfg, quiet=True)
+        assert summary["info"]["total_steps"] == 5
+        assert summary["info"]["val_samples"] > 0 and summary["info"]["train_samples"] > 0
+        assert np.isfinite(summary["final_train_loss"]) and np.isfinite(summary["final_val_loss"])
+        out = Path(cfg["output"]["dir"])
+        assert (out / "log.csv").read_text().count("\n") == 1 + summary["epochs"]
+        assert json.loads((out / "log.json").read_text())["epochs"]
+        report = export_model(cfg, fixtures=False)
+        assert report["max_abs_diff_vs_torch"] <= 1e-5
+        onnx_path = Path(report["onnx"])
+        assert onnx_path.exists() and not list(onnx_path.parent.glob("*.data"))
+        # independent check on another batch size, against the PyTorch checkpoint
+        model, _ = load_checkpoint(out / "model.pt")
+        x = fixture_inputs(model, 5, seed=3)
+        with torch.no_grad():
+            expected = model(torch.from_numpy(x)).numpy()
+        assert onnx_max_diff(onnx_path, x, expected) <= 1e-5
+        # and through the Rust side (tracksuit-infer, the engine's path)
+        np.save(root / "rust_in.npy", x)
+        subprocess.run([str(binary), "run-model", "--model", str(onnx_path), "--input", str(root / "rust_in.npy"), "--output", str(root / "rust_out.npy")], check=True, capture_output=True)
+        rust = np.load(root / "rust_out.npy")
+        assert rust.shape == expected.shape
+        assert np.abs(rust - expected).max() <= 1e-4
+
+
+def test_cli_entry_points_run(tiny_dataset):
+    root, bvh, binary = tiny_dataset
+    cfg = _config(root, bvh, "hand", fk=0.0)
+    path = root / "tiny_hand.toml"
+    env = {"PYTHONPATH": str(TRAINING_DIR), "TRACKSUIT_BIN": str(binary), "PATH": "/usr/bin:/bin"}
+    for mod, extra in (("build", ["--out", str(root / "ds_cli")]), ("train", ["--dataset", str(root / "ds_cli"), "--max-steps", "2"]), ("export", [])):
+        proc = subprocess.run([sys.executable, "-m", f"tracksuit_train.{mod}", "--config", str(path), *extra], capture_output=True, text=True, env=env, cwd=TRAINING_DIR)
+        assert proc.returncode == 0, proc.stderr[-2000:]
+    assert Path(cfg["export"]["path"]).exists()

@@ -1,0 +1,135 @@
+"""Run configuration: TOML files under ``training/configs`` read with the stdlib ``tomllib``.
+
+Paths in a config may use ``~``, ``$VAR``/``${VAR}`` and ``$TRACKSUIT_DATA`` (default
+``~/.cache/tracksuit-data``). Relative ``export.path`` values are resolved against the repository
+root (the folder above ``training/``), every other relative path against the current directory.
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+import tomllib
+from pathlib import Path
+from typing import Any
+
+TRAINING_DIR = Path(__file__).resolve().parent.parent
+REPO_DIR = TRAINING_DIR.parent
+
+DEFAULTS: dict[str, Any] = {
+    "name": "",
+    "kind": "body",  # "body" | "hand"
+    "seed": 0,
+    "threads": 2,
+    "data": {
+        "dataset": "",  # folder built by `tracksuit dataset`
+        "body": [],
+        "hands": [],
+        "fps": 30.0,
+        "stride": 1,
+        "copies": 1,
+        "noise_mm": 0.0,
+        "noise_deg": 0.0,
+        "offset_mm": 0.0,
+        "offset_deg": 0.0,
+        "seed": 0,
+        "val_fraction": 0.05,
+        "val_seed": 1234,
+        # Extra datasets (folders) whose held-out clips are also scored after training,
+        # e.g. the noise-augmented set for the paper baseline.
+        "extra_val": [],
+    },
+    "model": {
+        "window": 10,
+        "frame_features": 90,
+        "pose_features": 120,
+        "encoder_layers": 4,
+        "encoder_hidden": 1024,
+        "latent": 300,
+        "decoder_layers": 4,
+        "decoder_hidden": 512,
+        "dropout": 0.0,
+        # hand model
+        "context_frames": 3,
+        "hand_layers": 4,
+        "hand_hidden": 64,
+        "finger_features": 180,
+    },
+    "train": {
+        "epochs": 10,
+        "batch_size": 512,
+        "samples_per_epoch": 0,  # 0 = all training samples every epoch
+        "max_steps": 0,  # 0 = no limit (the smoke test sets a few)
+        "lr": 1e-3,
+        "lr_min": 1e-5,
+        "schedule": "cosine",  # "cosine" | "constant"
+        "weight_decay": 0.0,
+        "optimizer": "adamw",  # "adamw" | "adam"
+        "fk_weight": 0.0,  # weight of the forward-kinematics position loss (metres^2 -> cm^2)
+        "val_batch_size": 4096,
+        "max_val_samples": 0,  # 0 = every held-out sample
+    },
+    "output": {
+        "dir": "/tmp/train-runs/{name}",
+    },
+    "export": {
+        "path": "",  # e.g. "models/body.onnx"; empty = <output.dir>/model.onnx
+        "also": [],  # extra copies, e.g. ["models/body.onnx"]
+        "opset": 17,
+        "fixture_name": "",  # models/fixtures/<fixture_name>_{input,output}.npy; empty = no fixtures
+        "fixture_rows": 8,
+        "fixture_seed": 7,
+    },
+}
+
+
+def _merge(base: dict, over: dict) -> dict:
+    out = copy.deepcopy(base)
+    for key, value in over.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def expand_path(value: str) -> Path:
+    """Expand ``~`` and environment variables (with a default for ``TRACKSUIT_DATA``)."""
+    env = dict(os.environ)
+    env.setdefault("TRACKSUIT_DATA", str(Path.home() / ".cache" / "tracksuit-data"))
+    text = str(value)
+    for key in sorted(env, key=len, reverse=True):
+        text = text.replace("${" + key + "}", env[key]).replace("$" + key, env[key])
+    return Path(os.path.expanduser(text))
+
+
+def load_config(path: str | Path, overrides: dict | None = None) -> dict:
+    """Read a TOML config, fill the defaults, apply ``overrides`` and expand the paths."""
+    path = Path(path)
+    with open(path, "rb") as f:
+        raw = tomllib.load(f)
+    cfg = _merge(DEFAULTS, raw)
+    if overrides:
+        cfg = _merge(cfg, overrides)
+    if not cfg["name"]:
+        cfg["name"] = path.stem
+    cfg["config_path"] = str(path.resolve())
+    return resolve_paths(cfg)
+
+
+def resolve_paths(cfg: dict) -> dict:
+    data = cfg["data"]
+    data["dataset"] = str(expand_path(data["dataset"])) if data["dataset"] else ""
+    data["body"] = [str(expand_path(p)) for p in data["body"]]
+    data["hands"] = [str(expand_path(p)) for p in data["hands"]]
+    data["extra_val"] = [str(expand_path(p)) for p in data["extra_val"]]
+    cfg["output"]["dir"] = str(expand_path(cfg["output"]["dir"].format(name=cfg["name"])))
+    exp = cfg["export"]
+    exp["path"] = str(_repo_path(exp["path"])) if exp["path"] else str(Path(cfg["output"]["dir"]) / "model.onnx")
+    exp["also"] = [str(_repo_path(p)) for p in exp["also"]]
+    return cfg
+
+
+def _repo_path(value: str) -> Path:
+    p = expand_path(value)
+    return p if p.is_absolute() else REPO_DIR / p

@@ -1,0 +1,97 @@
+"""Reading a dataset folder built by ``tracksuit dataset`` (docs/dataset.md) and splitting it.
+
+The validation split holds out ~``val_fraction`` of the TRAIN clips, chosen by *file name*
+(seeded), so every copy of an augmented clip lands on the same side and two datasets built from
+the same folders (exact trackers vs. noise/offset copies) hold out the same clips. The test split
+is never read here.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+
+@dataclass
+class Split:
+    inputs: np.ndarray  # [N, ...] float32 raw
+    targets: np.ndarray  # [N, ...] float32 raw
+    clip: np.ndarray  # [N] int32 clip index (manifest order)
+    train_idx: np.ndarray  # indices into the arrays
+    val_idx: np.ndarray
+    val_clip_files: list[str]
+    stats: dict  # input_mean, input_std, target_mean, target_std
+    manifest: dict
+    clip_offsets: np.ndarray | None = None  # [C, J, 3] (body only)
+
+
+def read_manifest(dataset: str | Path) -> dict:
+    with open(Path(dataset) / "manifest.json") as f:
+        return json.load(f)
+
+
+def read_skeleton(dataset: str | Path) -> dict:
+    with open(Path(dataset) / "skeleton.json") as f:
+        return json.load(f)
+
+
+def choose_val_files(files: list[str], fraction: float, seed: int) -> set[str]:
+    """Seeded choice of ~``fraction`` of the distinct clip file names (at least one if any)."""
+    names = sorted(set(files))
+    if fraction <= 0 or len(names) < 2:
+        return set()
+    count = min(len(names) - 1, max(1, int(round(fraction * len(names)))))
+    rng = np.random.default_rng(seed)
+    picked = rng.choice(len(names), size=count, replace=False)
+    return {names[i] for i in picked}
+
+
+def load_split(dataset: str | Path, kind: str, val_fraction: float, val_seed: int, mmap: bool = False) -> Split:
+    """Load the ``kind`` ('body' or 'hand') arrays of a dataset and split them by clip file."""
+    ds = Path(dataset)
+    if not (ds / "manifest.json").exists():
+        raise FileNotFoundError(f"{ds} is not a tracksuit dataset (no manifest.json); run `python -m tracksuit_train.build`")
+    manifest = read_manifest(ds)
+    mode = "r" if mmap else None
+    if kind == "body":
+        inputs = np.load(ds / "body_inputs.npy", mmap_mode=mode)
+        targets = np.load(ds / "body_targets.npy", mmap_mode=mode)
+        clip = np.load(ds / "body_window_clip.npy")
+        clips = manifest["body_clips"]
+        prefix = "body"
+        offsets = np.load(ds / "body_clip_offsets.npy")
+    elif kind == "hand":
+        inputs = np.load(ds / "hand_inputs.npy", mmap_mode=mode)
+        targets = np.load(ds / "hand_targets.npy", mmap_mode=mode)
+        clip = np.load(ds / "hand_sample_clip.npy")
+        clips = manifest["hand_clips"]
+        prefix = "hand"
+        offsets = None
+    else:
+        raise ValueError(f"unknown kind {kind!r}")
+    if len(inputs) != len(targets) or len(inputs) != len(clip):
+        raise ValueError(f"{ds}: {prefix} arrays disagree in length")
+    files = [c["file"] for c in clips]
+    val_files = choose_val_files(files, val_fraction, val_seed)
+    clip_is_val = np.array([f in val_files for f in files], dtype=bool)
+    is_val = clip_is_val[clip] if len(clip) else np.zeros(0, dtype=bool)
+    stats = {
+        "input_mean": np.load(ds / f"{prefix}_input_mean.npy"),
+        "input_std": np.load(ds / f"{prefix}_input_std.npy"),
+        "target_mean": np.load(ds / f"{prefix}_target_mean.npy"),
+        "target_std": np.load(ds / f"{prefix}_target_std.npy"),
+    }
+    return Split(
+        inputs=inputs,
+        targets=targets,
+        clip=clip,
+        train_idx=np.flatnonzero(~is_val),
+        val_idx=np.flatnonzero(is_val),
+        val_clip_files=sorted(val_files),
+        stats=stats,
+        manifest=manifest,
+        clip_offsets=offsets,
+    )

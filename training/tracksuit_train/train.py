@@ -1,0 +1,312 @@
+"""Train the body autoencoder or the hand network from a config.
+
+    python -m tracksuit_train.train --config configs/body_paper.toml [--max-steps N] [--out DIR]
+
+Writes to the run's output dir (``output.dir``): ``log.csv`` and ``log.json`` (train and
+validation loss per epoch), ``model.pt`` (the weights of the best validation epoch, with the
+config, the statistics and the training info) and ``last.pt``, and ``summary.json``.
+Losses are MSE on normalised targets (eq. 2 / eq. 3), plus ``fk_weight`` x the FK-position MSE
+(metres^2) when that is set.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import random
+import sys
+import time
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from .config import load_config
+from .data import Split, load_split, read_skeleton
+from .kinematics import BodyFK, as_tensor
+from .models import build_model, count_parameters
+
+
+def seed_everything(seed: int) -> None:
+    random.seed(seed)
+    np.random.seed(seed)
+    torch.manual_seed(seed)
+
+
+def _batch(split: Split, idx: np.ndarray) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    idx = np.sort(idx)
+    x = as_tensor(split.inputs[idx])
+    y = as_tensor(split.targets[idx])
+    c = torch.from_numpy(split.clip[idx].astype(np.int64))
+    return x, y, c
+
+
+class LossFn:
+    """MSE on normalised targets, optionally plus a weighted FK-position MSE (body only)."""
+
+    def __init__(self, cfg: dict, model, split: Split, dataset: str):
+        self.model = model
+        self.fk_weight = float(cfg["train"]["fk_weight"]) if cfg["kind"] == "body" else 0.0
+        self.fk = None
+        if self.fk_weight > 0:
+            self.fk = BodyFK(read_skeleton(dataset))
+            self.offsets = as_tensor(split.clip_offsets)
+
+    def __call__(self, x, y, c) -> tuple[torch.Tensor, dict]:
+        pred = self.model.forward_normalised(x)
+        target = self.model.normalise_targets(y)
+        mse = torch.mean((pred - target) ** 2)
+        parts = {"mse": float(mse.detach())}
+        loss = mse
+        if self.fk is not None:
+            frames = self.model.out_frames
+            pred_raw = (pred * self.model.target_std + self.model.target_mean).reshape(len(x), frames, -1)
+            off = self.offsets[c]
+            fk_pred = self.fk.positions(pred_raw, off)
+            with torch.no_grad():
+                fk_true = self.fk.positions(y.reshape(len(x), frames, -1), off)
+            fk = torch.mean(torch.sum((fk_pred - fk_true) ** 2, dim=-1))
+            parts["fk_m2"] = float(fk.detach())
+            loss = loss + self.fk_weight * fk
+        parts["loss"] = float(loss.detach())
+        return loss, parts
+
+
+@torch.no_grad()
+def evaluate(model, split: Split, idx: np.ndarray, batch_size: int, loss_fn: LossFn | None = None) -> dict:
+    """Mean normalised MSE (and raw 6D MSE, FK error when a loss_fn with FK is given) over ``idx``."""
+    model.eval()
+    total = {"mse": 0.0, "raw_mse": 0.0}
+    count = 0
+    for start in range(0, len(idx), batch_size):
+        x, y, c = _batch(split, idx[start : start + batch_size])
+        pred = model.forward_normalised(x)
+        n = len(x)
+        sq = (pred - model.normalise_targets(y)) ** 2
+        total["mse"] += float(torch.mean(sq)) * n
+        if getattr(model, "out_frames", 1) > 1:
+            per = sq.reshape(n, model.out_frames, -1).mean(dim=(0, 2)) * n
+            total["mse_per_frame"] = per if "mse_per_frame" not in total else total["mse_per_frame"] + per
+        raw = pred * model.target_std + model.target_mean
+        total["raw_mse"] += float(torch.mean((raw - y.reshape(n, -1)) ** 2)) * n
+        if loss_fn is not None and loss_fn.fk is not None:
+            frames = model.out_frames
+            off = loss_fn.offsets[c]
+            d = loss_fn.fk.positions(raw.reshape(n, frames, -1), off) - loss_fn.fk.positions(y.reshape(n, frames, -1), off)
+            total["mpjpe_cm"] = total.get("mpjpe_cm", 0.0) + float(d.norm(dim=-1).mean()) * 100 * n
+        count += n
+    model.train()
+    out = {k: v / max(count, 1) for k, v in total.items()}
+    if "mse_per_frame" in out:  # oldest frame first; the newest (delay d = 1) is the last
+        out["mse_per_frame"] = [round(float(v), 6) for v in out["mse_per_frame"]]
+    return out
+
+
+def _lr_at(cfg: dict, step: int, total_steps: int) -> float:
+    t = cfg["train"]
+    if t["schedule"] == "constant" or total_steps <= 1:
+        return t["lr"]
+    frac = min(1.0, step / (total_steps - 1))
+    return t["lr_min"] + 0.5 * (t["lr"] - t["lr_min"]) * (1 + math.cos(math.pi * frac))
+
+
+def _val_subset(idx: np.ndarray, limit: int, seed: int) -> np.ndarray:
+    if limit and len(idx) > limit:
+        return np.sort(np.random.default_rng(seed).choice(idx, size=limit, replace=False))
+    return idx
+
+
+def train(cfg: dict, quiet: bool = False) -> dict:
+    """Run the training described by ``cfg``; returns the summary (also written to disk)."""
+    torch.set_num_threads(int(cfg["threads"]))
+    seed_everything(int(cfg["seed"]))
+    out = Path(cfg["output"]["dir"])
+    out.mkdir(parents=True, exist_ok=True)
+    data = cfg["data"]
+    t = cfg["train"]
+    started = time.time()
+    split = load_split(data["dataset"], cfg["kind"], data["val_fraction"], data["val_seed"])
+    load_secs = time.time() - started
+    model = build_model(cfg, split.stats)
+    n_params = count_parameters(model)
+    loss_fn = LossFn(cfg, model, split, data["dataset"])
+    if t["optimizer"] == "adam":
+        opt = torch.optim.Adam(model.parameters(), lr=t["lr"], weight_decay=t["weight_decay"])
+    else:
+        opt = torch.optim.AdamW(model.parameters(), lr=t["lr"], weight_decay=t["weight_decay"])
+    bs = int(t["batch_size"])
+    per_epoch = int(t["samples_per_epoch"]) or len(split.train_idx)
+    per_epoch = min(per_epoch, len(split.train_idx))
+    steps_per_epoch = max(1, per_epoch // bs) if per_epoch >= bs else 1
+    total_steps = steps_per_epoch * int(t["epochs"])
+    if t["max_steps"]:
+        total_steps = min(total_steps, int(t["max_steps"]))
+    val_idx = _val_subset(split.val_idx, int(t["max_val_samples"]), int(cfg["seed"]))
+    rng = np.random.default_rng(int(cfg["seed"]))
+    log: list[dict] = []
+    csv_path = out / "log.csv"
+    fields = ["epoch", "step", "samples_seen", "lr", "train_loss", "train_mse", "train_fk_m2", "val_loss", "val_mse", "val_raw_mse", "val_mpjpe_cm", "epoch_secs", "samples_per_sec"]
+    with open(csv_path, "w", newline="") as f:
+        csv.DictWriter(f, fieldnames=fields).writeheader()
+    info = {
+        "config": cfg["name"],
+        "kind": cfg["kind"],
+        "dataset": data["dataset"],
+        "dataset_counts": split.manifest.get("counts", {}),
+        "dataset_options": split.manifest.get("options", {}),
+        "train_samples": int(len(split.train_idx)),
+        "val_samples": int(len(split.val_idx)),
+        "val_clips": len(split.val_clip_files),
+        "parameters": n_params,
+        "samples_per_epoch": steps_per_epoch * bs,
+        "steps_per_epoch": steps_per_epoch,
+        "total_steps": total_steps,
+        "batch_size": bs,
+        "seed": int(cfg["seed"]),
+        "threads": int(cfg["threads"]),
+        "torch": torch.__version__,
+        "load_secs": round(load_secs, 1),
+    }
+    (out / "val_clips.json").write_text(json.dumps(split.val_clip_files, indent=0))
+    if not quiet:
+        print(json.dumps(info, indent=1), file=sys.stderr)
+    model.train()
+    step = 0
+    best = math.inf
+    seen = 0
+    epoch = 0
+    bar = tqdm(total=total_steps, desc=cfg["name"], unit="step", disable=quiet, dynamic_ncols=True, mininterval=2.0)
+    train_started = time.time()
+    while step < total_steps:
+        epoch += 1
+        ep_start = time.time()
+        order = rng.permutation(split.train_idx)[: steps_per_epoch * bs] if per_epoch >= bs else rng.permutation(split.train_idx)
+        sums: dict[str, float] = {}
+        n_batches = 0
+        for b in range(steps_per_epoch):
+            if step >= total_steps:
+                break
+            idx = order[b * bs : (b + 1) * bs]
+            x, y, c = _batch(split, idx)
+            lr = _lr_at(cfg, step, total_steps)
+            for g in opt.param_groups:
+                g["lr"] = lr
+            loss, parts = loss_fn(x, y, c)
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            opt.step()
+            step += 1
+            seen += len(idx)
+            n_batches += 1
+            for k, v in parts.items():
+                sums[k] = sums.get(k, 0.0) + v
+            bar.update(1)
+            if step % 20 == 0:
+                bar.set_postfix(loss=f"{parts['loss']:.4f}", lr=f"{lr:.1e}")
+        ep_secs = time.time() - ep_start
+        val = evaluate(model, split, val_idx, int(t["val_batch_size"]), loss_fn) if len(val_idx) else {}
+        val_loss = val.get("mse", float("nan"))
+        # the selection criterion is the normalised MSE (comparable across configs, FK or not)
+        row = {
+            "epoch": epoch,
+            "step": step,
+            "samples_seen": seen,
+            "lr": lr,
+            "train_loss": sums.get("loss", 0.0) / max(n_batches, 1),
+            "train_mse": sums.get("mse", 0.0) / max(n_batches, 1),
+            "train_fk_m2": sums.get("fk_m2", float("nan")) / max(n_batches, 1),
+            "val_loss": val_loss,
+            "val_mse": val.get("mse", float("nan")),
+            "val_raw_mse": val.get("raw_mse", float("nan")),
+            "val_mpjpe_cm": val.get("mpjpe_cm", float("nan")),
+            "epoch_secs": round(ep_secs, 1),
+            "samples_per_sec": round(n_batches * bs / max(ep_secs, 1e-9), 1),
+        }
+        log.append(row)
+        with open(csv_path, "a", newline="") as f:
+            csv.DictWriter(f, fieldnames=fields).writerow(row)
+        (out / "log.json").write_text(json.dumps({"info": info, "epochs": log}, indent=1))
+        if not quiet:
+            tqdm.write(f"[{cfg['name']}] epoch {epoch}: train {row['train_loss']:.5f}  val {val_loss:.5f}  ({ep_secs:.0f} s, {row['samples_per_sec']:.0f}/s)", file=sys.stderr)
+        ckpt = {"config": cfg, "state_dict": model.state_dict(), "info": info, "epoch": epoch, "val_loss": val_loss}
+        torch.save(ckpt, out / "last.pt")
+        if not (val_loss >= best):  # also true for NaN when there is no validation split
+            best = val_loss if not math.isnan(val_loss) else best
+            torch.save(ckpt, out / "model.pt")
+    bar.close()
+    train_secs = time.time() - train_started
+    summary = {
+        "info": info,
+        "epochs": len(log),
+        "train_secs": round(train_secs, 1),
+        "final_train_loss": log[-1]["train_loss"] if log else None,
+        "final_val_loss": log[-1]["val_loss"] if log else None,
+        "best_val_loss": None if math.isinf(best) else best,
+        "best_epoch": (min(log, key=lambda r: r["val_loss"] if not math.isnan(r["val_loss"]) else math.inf)["epoch"] if log else None),
+        "finished": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+    }
+    # the best checkpoint on its own held-out clips (with MPJPE and per-frame MSE) and on other builds
+    summary["val_best"] = score_extra(cfg, out / "model.pt", [data["dataset"]])[data["dataset"]] if len(val_idx) else {}
+    summary["extra_val"] = score_extra(cfg, out / "model.pt") if data["extra_val"] else {}
+    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    if not quiet:
+        print(json.dumps(summary, indent=1), file=sys.stderr)
+    return summary
+
+
+def load_checkpoint(path: str | Path):
+    ckpt = torch.load(path, map_location="cpu", weights_only=False)
+    model = build_model(ckpt["config"])
+    model.load_state_dict(ckpt["state_dict"])
+    model.eval()
+    return model, ckpt
+
+
+def score_extra(cfg: dict, checkpoint: str | Path, datasets: list[str] | None = None) -> dict:
+    """Score a checkpoint on the held-out clips of other datasets (same clip choice by file name)."""
+    model, ckpt = load_checkpoint(checkpoint)
+    data = cfg["data"]
+    results = {}
+    for ds in datasets if datasets is not None else data["extra_val"]:
+        split = load_split(ds, cfg["kind"], data["val_fraction"], data["val_seed"], mmap=True)
+        fk_cfg = dict(cfg, train=dict(cfg["train"], fk_weight=1.0)) if cfg["kind"] == "body" else cfg
+        loss_fn = LossFn(fk_cfg, model, split, ds)
+        idx = _val_subset(split.val_idx, int(cfg["train"]["max_val_samples"]), int(cfg["seed"]))
+        results[ds] = evaluate(model, split, idx, int(cfg["train"]["val_batch_size"]), loss_fn)
+        results[ds]["samples"] = int(len(idx))
+    return results
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--config", required=True)
+    ap.add_argument("--out", help="override output.dir")
+    ap.add_argument("--dataset", help="override data.dataset")
+    ap.add_argument("--max-steps", type=int, help="stop after this many steps (smoke runs)")
+    ap.add_argument("--threads", type=int, help="override threads (torch.set_num_threads)")
+    ap.add_argument("--score", nargs="*", metavar="DATASET", help="only score the run's model.pt on the held-out clips of these datasets")
+    args = ap.parse_args(argv)
+    over: dict = {}
+    if args.out:
+        over.setdefault("output", {})["dir"] = args.out
+    if args.dataset:
+        over.setdefault("data", {})["dataset"] = args.dataset
+    if args.max_steps is not None:
+        over.setdefault("train", {})["max_steps"] = args.max_steps
+    if args.threads is not None:
+        over["threads"] = args.threads
+    cfg = load_config(args.config, over)
+    if args.score is not None:
+        res = score_extra(cfg, Path(cfg["output"]["dir"]) / "model.pt", args.score or None)
+        print(json.dumps(res, indent=1))
+        return 0
+    train(cfg)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
