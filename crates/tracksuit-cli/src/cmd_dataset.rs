@@ -7,7 +7,8 @@ use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use tracksuit_dataset::{build_dataset, DatasetInputs, DatasetOptions, TrackerAugmentation};
-use tracksuit_trackers::TrackerNoise;
+
+use crate::noise_args::NoiseArgs;
 
 /// Arguments of `tracksuit dataset`.
 #[derive(clap::Args)]
@@ -30,18 +31,8 @@ pub struct Args {
     /// Augmented copies of every body clip (each with fresh offsets and noise).
     #[arg(long, default_value_t = 1)]
     copies: usize,
-    /// White position noise per tracker reading and axis, millimetres (std).
-    #[arg(long, default_value_t = 0.0)]
-    noise_mm: f32,
-    /// White rotation noise per tracker reading and axis, degrees (std).
-    #[arg(long, default_value_t = 0.0)]
-    noise_deg: f32,
-    /// Per-clip rigid tracker offset per axis, millimetres (std).
-    #[arg(long, default_value_t = 0.0)]
-    offset_mm: f32,
-    /// Per-clip rigid tracker rotation offset per axis, degrees (std).
-    #[arg(long, default_value_t = 0.0)]
-    offset_deg: f32,
+    #[command(flatten)]
+    noise: NoiseArgs,
     /// Seed of every random draw.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -53,9 +44,9 @@ fn options(args: &Args) -> DatasetOptions {
         stride: args.stride,
         copies: args.copies,
         augmentation: TrackerAugmentation {
-            noise: TrackerNoise::new(args.noise_mm * 1e-3, args.noise_deg.to_radians()),
-            offset_sigma_m: args.offset_mm * 1e-3,
-            offset_sigma_rad: args.offset_deg.to_radians(),
+            noise: args.noise.noise(),
+            offset_sigma_m: args.noise.offset_sigmas().0,
+            offset_sigma_rad: args.noise.offset_sigmas().1,
         },
         seed: args.seed,
     }
@@ -64,6 +55,7 @@ fn options(args: &Args) -> DatasetOptions {
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<ExitCode> {
     anyhow::ensure!(!args.body.is_empty() || !args.hands.is_empty(), "give at least one --body or --hands folder");
+    args.noise.validate()?;
     let inputs = DatasetInputs { body_dirs: args.body.clone(), hand_dirs: args.hands.clone() };
     let (body, hands) = inputs.files()?;
     let bar = ProgressBar::new((body.len() + hands.len()) as u64);

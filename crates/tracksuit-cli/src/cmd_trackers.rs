@@ -9,8 +9,9 @@ use rand::SeedableRng;
 
 use tracksuit_mocap::virtual_trackers::{frames_to_samples, tracker_frames, VirtualTrackerOptions};
 use tracksuit_mocap::load_clip;
-use tracksuit_trackers::{TrackerLogWriter, TrackerNoise, TrackerOffset};
+use tracksuit_trackers::{TrackerLogWriter, TrackerOffset};
 
+use crate::noise_args::NoiseArgs;
 use crate::output::prepare_output;
 
 /// Arguments of `tracksuit trackers`.
@@ -24,18 +25,8 @@ pub struct Args {
     /// Tracker rate in Hz (Vive trackers report at about 90).
     #[arg(long, default_value_t = 90.0)]
     rate: f32,
-    /// White position noise per reading and axis, millimetres (standard deviation).
-    #[arg(long, default_value_t = 0.0)]
-    noise_mm: f32,
-    /// White rotation noise per reading and axis, degrees (standard deviation).
-    #[arg(long, default_value_t = 0.0)]
-    noise_deg: f32,
-    /// Random rigid tracker-to-joint offset per tracker and axis, millimetres (std).
-    #[arg(long, default_value_t = 0.0)]
-    offset_mm: f32,
-    /// Random rigid rotation offset per tracker and axis, degrees (std).
-    #[arg(long, default_value_t = 0.0)]
-    offset_deg: f32,
+    #[command(flatten)]
+    noise: NoiseArgs,
     /// Seed of the noise and offsets.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -44,24 +35,17 @@ pub struct Args {
     force: bool,
 }
 
-fn check_non_negative(values: &[(&str, f32)]) -> Result<()> {
-    for (name, v) in values {
-        anyhow::ensure!(v.is_finite() && *v >= 0.0, "--{name} must be a non-negative number, got {v}");
-    }
-    Ok(())
-}
-
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<ExitCode> {
     anyhow::ensure!(args.rate.is_finite() && args.rate > 0.0 && args.rate <= 2000.0, "--rate must be in (0, 2000] Hz");
-    check_non_negative(&[("noise-mm", args.noise_mm), ("noise-deg", args.noise_deg), ("offset-mm", args.offset_mm), ("offset-deg", args.offset_deg)])?;
+    args.noise.validate()?;
     prepare_output(&args.output, args.force)?;
     let clip = load_clip(&args.motion)?;
     let mut rng = StdRng::seed_from_u64(args.seed);
-    let offsets = (args.offset_mm > 0.0 || args.offset_deg > 0.0).then(|| {
-        std::array::from_fn(|_| TrackerOffset::random(args.offset_mm * 1e-3, args.offset_deg.to_radians(), &mut rng))
-    });
-    let noise = (args.noise_mm > 0.0 || args.noise_deg > 0.0).then(|| TrackerNoise::new(args.noise_mm * 1e-3, args.noise_deg.to_radians()));
+    let (offset_m, offset_rad) = args.noise.offset_sigmas();
+    let offsets = (offset_m > 0.0 || offset_rad > 0.0).then(|| std::array::from_fn(|_| TrackerOffset::random(offset_m, offset_rad, &mut rng)));
+    let reading = args.noise.noise();
+    let noise = (reading.pos_sigma_m > 0.0 || reading.rot_sigma_rad > 0.0).then_some(reading);
     let frames = tracker_frames(&clip, args.rate, &VirtualTrackerOptions { offsets, noise }, &mut rng)
         .map_err(|joint| anyhow::anyhow!("the motion's skeleton lacks the tracked joint {joint}"))?;
     let mut writer = TrackerLogWriter::create(&args.output)?;

@@ -10,6 +10,7 @@ mod cmd_info;
 mod cmd_retarget;
 mod cmd_run_model;
 mod cmd_trackers;
+mod noise_args;
 mod output;
 mod report_svg;
 
