@@ -13,6 +13,7 @@ use tracksuit_eval::{evaluate_body, mean_pose, BodyEvalOptions, BodyReport, Trac
 use tracksuit_ik::KneeDamping;
 use tracksuit_infer::{BodyModel, ModelOptions};
 use tracksuit_mocap::bvh_files;
+use tracksuit_trackers::{OneEuroParams, TrackerFilter, POSITION_FILTER, ROTATION_FILTER};
 
 use crate::report_svg::{line_chart, Series};
 
@@ -41,6 +42,15 @@ pub struct Args {
     /// Also pin the hands to the wrist trackers in `model_ik`.
     #[arg(long)]
     wrist_ik: bool,
+    /// Smooth the trackers with the engine's One Euro filter (as the engine does by default).
+    #[arg(long)]
+    filter: bool,
+    /// One Euro cutoff at rest, Hz (positions and rotations).
+    #[arg(long, default_value_t = POSITION_FILTER.min_cutoff_hz)]
+    filter_cutoff_hz: f32,
+    /// One Euro speed coefficient of positions, per m/s (rotations: the default ratio).
+    #[arg(long, default_value_t = POSITION_FILTER.beta)]
+    filter_beta: f32,
     /// Knee damping of the foot IK: `straightening` (default), `integral` (eq. 4 both ways) or `off`.
     #[arg(long, default_value = "straightening")]
     knee_damping: String,
@@ -108,7 +118,15 @@ pub fn run(args: Args) -> Result<ExitCode> {
         }
     };
     let ik = EngineConfig { wrist_ik: args.wrist_ik, knee_damping: knee_damping(&args.knee_damping)?, ..EngineConfig::default() };
-    let options = BodyEvalOptions { delays: parse_delays(&args.delays)?, condition, seed: args.seed, fps: 30.0, ik, neutral };
+    let position = OneEuroParams { min_cutoff_hz: args.filter_cutoff_hz, beta: args.filter_beta, ..POSITION_FILTER };
+    let rotation = OneEuroParams {
+        min_cutoff_hz: args.filter_cutoff_hz,
+        beta: args.filter_beta * ROTATION_FILTER.beta / POSITION_FILTER.beta,
+        ..ROTATION_FILTER
+    };
+    anyhow::ensure!(position.min_cutoff_hz > 0.0 && position.beta >= 0.0, "--filter-cutoff-hz must be positive and --filter-beta non-negative");
+    let filter = args.filter.then(|| TrackerFilter::new(position, rotation));
+    let options = BodyEvalOptions { delays: parse_delays(&args.delays)?, condition, seed: args.seed, fps: 30.0, ik, neutral, filter };
     let mut model = BodyModel::load(&args.model, &ModelOptions { intra_threads: args.threads })?;
     let progress = bar(files.len());
     let report = evaluate_body(&mut model, &files, &options, &mut || progress.inc(1))?;
@@ -123,7 +141,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
 
 fn markdown(report: &BodyReport, args: &Args, neutral: Option<&Path>) -> String {
     let mut text = format!(
-        "# Evaluation\n\nmodel `{}`, data `{}`, trackers `{}` (seed {}), {} clips, {} frames per delay at {} fps; IK-only neutral pose: {}; model_ik: foot IK ({} knee damping){}.\n\n",
+        "# Evaluation\n\nmodel `{}`, data `{}`, trackers `{}` (seed {}), {} clips, {} frames per delay at {} fps; IK-only neutral pose: {}; model_ik: foot IK ({} knee damping){}; trackers {}.\n\n",
         args.model.display(),
         args.data.display(),
         report.trackers,
@@ -133,7 +151,8 @@ fn markdown(report: &BodyReport, args: &Args, neutral: Option<&Path>) -> String 
         report.fps,
         neutral.map_or("none".to_string(), |p| format!("mean of `{}`", p.display())),
         args.knee_damping,
-        if args.wrist_ik { " and wrist IK" } else { "" }
+        if args.wrist_ik { " and wrist IK" } else { "" },
+        if args.filter { "smoothed by the One Euro filter" } else { "unfiltered" }
     );
     text += "## Table 1: accuracy and smoothness\n\nMPJPE and MPJRE over the 21 body joints (MPJRE: geodesic angle of the local rotation error); jitter in 10^2 m/s^3.\n\n| method | delay | MPJPE (cm) | MPJRE (deg) | jitter | tracker-to-joint (cm) |\n| --- | --- | --- | --- | --- | --- |\n";
     for (method, delays) in &report.methods {
@@ -176,6 +195,7 @@ fn write_outputs(out: &Path, report: &BodyReport, markdown: &str, args: &Args) -
         "seed": args.seed,
         "knee_damping": args.knee_damping,
         "wrist_ik": args.wrist_ik,
+        "filter": args.filter.then(|| serde_json::json!({"cutoff_hz": args.filter_cutoff_hz, "beta": args.filter_beta})),
         "trackers": report.trackers,
         "clips": report.clips,
         "frames": report.frames,

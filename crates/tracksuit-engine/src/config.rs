@@ -14,6 +14,8 @@ pub struct EngineConfig {
     pub model_rate_hz: f64,
     /// Run the hand model (when one is loaded).
     pub hands: bool,
+    /// Smooth the trackers with the One Euro filter before everything else uses them.
+    pub filter: bool,
     /// After the networks, re-solve the legs so the feet reach the ankle trackers (METHOD.md).
     pub foot_ik: bool,
     /// Also re-solve the arms so the hands reach the wrist trackers.
@@ -35,6 +37,7 @@ impl Default for EngineConfig {
             delay: 1,
             model_rate_hz: 30.0,
             hands: true,
+            filter: true,
             foot_ik: true,
             wrist_ik: false,
             knee_damping: KneeDamping::StraighteningOnly,

@@ -3,7 +3,7 @@
 use tracksuit_features::{frame_features, FeatureWindow, PoseEncoding, WINDOW_FEATURES, WINDOW_FRAMES};
 use tracksuit_infer::{BodyModel, HandModel, BODY_OUTPUT_SIZE, BODY_POSE_6D, HAND_OUTPUT_SIZE};
 use tracksuit_math::{forward_kinematics, Pose, Skeleton};
-use tracksuit_trackers::{Resampler, ResamplerConfig, TrackerFrame, TrackerPose, TrackerRole, TrackerSample};
+use tracksuit_trackers::{Resampler, ResamplerConfig, TrackerFilter, TrackerFrame, TrackerPose, TrackerRole, TrackerSample};
 
 use std::time::Instant;
 
@@ -41,6 +41,7 @@ pub struct Engine {
     fingers: PoseEncoding,
     resampler: Resampler,
     guard: TrackerGuard,
+    filter: TrackerFilter,
     delay: SmoothDelay,
     window: FeatureWindow,
     history: PoseHistory,
@@ -109,6 +110,7 @@ impl Engine {
             fingers,
             resampler,
             guard,
+            filter: TrackerFilter::default(),
             window: FeatureWindow::new(),
             history: PoseHistory::default(),
             previous: None,
@@ -174,6 +176,7 @@ impl Engine {
         let dt = (1.0 / self.config.model_rate_hz) as f32;
         let joints = self.calibration.joints_from_trackers(frame);
         let (poses, status) = self.guard.apply(&joints, dt, &mut self.stats);
+        let poses = if self.config.filter { self.smooth(frame.time_secs, poses, dt) } else { poses };
         let previous = self.previous.unwrap_or(poses);
         self.window.push(&frame_features(&previous, &poses, dt));
         self.previous = Some(poses);
@@ -191,6 +194,14 @@ impl Engine {
         times.frame_us = micros(started);
         self.stats.frames += 1;
         Ok(EngineFrame { time_secs: frame.time_secs, shown_time_secs, delay, pose, joints_world, trackers: status, stats: self.stats(), times })
+    }
+
+    /// The guarded poses through the One Euro filter.
+    fn smooth(&mut self, time_secs: f64, poses: [TrackerPose; TrackerRole::COUNT], dt: f32) -> [TrackerPose; TrackerRole::COUNT] {
+        let mut frame = TrackerFrame::empty(time_secs);
+        frame.poses = poses.map(Some);
+        let out = self.filter.apply(&frame, dt);
+        std::array::from_fn(|k| out.poses[k].unwrap_or(poses[k]))
     }
 
     /// The pose of the shown frame: networks then IK, or IK alone.

@@ -15,7 +15,7 @@ use tracksuit_math::{character, forward_kinematics, JointTransform, Pose};
 use tracksuit_metrics::{foot_skating, jitter, mpjpe_cm, mpjre_deg};
 use tracksuit_mocap::virtual_trackers::{tracked_joint_indices, tracker_frames};
 use tracksuit_mocap::{load_clip, Clip};
-use tracksuit_trackers::{TrackerFrame, TrackerPose, TrackerRole};
+use tracksuit_trackers::{TrackerFilter, TrackerFrame, TrackerPose, TrackerRole};
 
 use crate::windows::{model_windows, pose_from_window, ModelWindows};
 use crate::{EvalError, TrackerCondition};
@@ -38,6 +38,8 @@ pub struct BodyEvalOptions {
     pub ik: EngineConfig,
     /// The neutral pose of the IK-only baseline (local rotations; the training set's mean).
     pub neutral: Option<Pose>,
+    /// Smooth the trackers with the engine's One Euro filter before every method.
+    pub filter: Option<TrackerFilter>,
 }
 
 /// Metrics of one method at one delay, means over every evaluated frame.
@@ -219,7 +221,12 @@ fn evaluate_clip(
 ) -> Result<bool, EvalError> {
     let mut rng = StdRng::seed_from_u64(options.seed ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
     let vt = options.condition.options(&mut rng);
-    let trackers = tracker_frames(clip, options.fps, &vt, &mut rng).map_err(|j| EvalError::Input(format!("no tracked joint {j}")))?;
+    let mut trackers = tracker_frames(clip, options.fps, &vt, &mut rng).map_err(|j| EvalError::Input(format!("no tracked joint {j}")))?;
+    if let Some(template) = &options.filter {
+        let mut filter = template.clone();
+        filter.reset();
+        trackers = trackers.iter().map(|f| filter.apply(f, 1.0 / options.fps)).collect();
+    }
     let max_delay = options.delays.iter().copied().max().unwrap_or(1);
     let first = WINDOW_FRAMES;
     let last = trackers.len().min(clip.len()).saturating_sub(max_delay - 1);

@@ -12,6 +12,7 @@
 #![warn(missing_docs)]
 
 mod error;
+mod filter;
 mod frame;
 mod noise;
 mod offset;
@@ -25,6 +26,7 @@ mod units;
 mod writer;
 
 pub use error::{HeaderError, RowError, TrackerLogError};
+pub use filter::{OneEuroParams, TrackerFilter, POSITION_FILTER, ROTATION_FILTER};
 pub use frame::TrackerFrame;
 pub use noise::TrackerNoise;
 pub use offset::TrackerOffset;
