@@ -57,6 +57,8 @@ def dataset_command(cfg: dict, out: str | Path, binary: str | Path) -> list[str]
     cmd += ["-o", str(out), "--fps", str(d["fps"]), "--stride", str(d["stride"]), "--copies", str(d["copies"])]
     cmd += ["--noise-mm", str(d["noise_mm"]), "--noise-deg", str(d["noise_deg"])]
     cmd += ["--offset-mm", str(d["offset_mm"]), "--offset-deg", str(d["offset_deg"]), "--seed", str(d["seed"])]
+    if d.get("exact_copy", False):
+        cmd += ["--exact-copy"]
     return cmd
 
 

@@ -31,6 +31,9 @@ pub struct Args {
     /// Augmented copies of every body clip (each with fresh offsets and noise).
     #[arg(long, default_value_t = 1)]
     copies: usize,
+    /// Also write one copy of every body clip with exact trackers (no noise or offsets).
+    #[arg(long)]
+    exact_copy: bool,
     #[command(flatten)]
     noise: NoiseArgs,
     /// Seed of every random draw.
@@ -43,6 +46,7 @@ fn options(args: &Args) -> DatasetOptions {
         fps: args.fps,
         stride: args.stride,
         copies: args.copies,
+        exact_copy: args.exact_copy,
         augmentation: TrackerAugmentation {
             noise: args.noise.noise(),
             offset_sigma_m: args.noise.offset_sigmas().0,

@@ -13,7 +13,7 @@ use crate::hands::{hand_clip_arrays, HandClipArrays, HAND_CONTEXT_FRAMES};
 use crate::manifest::{write_manifest, write_skeleton, ClipRecord};
 use tracksuit_fs::npy::{write_f32_array, NpyType, NpyWriter};
 use crate::stats::ColumnStats;
-use crate::{DatasetError, DatasetOptions};
+use crate::{DatasetError, DatasetOptions, TrackerAugmentation};
 
 /// Numbers in one body target frame (20 joints x 6D).
 const BODY_TARGET: usize = 120;
@@ -134,9 +134,10 @@ fn load_body(path: &Path, id: usize, options: &DatasetOptions) -> Loaded<Vec<Bod
     if clip.len() < WINDOW_FRAMES + 1 {
         return Err(fail(format!("{} frames at {} fps: shorter than one window", clip.len(), options.fps)));
     }
-    let copies = (0..options.copies)
-        .map(|copy| body_clip_arrays(&clip, id, copy, options).map_err(|e| fail(e.to_string())))
-        .collect::<Result<Vec<_>, _>>()?;
+    let exact = DatasetOptions { augmentation: TrackerAugmentation::default(), ..options.clone() };
+    let augmented = (0..options.copies).map(|copy| body_clip_arrays(&clip, id, copy, options));
+    let clean = options.exact_copy.then(|| body_clip_arrays(&clip, id, options.copies, &exact));
+    let copies = augmented.chain(clean).collect::<Result<Vec<_>, _>>().map_err(|e| fail(e.to_string()))?;
     Ok((record(path, clip.len()), copies))
 }
 

@@ -73,7 +73,7 @@ pub fn write_manifest(
         "version": DATASET_VERSION,
         "tool": format!("tracksuit-dataset {}", env!("CARGO_PKG_VERSION")),
         "options": {
-            "fps": options.fps, "stride": options.stride, "copies": options.copies, "seed": options.seed,
+            "fps": options.fps, "stride": options.stride, "copies": options.copies, "exact_copy": options.exact_copy, "seed": options.seed,
             "noise_pos_sigma_m": a.noise.pos_sigma_m, "noise_rot_sigma_rad": a.noise.rot_sigma_rad,
             "offset_pos_sigma_m": a.offset_sigma_m, "offset_rot_sigma_rad": a.offset_sigma_rad,
         },

@@ -41,6 +41,9 @@ pub struct DatasetOptions {
     pub stride: usize,
     /// Copies of every body clip, each with fresh offsets and noise (1 without augmentation).
     pub copies: usize,
+    /// Add one more copy of every body clip with exact trackers (no noise, no offsets), so a
+    /// model trained on noise still sees clean input.
+    pub exact_copy: bool,
     /// Tracker perturbation.
     pub augmentation: TrackerAugmentation,
     /// Seed of every random draw.
@@ -49,7 +52,7 @@ pub struct DatasetOptions {
 
 impl Default for DatasetOptions {
     fn default() -> Self {
-        Self { fps: 30.0, stride: 1, copies: 1, augmentation: TrackerAugmentation::default(), seed: 0 }
+        Self { fps: 30.0, stride: 1, copies: 1, exact_copy: false, augmentation: TrackerAugmentation::default(), seed: 0 }
     }
 }
 

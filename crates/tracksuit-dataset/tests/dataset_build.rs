@@ -132,3 +132,21 @@ fn bad_options_and_empty_input_are_errors() {
     let missing = DatasetInputs { body_dirs: vec![tmp.path().join("nope")], hand_dirs: vec![] };
     assert!(build_dataset(&missing, &tmp.path().join("o"), &DatasetOptions::default(), &|_| {}).is_err());
 }
+
+#[test]
+fn an_exact_copy_is_the_clean_build() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = one_clip_dir(tmp.path(), "in", &load_clip(&sample()).unwrap());
+    let options = DatasetOptions {
+        copies: 2,
+        exact_copy: true,
+        augmentation: TrackerAugmentation { noise: TrackerNoise::new(0.005, 0.02), offset_sigma_m: 0.01, offset_sigma_rad: 0.05 },
+        ..DatasetOptions::default()
+    };
+    let exact = build(&dir, &tmp.path().join("exact"), &DatasetOptions::default());
+    let mixed = build(&dir, &tmp.path().join("mixed"), &options);
+    assert_eq!(mixed.body_windows, 3 * exact.body_windows);
+    let read = |d: &str| read_f32_array(&tmp.path().join(d).join("body_inputs.npy")).unwrap().1;
+    let (e, m) = (read("exact"), read("mixed"));
+    assert_eq!(&m[2 * e.len()..], &e[..], "the last copy has exact trackers");
+}
