@@ -29,9 +29,9 @@ pub struct Args {
     /// ONNX Runtime intra-op threads.
     #[arg(long, default_value_t = 1)]
     threads: usize,
-    /// Also pin the hands to the wrist trackers.
+    /// Leave the hands where the network put them (no wrist IK).
     #[arg(long)]
-    wrist_ik: bool,
+    no_wrist_ik: bool,
 }
 
 fn percentiles(mut values: Vec<f32>) -> serde_json::Value {
@@ -45,7 +45,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     anyhow::ensure!(args.frames > 0, "--frames must be positive");
     let options = ModelOptions { intra_threads: args.threads };
     let models = Models { body: BodyModel::load(&args.model, &options)?, hand: Some(HandModel::load(&args.hand_model, &options)?) };
-    let config = EngineConfig { wrist_ik: args.wrist_ik, ..EngineConfig::default() };
+    let config = EngineConfig { wrist_ik: !args.no_wrist_ik, ..EngineConfig::default() };
     let mut engine = Engine::new(models, character::skeleton(), config)?;
     let samples: Vec<TrackerSample> = TrackerLogReader::open(&args.log, ReadMode::Strict)?.collect::<Result<_, _>>()?;
     let frames = resample(samples, 30.0)?;

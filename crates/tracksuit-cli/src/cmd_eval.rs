@@ -39,12 +39,13 @@ pub struct Args {
     /// (default: the `train` folder beside DATA, if there is one).
     #[arg(long)]
     neutral_from: Option<PathBuf>,
-    /// Also pin the hands to the wrist trackers in `model_ik`.
+    /// Leave the hands where the network put them in `model_ik` (the engine pins them to the
+    /// wrist trackers by default).
     #[arg(long)]
-    wrist_ik: bool,
-    /// Smooth the trackers with the engine's One Euro filter (as the engine does by default).
+    no_wrist_ik: bool,
+    /// Feed the trackers unfiltered (the engine smooths them with its One Euro filter by default).
     #[arg(long)]
-    filter: bool,
+    no_filter: bool,
     /// One Euro cutoff at rest, Hz (positions and rotations).
     #[arg(long, default_value_t = POSITION_FILTER.min_cutoff_hz)]
     filter_cutoff_hz: f32,
@@ -117,7 +118,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             None
         }
     };
-    let ik = EngineConfig { wrist_ik: args.wrist_ik, knee_damping: knee_damping(&args.knee_damping)?, ..EngineConfig::default() };
+    let ik = EngineConfig { wrist_ik: !args.no_wrist_ik, knee_damping: knee_damping(&args.knee_damping)?, ..EngineConfig::default() };
     let position = OneEuroParams { min_cutoff_hz: args.filter_cutoff_hz, beta: args.filter_beta, ..POSITION_FILTER };
     let rotation = OneEuroParams {
         min_cutoff_hz: args.filter_cutoff_hz,
@@ -125,7 +126,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         ..ROTATION_FILTER
     };
     anyhow::ensure!(position.min_cutoff_hz > 0.0 && position.beta >= 0.0, "--filter-cutoff-hz must be positive and --filter-beta non-negative");
-    let filter = args.filter.then(|| TrackerFilter::new(position, rotation));
+    let filter = (!args.no_filter).then(|| TrackerFilter::new(position, rotation));
     let options = BodyEvalOptions { delays: parse_delays(&args.delays)?, condition, seed: args.seed, fps: 30.0, ik, neutral, filter };
     let mut model = BodyModel::load(&args.model, &ModelOptions { intra_threads: args.threads })?;
     let progress = bar(files.len());
@@ -151,8 +152,8 @@ fn markdown(report: &BodyReport, args: &Args, neutral: Option<&Path>) -> String 
         report.fps,
         neutral.map_or("none".to_string(), |p| format!("mean of `{}`", p.display())),
         args.knee_damping,
-        if args.wrist_ik { " and wrist IK" } else { "" },
-        if args.filter { "smoothed by the One Euro filter" } else { "unfiltered" }
+        if args.no_wrist_ik { "" } else { " and wrist IK" },
+        if args.no_filter { "unfiltered" } else { "smoothed by the One Euro filter" }
     );
     text += "## Table 1: accuracy and smoothness\n\nMPJPE and MPJRE over the 21 body joints (MPJRE: geodesic angle of the local rotation error); jitter in 10^2 m/s^3.\n\n| method | delay | MPJPE (cm) | MPJRE (deg) | jitter | tracker-to-joint (cm) |\n| --- | --- | --- | --- | --- | --- |\n";
     for (method, delays) in &report.methods {
@@ -194,8 +195,8 @@ fn write_outputs(out: &Path, report: &BodyReport, markdown: &str, args: &Args) -
         "data": args.data.display().to_string(),
         "seed": args.seed,
         "knee_damping": args.knee_damping,
-        "wrist_ik": args.wrist_ik,
-        "filter": args.filter.then(|| serde_json::json!({"cutoff_hz": args.filter_cutoff_hz, "beta": args.filter_beta})),
+        "wrist_ik": !args.no_wrist_ik,
+        "filter": (!args.no_filter).then(|| serde_json::json!({"cutoff_hz": args.filter_cutoff_hz, "beta": args.filter_beta})),
         "trackers": report.trackers,
         "clips": report.clips,
         "frames": report.frames,
