@@ -46,7 +46,7 @@ fn bench_stages(c: &mut Criterion) {
     let pose = Pose::rest(skeleton.len(), glam::Vec3::new(0.0, 0.95, 0.0));
     let world = forward_kinematics(&skeleton, &pose);
     let targets: [TrackerPose; 6] = std::array::from_fn(|k| {
-        let j = skeleton.index_of(["head", "pelvis", "left_hand", "right_hand", "left_foot", "right_foot"][k]).unwrap_or(0);
+        let j = skeleton.index_of(character::TRACKED_JOINTS[k]).unwrap_or(0);
         TrackerPose::new(world[j].pos_world + glam::Vec3::new(0.02, -0.03, 0.01), world[j].rot_world)
     });
     let limbs = Limbs::of(&skeleton).expect("character limbs");

@@ -8,7 +8,7 @@ use glam::{Mat3, Quat, Vec3};
 use tracksuit_math::Skeleton;
 use tracksuit_trackers::{TrackerFrame, TrackerOffset, TrackerPose, TrackerRole};
 
-use crate::engine::TRACKED_JOINTS;
+use tracksuit_math::character::tracked_rest_positions;
 
 /// Format version of calibration files.
 pub const CALIBRATION_VERSION: u32 = 1;
@@ -93,7 +93,7 @@ impl Calibration {
     /// offsets' own spread.
     pub fn from_tpose(frames: &[TrackerFrame], base: &Skeleton, options: &CalibrationOptions) -> Result<Self, CalibrationError> {
         let trackers = average_poses(frames)?;
-        let rest = tracked_rest_positions(base)?;
+        let rest = tracked_rest_positions(base).map_err(CalibrationError::Skeleton)?;
         let height_scale = match options.height_m {
             Some(h) => Some(h / rest_height(base)?),
             None => None,
@@ -188,15 +188,6 @@ fn average_poses(frames: &[TrackerFrame]) -> Result<[TrackerPose; TrackerRole::C
     Ok(out)
 }
 
-/// Rest positions of the tracked joints (root on the floor at the origin).
-fn tracked_rest_positions(base: &Skeleton) -> Result<[Vec3; TrackerRole::COUNT], CalibrationError> {
-    let rest = base.rest_positions_world();
-    let mut out = [Vec3::ZERO; TrackerRole::COUNT];
-    for (slot, name) in out.iter_mut().zip(TRACKED_JOINTS) {
-        *slot = rest[base.index_of(name).ok_or_else(|| CalibrationError::Skeleton(name.to_string()))?];
-    }
-    Ok(out)
-}
 
 /// Height of the skeleton's top (its highest rest joint).
 fn rest_height(base: &Skeleton) -> Result<f32, CalibrationError> {

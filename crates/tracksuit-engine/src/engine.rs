@@ -2,6 +2,7 @@
 
 use tracksuit_features::{frame_features, FeatureWindow, PoseEncoding, WINDOW_FEATURES, WINDOW_FRAMES};
 use tracksuit_infer::{BodyModel, HandModel, BODY_OUTPUT_SIZE, BODY_POSE_6D, HAND_OUTPUT_SIZE};
+use tracksuit_math::character::tracked_rest_positions;
 use tracksuit_math::{forward_kinematics, Pose, Skeleton};
 use tracksuit_trackers::{Resampler, ResamplerConfig, TrackerFilter, TrackerFrame, TrackerPose, TrackerRole, TrackerSample};
 
@@ -57,18 +58,10 @@ pub struct Engine {
 /// hold and flag, so a frame's status says whether its readings are fresh.
 const RESAMPLER_MAX_GAP_SECS: f64 = 0.1;
 
-/// Joint each tracker role sits on, in role order (see `docs/skeleton.md`).
-pub(crate) const TRACKED_JOINTS: [&str; TrackerRole::COUNT] = ["head", "pelvis", "left_hand", "right_hand", "left_foot", "right_foot"];
-
 fn rest_trackers_in_pelvis(skeleton: &Skeleton) -> Result<[TrackerPose; TrackerRole::COUNT], EngineError> {
-    let rest = skeleton.rest_positions_world();
-    let pelvis = rest.first().copied().unwrap_or_default();
-    let mut out = [TrackerPose::IDENTITY; TrackerRole::COUNT];
-    for (slot, name) in out.iter_mut().zip(TRACKED_JOINTS) {
-        let j = skeleton.index_of(name).ok_or_else(|| EngineError::Skeleton(name.to_string()))?;
-        slot.pos_world = rest[j] - pelvis;
-    }
-    Ok(out)
+    let rest = tracked_rest_positions(skeleton).map_err(EngineError::Skeleton)?;
+    let pelvis = rest[TrackerRole::Pelvis.index()];
+    Ok(rest.map(|p| TrackerPose::new(p - pelvis, glam::Quat::IDENTITY)))
 }
 
 impl Engine {

@@ -8,7 +8,6 @@ use tracksuit_math::rotation::geodesic_angle;
 use tracksuit_math::{character, forward_kinematics, Pose, Skeleton};
 use tracksuit_trackers::{TrackerFrame, TrackerNoise, TrackerOffset, TrackerPose, TrackerRole};
 
-const JOINTS: [&str; 6] = ["head", "pelvis", "left_hand", "right_hand", "left_foot", "right_foot"];
 
 fn scaled(scale: f32) -> Skeleton {
     let base = character::skeleton();
@@ -25,7 +24,7 @@ fn capture(skeleton: &Skeleton, at: Vec3, yaw: f32, offsets: &[TrackerOffset; 6]
         .map(|k| {
             let mut f = TrackerFrame::empty(k as f64 / 90.0);
             for role in TrackerRole::ALL {
-                let j = world[skeleton.index_of(JOINTS[role.index()]).unwrap()];
+                let j = world[skeleton.index_of(character::TRACKED_JOINTS[role.index()]).unwrap()];
                 let tracker = offsets[role.index()].apply(TrackerPose::new(j.pos_world, j.rot_world));
                 f.set_pose(role, Some(noise.apply(tracker, rng)));
             }

@@ -5,7 +5,7 @@ use glam::{EulerRot, Quat, Vec3};
 use tracksuit_ik::{IkOnly, JointTarget, LimbChain, LimbTargets};
 use tracksuit_math::{JointTransform, Pose, Skeleton, character, forward_kinematics};
 
-const TARGET_JOINTS: [&str; 6] = ["head", "pelvis", "left_hand", "right_hand", "left_foot", "right_foot"];
+const TARGET_JOINTS: [&str; 6] = tracksuit_math::character::TRACKED_JOINTS;
 
 fn index(s: &Skeleton, name: &str) -> usize {
     s.index_of(name).unwrap()

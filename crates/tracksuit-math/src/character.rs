@@ -27,6 +27,25 @@ pub const BODY_JOINTS: [&str; 21] = [
     "right_upper_leg", "right_lower_leg", "right_foot", "right_toes",
 ];
 
+/// The joint each tracker sits on, in tracker-role order: head, pelvis, left wrist, right wrist,
+/// left ankle, right ankle (`docs/skeleton.md`).
+pub const TRACKED_JOINTS: [&str; 6] = ["head", "pelvis", "left_hand", "right_hand", "left_foot", "right_foot"];
+
+/// Indices of [`TRACKED_JOINTS`] in `skeleton`, or the first joint it lacks.
+pub fn tracked_joint_indices(skeleton: &Skeleton) -> Result<[usize; 6], String> {
+    let mut out = [0; 6];
+    for (slot, name) in out.iter_mut().zip(TRACKED_JOINTS) {
+        *slot = skeleton.index_of(name).ok_or_else(|| name.to_string())?;
+    }
+    Ok(out)
+}
+
+/// Rest positions (world, root at its rest offset) of [`TRACKED_JOINTS`] in `skeleton`.
+pub fn tracked_rest_positions(skeleton: &Skeleton) -> Result<[Vec3; 6], String> {
+    let rest = skeleton.rest_positions_world();
+    Ok(tracked_joint_indices(skeleton)?.map(|j| rest[j]))
+}
+
 /// Left-hand finger segments relative to their parent (metres); thumb first, 3 segments and a tip.
 const LEFT_FINGER_OFFSETS: [[[f32; 3]; 4]; 5] = [
     [[0.025, -0.012, 0.030], [0.032, -0.004, 0.022], [0.028, -0.002, 0.015], [0.025, 0.0, 0.012]],

@@ -6,14 +6,12 @@
 
 use rand::Rng;
 
-use tracksuit_math::{forward_kinematics, JointTransform, Skeleton};
+use tracksuit_math::{forward_kinematics, JointTransform};
 use tracksuit_trackers::{TrackerFrame, TrackerNoise, TrackerOffset, TrackerPose, TrackerRole, TrackerSample};
 
 use crate::Clip;
 
-/// The character joint each tracker role sits on, in [`TrackerRole::ALL`] order.
-pub const TRACKED_JOINTS: [&str; TrackerRole::COUNT] =
-    ["head", "pelvis", "left_hand", "right_hand", "left_foot", "right_foot"];
+pub use tracksuit_math::character::{tracked_joint_indices, TRACKED_JOINTS};
 
 /// How virtual trackers deviate from the joints.
 #[derive(Debug, Clone, Copy, Default)]
@@ -22,15 +20,6 @@ pub struct VirtualTrackerOptions {
     pub offsets: Option<[TrackerOffset; TrackerRole::COUNT]>,
     /// White noise added to every reading.
     pub noise: Option<TrackerNoise>,
-}
-
-/// Indices of [`TRACKED_JOINTS`] in `skeleton`, or the first joint it lacks.
-pub fn tracked_joint_indices(skeleton: &Skeleton) -> Result<[usize; TrackerRole::COUNT], String> {
-    let mut out = [0; TrackerRole::COUNT];
-    for (slot, name) in out.iter_mut().zip(TRACKED_JOINTS) {
-        *slot = skeleton.index_of(name).ok_or_else(|| name.to_string())?;
-    }
-    Ok(out)
 }
 
 /// The exact tracker poses (at the joints) of one frame's world transforms.

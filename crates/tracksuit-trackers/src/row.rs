@@ -78,12 +78,29 @@ fn column_name(column: usize) -> &'static str {
     COLUMNS.get(column).copied().unwrap_or("?")
 }
 
-fn parse_f64(text: &str, column: usize) -> Result<f64, RowError> {
-    let value: f64 = text.parse().map_err(|_| RowError::BadNumber {
+/// A number that parses and is finite (`f32` or `f64`).
+trait FiniteNumber: std::str::FromStr + Copy {
+    fn finite(self) -> bool;
+}
+
+impl FiniteNumber for f32 {
+    fn finite(self) -> bool {
+        self.is_finite()
+    }
+}
+
+impl FiniteNumber for f64 {
+    fn finite(self) -> bool {
+        self.is_finite()
+    }
+}
+
+fn parse_finite<T: FiniteNumber>(text: &str, column: usize) -> Result<T, RowError> {
+    let value: T = text.parse().map_err(|_| RowError::BadNumber {
         column: column_name(column),
         text: shorten(text),
     })?;
-    if value.is_finite() {
+    if value.finite() {
         Ok(value)
     } else {
         Err(RowError::NonFinite {
@@ -93,19 +110,12 @@ fn parse_f64(text: &str, column: usize) -> Result<f64, RowError> {
     }
 }
 
+fn parse_f64(text: &str, column: usize) -> Result<f64, RowError> {
+    parse_finite(text, column)
+}
+
 fn parse_f32(text: &str, column: usize) -> Result<f32, RowError> {
-    let value: f32 = text.parse().map_err(|_| RowError::BadNumber {
-        column: column_name(column),
-        text: shorten(text),
-    })?;
-    if value.is_finite() {
-        Ok(value)
-    } else {
-        Err(RowError::NonFinite {
-            column: column_name(column),
-            text: shorten(text),
-        })
-    }
+    parse_finite(text, column)
 }
 
 /// Normalises a finite quaternion, rejecting (near-)zero length.
