@@ -13,7 +13,7 @@ use tracksuit_ik::{IkOnly, JointTarget, LimbTargets};
 use crate::guard::TrackerGuard;
 use crate::history::PoseHistory;
 use crate::limbs::Limbs;
-use crate::{Calibration, EngineConfig, EngineError, EngineFrame, EngineStats, SmoothDelay, StageTimes};
+use crate::{Calibration, EngineConfig, EngineError, EngineFrame, EngineStats, SmoothDelay, StageTimes, TrackerStatus};
 
 /// The networks the engine runs.
 pub struct Models {
@@ -48,7 +48,9 @@ pub struct Engine {
     history: PoseHistory,
     previous: Option<[TrackerPose; TrackerRole::COUNT]>,
     stats: EngineStats,
-    window_input: Box<[f32; WINDOW_FEATURES]>,
+    /// Batch rows of window features, body outputs and hand inputs/outputs (grown to the
+    /// largest batch seen, reused every frame).
+    window_input: Vec<f32>,
     body_output: Vec<f32>,
     hand_input: Vec<f32>,
     hand_output: Vec<f32>,
@@ -89,8 +91,7 @@ impl Engine {
         let limbs = Limbs::of(&skeleton)?;
         let body = PoseEncoding::body(&skeleton).map_err(EngineError::Skeleton)?;
         let fingers = PoseEncoding::fingers(&skeleton).map_err(EngineError::Skeleton)?;
-        let resampler_config = ResamplerConfig::new(config.model_rate_hz).with_max_gap_secs(RESAMPLER_MAX_GAP_SECS);
-        let resampler = Resampler::with_config(resampler_config).map_err(|e| EngineError::Config(e.to_string()))?;
+        let resampler = resampler_for(&config)?;
         let guard = TrackerGuard::new(rest_trackers_in_pelvis(&skeleton)?, config.max_jump_m, config.hold_secs);
         Ok(Self {
             solver,
@@ -108,9 +109,9 @@ impl Engine {
             history: PoseHistory::default(),
             previous: None,
             stats: EngineStats::default(),
-            window_input: Box::new([0.0; WINDOW_FEATURES]),
+            window_input: vec![0.0; WINDOW_FEATURES],
             body_output: vec![0.0; BODY_OUTPUT_SIZE],
-            hand_input: vec![0.0; 3 * BODY_POSE_6D],
+            hand_input: vec![0.0; HAND_INPUT_SIZE],
             hand_output: vec![0.0; HAND_OUTPUT_SIZE],
         })
     }
@@ -165,6 +166,42 @@ impl Engine {
 
     /// Runs the whole pipeline for one resampled tracker frame.
     pub fn process(&mut self, frame: &TrackerFrame) -> Result<EngineFrame, EngineError> {
+        let mut frames = self.process_batch(std::slice::from_ref(frame))?;
+        frames.pop().ok_or_else(|| EngineError::Config("no frame was produced".into()))
+    }
+
+    /// Up to `max_frames` ready frames, their networks run as one batch (offline conversion:
+    /// the same output as [`Engine::poll`] frame by frame, far fewer model calls).
+    pub fn poll_batch(&mut self, max_frames: usize) -> Result<Vec<EngineFrame>, EngineError> {
+        let frames: Vec<TrackerFrame> = std::iter::from_fn(|| self.resampler.pop_frame()).take(max_frames).collect();
+        self.process_batch(&frames)
+    }
+
+    /// Runs the pipeline for consecutive tracker frames, the body and hand networks once each
+    /// for the whole batch. Frame for frame the same as calling [`Engine::process`] on each.
+    pub fn process_batch(&mut self, frames: &[TrackerFrame]) -> Result<Vec<EngineFrame>, EngineError> {
+        let pending: Vec<PendingFrame> = frames.iter().enumerate().map(|(row, f)| self.prepare(f, row)).collect();
+        let shares = self.run_networks(&pending)?;
+        pending.into_iter().enumerate().map(|(row, p)| self.complete(row, p, shares)).collect()
+    }
+
+    /// Forgets the stream (resampler, tracker guard, filter, window, history, counts) but
+    /// keeps the models, the calibration and the delay asked for: ready for another log.
+    pub fn reset(&mut self) -> Result<(), EngineError> {
+        self.resampler = resampler_for(&self.config)?;
+        self.guard = TrackerGuard::new(rest_trackers_in_pelvis(&self.skeleton)?, self.config.max_jump_m, self.config.hold_secs);
+        self.filter = TrackerFilter::default();
+        self.delay = SmoothDelay::new(self.delay.target());
+        self.window = FeatureWindow::new();
+        self.history = PoseHistory::default();
+        self.previous = None;
+        self.stats = EngineStats::default();
+        Ok(())
+    }
+
+    /// The tracker stages of one frame (calibration, guard, filter, features, window, delay),
+    /// writing the window into row `row` of the body model's input.
+    fn prepare(&mut self, frame: &TrackerFrame, row: usize) -> PendingFrame {
         let started = Instant::now();
         let dt = (1.0 / self.config.model_rate_hz) as f32;
         let joints = self.calibration.joints_from_trackers(frame);
@@ -174,19 +211,56 @@ impl Engine {
         self.window.push(&frame_features(&previous, &poses, dt));
         self.previous = Some(poses);
         self.history.push(frame.time_secs, poses);
-        let mut times = StageTimes { features_us: micros(started), ..StageTimes::default() };
         let delay = match self.solver {
             Solver::Network(_) => self.delay.step(),
             Solver::IkOnly(_) => 1.0,
         };
         let (shown_time_secs, targets) = self.history.at(delay - 1.0).unwrap_or((frame.time_secs, poses));
-        let pose = self.solve(delay, &targets, &mut times)?;
+        if let Solver::Network(_) = self.solver {
+            let (rows, _) = grown(&mut self.window_input, (row + 1) * WINDOW_FEATURES).as_chunks_mut::<WINDOW_FEATURES>();
+            if let Some(input) = rows.last_mut() {
+                self.window.write_to(input);
+            }
+        }
+        PendingFrame { time_secs: frame.time_secs, shown_time_secs, delay, targets, status, features_us: micros(started) }
+    }
+
+    /// The body model on every pending window, then the hand model on the decoded frames
+    /// around each shown slot; returns the time per frame of each.
+    fn run_networks(&mut self, pending: &[PendingFrame]) -> Result<NetworkShares, EngineError> {
+        let batch = pending.len();
+        let Solver::Network(models) = &mut self.solver else { return Ok(NetworkShares::default()) };
+        if batch == 0 {
+            return Ok(NetworkShares::default());
+        }
+        let body_started = Instant::now();
+        let body_output = grown(&mut self.body_output, batch * BODY_OUTPUT_SIZE);
+        models.body.run_into(&self.window_input[..batch * WINDOW_FEATURES], batch, body_output)?;
+        let body_us = micros(body_started) / batch as f32;
+        let hands_started = Instant::now();
+        if let (true, Some(hand)) = (self.config.hands, models.hand.as_mut()) {
+            let hand_input = grown(&mut self.hand_input, batch * HAND_INPUT_SIZE);
+            for (row, p) in pending.iter().enumerate() {
+                hand_context(&self.body_output[row * BODY_OUTPUT_SIZE..(row + 1) * BODY_OUTPUT_SIZE], shown_slot(p.delay), &mut hand_input[row * HAND_INPUT_SIZE..(row + 1) * HAND_INPUT_SIZE]);
+            }
+            let hand_output = grown(&mut self.hand_output, batch * HAND_OUTPUT_SIZE);
+            hand.run_into(&self.hand_input[..batch * HAND_INPUT_SIZE], batch, hand_output)?;
+        }
+        Ok(NetworkShares { body_us, hands_us: micros(hands_started) / batch as f32 })
+    }
+
+    /// Pose, IK and forward kinematics of pending frame `row`, after the networks ran.
+    fn complete(&mut self, row: usize, pending: PendingFrame, shares: NetworkShares) -> Result<EngineFrame, EngineError> {
+        let started = Instant::now();
+        let mut times = StageTimes { features_us: pending.features_us, body_us: shares.body_us, hands_us: shares.hands_us, ..StageTimes::default() };
+        let pose = self.solve(row, pending.delay, &pending.targets, &mut times);
         let fk_started = Instant::now();
         let joints_world = forward_kinematics(&self.skeleton, &pose);
         times.fk_us = micros(fk_started);
-        times.frame_us = micros(started);
+        times.frame_us = pending.features_us + shares.body_us + shares.hands_us + micros(started);
         self.stats.frames += 1;
-        Ok(EngineFrame { time_secs: frame.time_secs, shown_time_secs, delay, pose, joints_world, trackers: status, stats: self.stats(), times })
+        let PendingFrame { time_secs, shown_time_secs, delay, status, .. } = pending;
+        Ok(EngineFrame { time_secs, shown_time_secs, delay, pose, joints_world, trackers: status, stats: self.stats(), times })
     }
 
     /// The guarded poses through the One Euro filter.
@@ -197,45 +271,36 @@ impl Engine {
         std::array::from_fn(|k| out.poses[k].unwrap_or(poses[k]))
     }
 
-    /// The pose of the shown frame: networks then IK, or IK alone.
-    fn solve(&mut self, delay: f32, targets: &[TrackerPose; TrackerRole::COUNT], times: &mut StageTimes) -> Result<Pose, EngineError> {
+    /// The pose of the shown frame of batch row `row`: the networks' output then IK, or IK alone.
+    fn solve(&mut self, row: usize, delay: f32, targets: &[TrackerPose; TrackerRole::COUNT], times: &mut StageTimes) -> Pose {
+        let ik_started = Instant::now();
         if let Solver::IkOnly(ik) = &self.solver {
-            let ik_started = Instant::now();
             let pose = ik.solve(&limb_targets(targets));
             times.ik_us = micros(ik_started);
-            return Ok(pose);
+            return pose;
         }
-        let body_started = Instant::now();
-        self.window.write_to(&mut self.window_input);
-        if let Solver::Network(models) = &mut self.solver {
-            models.body.run_into(&self.window_input[..], 1, &mut self.body_output)?;
+        let mut pose = self.pose_at_delay(row, delay, targets);
+        if self.config.hands && matches!(&self.solver, Solver::Network(Models { hand: Some(_), .. })) {
+            self.fingers.decode(&self.hand_output[row * HAND_OUTPUT_SIZE..(row + 1) * HAND_OUTPUT_SIZE], &mut pose);
         }
-        times.body_us = micros(body_started);
-        let mut pose = self.pose_at_delay(delay, targets)?;
-        let hands_started = Instant::now();
-        if self.config.hands {
-            let slot = (WINDOW_FRAMES as f32 - delay).round().clamp(0.0, (WINDOW_FRAMES - 1) as f32) as usize;
-            self.add_fingers(slot, &mut pose)?;
-        }
-        times.hands_us = micros(hands_started);
         let ik_started = Instant::now();
         self.limbs.apply(&self.skeleton, &mut pose, targets, &self.config);
         times.ik_us = micros(ik_started);
-        Ok(pose)
+        pose
     }
 
     /// The body pose of the window slot `delay` frames from its end (fractional: slerped),
     /// with the root from the pelvis tracker of that frame.
-    fn pose_at_delay(&self, delay: f32, targets: &[TrackerPose; TrackerRole::COUNT]) -> Result<Pose, EngineError> {
+    fn pose_at_delay(&self, row: usize, delay: f32, targets: &[TrackerPose; TrackerRole::COUNT]) -> Pose {
         let slot = (WINDOW_FRAMES as f32 - delay).clamp(0.0, (WINDOW_FRAMES - 1) as f32);
         let lower = slot.floor() as usize;
         let t = slot - lower as f32;
         let upper = (lower + 1).min(WINDOW_FRAMES - 1);
         let mut pose = Pose::rest(self.skeleton.len(), glam::Vec3::ZERO);
-        self.body.decode(self.slot_6d(lower), &mut pose);
+        self.body.decode(self.slot_6d(row, lower), &mut pose);
         if t > 0.0 {
             let mut next = pose.clone();
-            self.body.decode(self.slot_6d(upper), &mut next);
+            self.body.decode(self.slot_6d(row, upper), &mut next);
             for &j in self.body.joints() {
                 pose.rot_local[j] = pose.rot_local[j].slerp(next.rot_local[j], t).normalize();
             }
@@ -243,25 +308,60 @@ impl Engine {
         let pelvis = targets[TrackerRole::Pelvis.index()];
         pose.root_pos_world = pelvis.pos_world;
         pose.rot_local[0] = pelvis.rot_world;
-        Ok(pose)
+        pose
     }
 
-    fn slot_6d(&self, slot: usize) -> &[f32] {
-        &self.body_output[slot * BODY_POSE_6D..(slot + 1) * BODY_POSE_6D]
+    fn slot_6d(&self, row: usize, slot: usize) -> &[f32] {
+        let start = row * BODY_OUTPUT_SIZE + slot * BODY_POSE_6D;
+        &self.body_output[start..start + BODY_POSE_6D]
     }
+}
 
-    /// Runs the hand model on the decoded window around `slot` (edge frames reused).
-    fn add_fingers(&mut self, slot: usize, pose: &mut Pose) -> Result<(), EngineError> {
-        let Solver::Network(Models { hand: Some(hand), .. }) = &mut self.solver else { return Ok(()) };
-        let frames = [slot.saturating_sub(1), slot, (slot + 1).min(WINDOW_FRAMES - 1)];
-        for (k, s) in frames.iter().enumerate() {
-            let src = &self.body_output[s * BODY_POSE_6D..(s + 1) * BODY_POSE_6D];
-            self.hand_input[k * BODY_POSE_6D..(k + 1) * BODY_POSE_6D].copy_from_slice(src);
-        }
-        hand.run_into(&self.hand_input, 1, &mut self.hand_output)?;
-        self.fingers.decode(&self.hand_output, pose);
-        Ok(())
+/// A frame whose tracker stages are done and whose networks have yet to run.
+struct PendingFrame {
+    time_secs: f64,
+    shown_time_secs: f64,
+    delay: f32,
+    targets: [TrackerPose; TrackerRole::COUNT],
+    status: [TrackerStatus; TrackerRole::COUNT],
+    features_us: f32,
+}
+
+/// Each frame's share of a batched network run, microseconds.
+#[derive(Debug, Clone, Copy, Default)]
+struct NetworkShares {
+    body_us: f32,
+    hands_us: f32,
+}
+
+/// Hand-model input values per frame: the body 6D of frames t-1, t, t+1.
+const HAND_INPUT_SIZE: usize = 3 * BODY_POSE_6D;
+
+/// The window slot (0 oldest) shown at `delay`, rounded for the hand model.
+fn shown_slot(delay: f32) -> usize {
+    (WINDOW_FRAMES as f32 - delay).round().clamp(0.0, (WINDOW_FRAMES - 1) as f32) as usize
+}
+
+/// The hand model's input for `slot` of one decoded window: its body 6D and its neighbours'
+/// (edge frames reused, METHOD.md).
+fn hand_context(window_6d: &[f32], slot: usize, out: &mut [f32]) {
+    let frames = [slot.saturating_sub(1), slot, (slot + 1).min(WINDOW_FRAMES - 1)];
+    for (k, s) in frames.iter().enumerate() {
+        out[k * BODY_POSE_6D..(k + 1) * BODY_POSE_6D].copy_from_slice(&window_6d[s * BODY_POSE_6D..(s + 1) * BODY_POSE_6D]);
     }
+}
+
+/// `buffer` grown (never shrunk) to at least `len` values, as a slice of exactly `len`.
+fn grown(buffer: &mut Vec<f32>, len: usize) -> &mut [f32] {
+    if buffer.len() < len {
+        buffer.resize(len, 0.0);
+    }
+    &mut buffer[..len]
+}
+
+fn resampler_for(config: &EngineConfig) -> Result<Resampler, EngineError> {
+    let resampler_config = ResamplerConfig::new(config.model_rate_hz).with_max_gap_secs(RESAMPLER_MAX_GAP_SECS);
+    Resampler::with_config(resampler_config).map_err(|e| EngineError::Config(e.to_string()))
 }
 
 fn micros(since: Instant) -> f32 {
