@@ -2,6 +2,8 @@
 //! library crates; each subcommand lives in its own module.
 
 mod cmd_bench;
+mod cmd_convert;
+mod converter;
 mod cmd_dataset;
 mod cmd_doctor;
 mod cmd_eval;
@@ -10,8 +12,10 @@ mod cmd_info;
 mod cmd_retarget;
 mod cmd_run_model;
 mod cmd_trackers;
+mod interrupt;
 mod noise_args;
 mod output;
+mod pose_resampler;
 mod report_svg;
 
 use std::process::ExitCode;
@@ -28,6 +32,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Convert tracker logs (one file or a folder) to character animation: glTF (.glb/.gltf) or BVH.
+    Convert(cmd_convert::Args),
     /// Write a tracker log (docs/tracker-log.md) of the six virtual trackers of a motion.
     Trackers(cmd_trackers::Args),
     /// Build the training dataset (docs/dataset.md) from folders of BVH motion.
@@ -66,6 +72,7 @@ fn main() -> ExitCode {
         .init();
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Convert(args) => cmd_convert::run(args),
         Command::Trackers(args) => cmd_trackers::run(args),
         Command::Dataset(args) => cmd_dataset::run(args),
         Command::Retarget(args) => cmd_retarget::run(args),
@@ -86,7 +93,7 @@ fn main() -> ExitCode {
 }
 
 /// The error and its causes, leaving out causes the message already quotes.
-fn error_message(error: &anyhow::Error) -> String {
+pub(crate) fn error_message(error: &anyhow::Error) -> String {
     let mut message = String::new();
     for cause in error.chain() {
         let text = cause.to_string();

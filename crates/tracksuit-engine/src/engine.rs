@@ -121,6 +121,11 @@ impl Engine {
         &self.skeleton
     }
 
+    /// The settings the engine was built with (the delay asked for since is [`Engine::delay`]).
+    pub fn config(&self) -> &EngineConfig {
+        &self.config
+    }
+
     /// Asks for a new delay (1..=10); it takes effect smoothly over the next frames.
     pub fn set_delay(&mut self, delay: usize) {
         self.delay.set(delay);

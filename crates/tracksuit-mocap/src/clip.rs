@@ -1,6 +1,5 @@
 //! [`Clip`]: a motion on the character skeleton at a fixed frame rate.
 
-use glam::Quat;
 
 use tracksuit_math::{forward_kinematics, JointTransform, Pose, Skeleton};
 
@@ -46,8 +45,7 @@ impl Clip {
         if t <= 0.0 {
             return Some(a.clone());
         }
-        let rot_local = a.rot_local.iter().zip(&b.rot_local).map(|(qa, qb)| slerp_shortest(*qa, *qb, t)).collect();
-        Some(Pose { rot_local, root_pos_world: a.root_pos_world.lerp(b.root_pos_world, t) })
+        Some(a.interpolate(b, t))
     }
 
     /// The same motion at another frame rate (frames at `0, 1/fps, ...` up to the duration).
@@ -61,13 +59,9 @@ impl Clip {
     }
 }
 
-fn slerp_shortest(a: Quat, b: Quat, t: f32) -> Quat {
-    let b = if a.dot(b) < 0.0 { -b } else { b };
-    a.slerp(b, t).normalize()
-}
-
 #[cfg(test)]
 mod tests {
+    use glam::Quat;
     use super::*;
     use glam::Vec3;
     use tracksuit_math::character;

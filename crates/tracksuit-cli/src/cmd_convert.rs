@@ -1,0 +1,374 @@
+//! `tracksuit convert INPUT -o OUTPUT`: tracker logs to character animation (glTF or BVH), one
+//! file or a folder of them in parallel, with a progress bar and a summary.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Mutex;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+
+use tracksuit_engine::{Calibration, Engine, EngineConfig, Models};
+use tracksuit_export::OutputFormat;
+use tracksuit_infer::{BodyModel, HandModel, ModelOptions};
+use tracksuit_math::character;
+use tracksuit_trackers::ReadMode;
+
+use crate::converter::{Converter, FileReport, Interrupted};
+use crate::{error_message, interrupt};
+
+/// Arguments of `tracksuit convert`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// A tracker log (docs/tracker-log.md), or a folder: every `.csv` in it and below.
+    input: PathBuf,
+    /// The animation to write: `.glb`, `.gltf` or `.bvh` (by extension); a folder when INPUT
+    /// is one (the logs' relative paths are kept, with the extension of --format).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Output delay in frames, 1..=10. Offline, latency costs nothing: 5 sees four frames
+    /// ahead and was the most accurate (models/README.md).
+    #[arg(long, default_value_t = 5)]
+    delay: usize,
+    /// Output frame rate (the engine runs the models at 30 fps; other rates are interpolated).
+    #[arg(long, default_value_t = 30.0)]
+    fps: f64,
+    /// Leave the limbs as the network put them (no foot or wrist IK).
+    #[arg(long)]
+    no_ik: bool,
+    /// No finger motion (the hand model is not run; fingers stay in the rest pose).
+    #[arg(long)]
+    no_hands: bool,
+    /// Skip the One Euro smoothing of the trackers.
+    #[arg(long)]
+    no_filter: bool,
+    /// Tracker calibration (JSON from a T-pose capture, docs/engine.md).
+    #[arg(long)]
+    calibration: Option<PathBuf>,
+    /// File type of folder output.
+    #[arg(long, value_enum, default_value_t = FormatArg::Glb)]
+    format: FormatArg,
+    /// Replace outputs that exist (otherwise they are skipped, or an error for one file).
+    #[arg(long)]
+    force: bool,
+    /// Skip malformed rows (reported) instead of failing the file at the first one.
+    #[arg(long)]
+    lenient: bool,
+    /// Files converted at once (default: one per core).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// ONNX Runtime threads per file (default: the cores left over by --jobs).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Body model.
+    #[arg(long, default_value = "models/body_int8.onnx")]
+    model: PathBuf,
+    /// Hand model.
+    #[arg(long, default_value = "models/hand.onnx")]
+    hand_model: PathBuf,
+    /// Print throughput as JSON at the end (model frames per second, end to end).
+    #[arg(long)]
+    stats: bool,
+}
+
+/// Output file types.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum FormatArg {
+    Glb,
+    Gltf,
+    Bvh,
+}
+
+impl FormatArg {
+    fn format(self) -> OutputFormat {
+        match self {
+            FormatArg::Glb => OutputFormat::Glb,
+            FormatArg::Gltf => OutputFormat::Gltf,
+            FormatArg::Bvh => OutputFormat::Bvh,
+        }
+    }
+}
+
+/// One log to convert.
+struct Task {
+    input: PathBuf,
+    output: PathBuf,
+    format: OutputFormat,
+    bytes: u64,
+}
+
+/// How a task ended.
+enum Outcome {
+    Converted(FileReport),
+    Failed(String),
+    Interrupted,
+}
+
+/// Runs the subcommand.
+pub fn run(args: Args) -> Result<ExitCode> {
+    validate(&args)?;
+    interrupt::install();
+    let (tasks, skipped) = plan(&args)?;
+    let single = !args.input.is_dir();
+    if single {
+        if let Some((task, _)) = skipped.first() {
+            bail!("{} exists; pass --force to replace it", task.output.display());
+        }
+    }
+    let started = Instant::now();
+    let (outcomes, load_secs) = if tasks.is_empty() { (Vec::new(), 0.0) } else { convert_all(&args, &tasks)? };
+    let summary = Summary::of(&tasks, &outcomes, &skipped, started.elapsed().as_secs_f64(), load_secs);
+    summary.print(single);
+    if args.stats {
+        println!("{}", serde_json::to_string(&summary.stats_json(jobs_for(&args, tasks.len()), threads_for(&args, tasks.len())))?);
+    }
+    Ok(summary.exit_code())
+}
+
+fn validate(args: &Args) -> Result<()> {
+    anyhow::ensure!((1..=10).contains(&args.delay), "--delay must be 1..=10, got {}", args.delay);
+    anyhow::ensure!(args.fps.is_finite() && args.fps > 0.0 && args.fps <= 1000.0, "--fps must be in (0, 1000], got {}", args.fps);
+    anyhow::ensure!(args.jobs != Some(0) && args.threads != Some(0), "--jobs and --threads must be at least 1");
+    anyhow::ensure!(args.input.exists(), "{} does not exist", args.input.display());
+    Ok(())
+}
+
+/// The tasks to run and those skipped because their output exists (with the reason).
+fn plan(args: &Args) -> Result<(Vec<Task>, Vec<(Task, String)>)> {
+    let pairs = if args.input.is_dir() {
+        let format = args.format.format();
+        anyhow::ensure!(!args.output.is_file(), "{} is a file; a folder of logs needs an output folder", args.output.display());
+        log_files(&args.input)?
+            .into_iter()
+            .map(|input| {
+                let relative = input.strip_prefix(&args.input).unwrap_or(&input).with_extension(format.extension());
+                (input, args.output.join(relative), format)
+            })
+            .collect()
+    } else if args.output.is_dir() {
+        let format = args.format.format();
+        let name = Path::new(args.input.file_name().unwrap_or_default()).with_extension(format.extension());
+        vec![(args.input.clone(), args.output.join(name), format)]
+    } else {
+        let format = OutputFormat::from_path(&args.output)
+            .with_context(|| format!("{}: the output must end in .glb, .gltf or .bvh", args.output.display()))?;
+        vec![(args.input.clone(), args.output.clone(), format)]
+    };
+    let mut tasks = Vec::new();
+    let mut skipped = Vec::new();
+    for (input, output, format) in pairs {
+        let bytes = std::fs::metadata(&input).map(|m| m.len()).unwrap_or(0);
+        let task = Task { input, output, format, bytes };
+        if task.output.exists() && !args.force {
+            skipped.push((task, "the output exists (--force replaces it)".to_string()));
+        } else {
+            tasks.push(task);
+        }
+    }
+    Ok((tasks, skipped))
+}
+
+/// Every `.csv` file in `dir` and below, sorted.
+fn log_files(dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    let mut folders = vec![dir.to_path_buf()];
+    while let Some(folder) = folders.pop() {
+        for entry in std::fs::read_dir(&folder).with_context(|| format!("cannot list {}", folder.display()))? {
+            let path = entry.with_context(|| format!("cannot list {}", folder.display()))?.path();
+            if path.is_dir() {
+                folders.push(path);
+            } else if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv")) {
+                files.push(path);
+            }
+        }
+    }
+    files.sort();
+    Ok(files)
+}
+
+fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+fn jobs_for(args: &Args, tasks: usize) -> usize {
+    args.jobs.unwrap_or_else(cores).min(tasks).max(1)
+}
+
+fn threads_for(args: &Args, tasks: usize) -> usize {
+    args.threads.unwrap_or_else(|| (cores() / jobs_for(args, tasks)).max(1))
+}
+
+/// One converter per worker: its own engine and model sessions.
+fn converter(args: &Args, threads: usize) -> Result<Converter> {
+    let options = ModelOptions { intra_threads: threads };
+    let body = BodyModel::load(&args.model, &options)?;
+    let hand = if args.no_hands { None } else { Some(HandModel::load(&args.hand_model, &options)?) };
+    let config = EngineConfig {
+        delay: args.delay,
+        hands: !args.no_hands,
+        filter: !args.no_filter,
+        foot_ik: !args.no_ik,
+        wrist_ik: !args.no_ik,
+        ..EngineConfig::default()
+    };
+    let calibration = match &args.calibration {
+        Some(path) => Calibration::load(path)?,
+        None => Calibration::default(),
+    };
+    let engine = Engine::with_calibration(Models { body, hand }, &character::skeleton(), calibration, config)?;
+    let mode = if args.lenient { ReadMode::Lenient } else { ReadMode::Strict };
+    Ok(Converter::new(engine, args.fps, mode))
+}
+
+/// Every task's outcome, and the seconds spent loading the models.
+fn convert_all(args: &Args, tasks: &[Task]) -> Result<(Vec<Outcome>, f64)> {
+    let loading = Instant::now();
+    let jobs = jobs_for(args, tasks.len());
+    let threads = threads_for(args, tasks.len());
+    let converters: Vec<Mutex<Converter>> = (0..jobs).map(|_| converter(args, threads).map(Mutex::new)).collect::<Result<_>>()?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build().context("cannot start the worker threads")?;
+    let load_secs = loading.elapsed().as_secs_f64();
+    let progress = progress_bar(tasks.iter().map(|t| t.bytes).sum());
+    let counts = Mutex::new((0usize, 0u64));
+    let started = Instant::now();
+    let outcomes = pool.install(|| {
+        tasks
+            .par_iter()
+            .map(|task| {
+                let worker = rayon::current_thread_index().unwrap_or(0) % jobs;
+                let outcome = match converters[worker].lock() {
+                    Ok(mut converter) => run_task(&mut converter, task, &progress),
+                    Err(_) => Outcome::Failed("a worker failed earlier".into()),
+                };
+                if let (Outcome::Converted(report), Ok(mut counts)) = (&outcome, counts.lock()) {
+                    counts.0 += 1;
+                    counts.1 += report.model_frames;
+                    let rate = counts.1 as f64 / started.elapsed().as_secs_f64().max(1e-9);
+                    progress.set_message(format!("{}/{} files, {} frames, {rate:.0} frames/s", counts.0, tasks.len(), counts.1));
+                }
+                outcome
+            })
+            .collect()
+    });
+    progress.finish_and_clear();
+    Ok((outcomes, load_secs))
+}
+
+fn run_task(converter: &mut Converter, task: &Task, progress: &ProgressBar) -> Outcome {
+    if interrupt::requested() {
+        return Outcome::Interrupted;
+    }
+    if let Some(dir) = task.output.parent().filter(|d| !d.as_os_str().is_empty()) {
+        if let Err(e) = std::fs::create_dir_all(dir) {
+            return Outcome::Failed(format!("cannot create {}: {e}", dir.display()));
+        }
+    }
+    match converter.convert(&task.input, &task.output, task.format, progress) {
+        Ok(report) => Outcome::Converted(report),
+        Err(e) if e.is::<Interrupted>() => Outcome::Interrupted,
+        Err(e) => Outcome::Failed(error_message(&e)),
+    }
+}
+
+fn progress_bar(total_bytes: u64) -> ProgressBar {
+    let bar = ProgressBar::new(total_bytes);
+    let style = ProgressStyle::with_template("{spinner} [{elapsed_precise}] {wide_bar} {percent:>3}% {msg}, {eta} left")
+        .unwrap_or_else(|_| ProgressStyle::default_bar());
+    bar.set_style(style);
+    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    bar
+}
+
+/// What was repaired or skipped in a file, as `, ...` clauses (empty when the log was clean).
+fn notes(report: &FileReport) -> String {
+    let r = &report.repairs;
+    let counts = [
+        (report.skipped_rows, "malformed rows skipped"),
+        (r.invalid_samples, "non-finite readings dropped"),
+        (r.out_of_order_samples, "readings going back in time dropped"),
+        (r.missing_readings, "missing readings held"),
+        (r.rejected_jumps, "tracker jumps rejected"),
+    ];
+    counts.iter().filter(|(n, _)| *n > 0).map(|(n, what)| format!(", {n} {what}")).collect()
+}
+
+/// What the run did, for the summary and `--stats`.
+struct Summary<'a> {
+    converted: Vec<(&'a Task, &'a FileReport)>,
+    failed: Vec<(&'a Task, &'a str)>,
+    skipped: Vec<(&'a Task, &'a str)>,
+    interrupted: usize,
+    wall_secs: f64,
+    load_secs: f64,
+}
+
+impl<'a> Summary<'a> {
+    fn of(tasks: &'a [Task], outcomes: &'a [Outcome], skipped: &'a [(Task, String)], wall_secs: f64, load_secs: f64) -> Self {
+        let skipped = skipped.iter().map(|(t, r)| (t, r.as_str())).collect();
+        let mut summary = Summary { converted: Vec::new(), failed: Vec::new(), skipped, interrupted: 0, wall_secs, load_secs };
+        for (task, outcome) in tasks.iter().zip(outcomes) {
+            match outcome {
+                Outcome::Converted(report) => summary.converted.push((task, report)),
+                Outcome::Failed(reason) => summary.failed.push((task, reason)),
+                Outcome::Interrupted => summary.interrupted += 1,
+            }
+        }
+        summary
+    }
+
+    fn model_frames(&self) -> u64 {
+        self.converted.iter().map(|(_, r)| r.model_frames).sum()
+    }
+
+    fn print(&self, single: bool) {
+        for (task, report) in &self.converted {
+            let notes = notes(report);
+            if single || !notes.is_empty() {
+                println!("{} -> {}: {} frames, {:.1} s{notes}", task.input.display(), task.output.display(), report.output_frames, report.duration_secs);
+            }
+        }
+        let frames = self.model_frames();
+        let rate = frames as f64 / self.wall_secs.max(1e-9);
+        println!("converted {} file(s), {frames} model frames in {:.1} s ({rate:.0} frames/s)", self.converted.len(), self.wall_secs);
+        if !self.skipped.is_empty() {
+            println!("skipped {}:", self.skipped.len());
+            self.skipped.iter().for_each(|(t, why)| println!("  {}: {why}", t.output.display()));
+        }
+        if !self.failed.is_empty() {
+            eprintln!("failed {}:", self.failed.len());
+            self.failed.iter().for_each(|(t, why)| eprintln!("  {}: {why}", t.input.display()));
+        }
+        if self.interrupted > 0 {
+            eprintln!("interrupted: {} file(s) not converted, no partial output left", self.interrupted);
+        }
+    }
+
+    fn stats_json(&self, jobs: usize, threads: usize) -> serde_json::Value {
+        let frames = self.model_frames();
+        serde_json::json!({
+            "files_converted": self.converted.len(),
+            "files_failed": self.failed.len(),
+            "files_skipped": self.skipped.len(),
+            "model_frames": frames,
+            "output_frames": self.converted.iter().map(|(_, r)| r.output_frames).sum::<usize>(),
+            "wall_secs": self.wall_secs,
+            "model_load_secs": self.load_secs,
+            "model_frames_per_sec": frames as f64 / self.wall_secs.max(1e-9),
+            "model_frames_per_sec_after_load": frames as f64 / (self.wall_secs - self.load_secs).max(1e-9),
+            "jobs": jobs,
+            "threads_per_job": threads,
+        })
+    }
+
+    fn exit_code(&self) -> ExitCode {
+        if self.interrupted > 0 {
+            ExitCode::from(130)
+        } else if self.failed.is_empty() {
+            ExitCode::SUCCESS
+        } else {
+            ExitCode::FAILURE
+        }
+    }
+}

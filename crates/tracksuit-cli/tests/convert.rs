@@ -1,0 +1,232 @@
+//! `tracksuit convert` end to end on the project's sample tracker log: glTF, BVH, folders,
+//! bad logs, existing outputs, interruption. Needs ONNX Runtime and the shipped models (skips
+//! with a message without the runtime). The Khronos validator runs on the sample's output
+//! where `tests/gltf/node_modules` is installed (`npm ci --prefix tests/gltf`).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use tracksuit_export::read_animation_file;
+use tracksuit_trackers::{ReadMode, TrackerLogReader, TrackerRole};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn sample_log() -> PathBuf {
+    root().join("assets/samples/procedural_walk_trackers.csv")
+}
+
+fn tracksuit(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tracksuit")).current_dir(root()).args(args).output().expect("the binary runs")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn path_str(p: &Path) -> &str {
+    p.to_str().expect("utf-8 temp path")
+}
+
+fn runtime_missing() -> bool {
+    match tracksuit_infer::Runtime::get() {
+        Ok(_) => false,
+        Err(e) => {
+            eprintln!("skipping: {e}");
+            true
+        }
+    }
+}
+
+/// Runs the Khronos glTF validator where it is installed; false (with a message) where not.
+fn validate_gltf(file: &Path) -> bool {
+    let script = root().join("tests/gltf/validate.mjs");
+    if !root().join("tests/gltf/node_modules/gltf-validator").is_dir() || !script.is_file() {
+        eprintln!("skipping the glTF validator: run `npm ci --prefix tests/gltf`");
+        return false;
+    }
+    let out = Command::new("node").arg(&script).arg(file).output().expect("node runs");
+    assert!(out.status.success(), "validator on {}:\n{}{}", file.display(), text(&out.stdout), text(&out.stderr));
+    true
+}
+
+/// Files left in `dir` (recursively) whose name marks an unfinished write.
+fn partial_files(dir: &Path) -> Vec<PathBuf> {
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+        let path = entry.path();
+        if path.is_dir() {
+            found.extend(partial_files(&path));
+        } else if path.file_name().is_some_and(|n| n.to_string_lossy().ends_with(".partial")) {
+            found.push(path);
+        }
+    }
+    found
+}
+
+#[test]
+fn the_sample_converts_to_a_valid_glb_that_follows_the_trackers() {
+    if runtime_missing() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let glb = tmp.path().join("walk.glb");
+    let out = tracksuit(&["convert", path_str(&sample_log()), "-o", path_str(&glb)]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("241 frames"), "{}", text(&out.stdout));
+    let animation = read_animation_file(&glb).expect("the glb reads back");
+    assert_eq!(animation.len(), 241, "8 s at 30 fps");
+    assert_eq!(animation.skeleton().len(), 64, "body and fingers");
+    let pelvis: Vec<_> = TrackerLogReader::open(sample_log(), ReadMode::Strict)
+        .unwrap()
+        .map(|s| s.unwrap())
+        .filter(|s| s.role == TrackerRole::Pelvis)
+        .collect();
+    let mut worst_m = 0.0f32;
+    for (k, root) in animation.root_positions().iter().enumerate() {
+        let t = k as f64 / 30.0;
+        let nearest = pelvis.iter().min_by(|a, b| (a.time_secs - t).abs().total_cmp(&(b.time_secs - t).abs())).unwrap();
+        worst_m = worst_m.max((glam::Vec3::from(*root) - nearest.pose.pos_world).length());
+    }
+    assert!(worst_m < 0.03, "the root follows the pelvis tracker in time (worst {worst_m} m)");
+    let moved_m = (glam::Vec3::from(animation.root_positions()[240]) - glam::Vec3::from(animation.root_positions()[0])).length();
+    assert!(moved_m > 0.3, "the character moves ({moved_m} m)");
+    validate_gltf(&glb);
+}
+
+#[test]
+fn gltf_and_bvh_outputs_at_another_rate() {
+    if runtime_missing() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    for name in ["walk.gltf", "walk.bvh"] {
+        let file = tmp.path().join(name);
+        let out = tracksuit(&["convert", path_str(&sample_log()), "-o", path_str(&file), "--fps", "60", "--delay", "1", "--no-ik"]);
+        assert!(out.status.success(), "{name}: {}", text(&out.stderr));
+        assert!(text(&out.stdout).contains("481 frames"), "{name}: {}", text(&out.stdout));
+    }
+    let gltf = read_animation_file(&tmp.path().join("walk.gltf")).expect("the gltf reads back");
+    assert_eq!(gltf.len(), 481);
+    assert!((gltf.fps() - 60.0).abs() < 1e-3);
+    let bvh = std::fs::read_to_string(tmp.path().join("walk.bvh")).unwrap();
+    assert!(bvh.starts_with("HIERARCHY") && bvh.contains("Frames: 481"), "{}", &bvh[..200.min(bvh.len())]);
+    validate_gltf(&tmp.path().join("walk.gltf"));
+}
+
+#[test]
+fn a_folder_converts_in_parallel_and_one_bad_file_stops_nothing() {
+    if runtime_missing() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let logs = tmp.path().join("logs");
+    std::fs::create_dir_all(logs.join("day2")).unwrap();
+    let good = std::fs::read_to_string(sample_log()).unwrap();
+    std::fs::write(logs.join("a.csv"), &good).unwrap();
+    std::fs::write(logs.join("day2/b.csv"), &good).unwrap();
+    let mut lines: Vec<&str> = good.lines().collect();
+    lines[16] = "0.1,left_wrist,0.1,oops,0.3,0,0,0,1";
+    std::fs::write(logs.join("bad.csv"), lines.join("\n")).unwrap();
+    std::fs::write(logs.join("notes.txt"), "not a log").unwrap();
+    let out_dir = tmp.path().join("out");
+    let out = tracksuit(&["convert", path_str(&logs), "-o", path_str(&out_dir), "--jobs", "2", "--stats"]);
+    assert!(!out.status.success(), "a failed file makes the exit status non-zero");
+    let (stdout, stderr) = (text(&out.stdout), text(&out.stderr));
+    assert!(stdout.contains("converted 2 file(s)"), "{stdout}");
+    assert!(stderr.contains("failed 1") && stderr.contains("bad.csv:17"), "line-numbered reason: {stderr}");
+    assert!(out_dir.join("a.glb").is_file() && out_dir.join("day2/b.glb").is_file());
+    assert!(!out_dir.join("bad.glb").exists(), "nothing written for the bad log");
+    assert!(partial_files(&out_dir).is_empty());
+    let stats: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).expect("--stats prints JSON last");
+    assert_eq!(stats["files_converted"], 2);
+    assert!(stats["model_frames_per_sec"].as_f64().unwrap() > 0.0);
+
+    let again = tracksuit(&["convert", path_str(&logs), "-o", path_str(&out_dir), "--lenient"]);
+    let stdout = text(&again.stdout);
+    assert!(again.status.success(), "lenient: the bad row is skipped, the rest exist: {}", text(&again.stderr));
+    assert!(stdout.contains("skipped 2:") && stdout.contains("--force"), "existing outputs are kept: {stdout}");
+    assert!(stdout.contains("1 malformed rows skipped"), "{stdout}");
+    assert!(out_dir.join("bad.glb").is_file());
+}
+
+#[test]
+fn an_existing_file_is_kept_without_force() {
+    if runtime_missing() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let glb = tmp.path().join("walk.glb");
+    std::fs::write(&glb, "precious").unwrap();
+    let out = tracksuit(&["convert", path_str(&sample_log()), "-o", path_str(&glb)]);
+    assert!(!out.status.success());
+    assert!(text(&out.stderr).contains("--force"), "{}", text(&out.stderr));
+    assert_eq!(std::fs::read_to_string(&glb).unwrap(), "precious");
+    let forced = tracksuit(&["convert", path_str(&sample_log()), "-o", path_str(&glb), "--force"]);
+    assert!(forced.status.success(), "{}", text(&forced.stderr));
+    assert!(read_animation_file(&glb).is_ok());
+}
+
+#[test]
+fn bad_arguments_and_logs_get_clear_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let log = sample_log();
+    let cases: [(&[&str], &str); 3] = [
+        (&["convert", "no/such.csv", "-o", "x.glb"], "does not exist"),
+        (&["convert", path_str(&log), "-o", "x.fbx"], ".glb, .gltf or .bvh"),
+        (&["convert", path_str(&log), "-o", "x.glb", "--delay", "11"], "--delay"),
+    ];
+    for (args, want) in cases {
+        let out = tracksuit(args);
+        assert!(!out.status.success(), "{args:?}");
+        assert!(text(&out.stderr).contains(want), "{args:?}: {}", text(&out.stderr));
+    }
+    if runtime_missing() {
+        return;
+    }
+    let header = tmp.path().join("header.csv");
+    std::fs::write(&header, "# tracksuit tracker log v1\n# units: time=s position=ft rotation=quaternion(xyzw) frame=+Y-up right-handed\n").unwrap();
+    let out = tracksuit(&["convert", path_str(&header), "-o", path_str(&tmp.path().join("h.glb"))]);
+    assert!(!out.status.success());
+    assert!(text(&out.stderr).contains("header.csv:2"), "{}", text(&out.stderr));
+    assert!(!tmp.path().join("h.glb").exists());
+}
+
+#[test]
+fn ctrl_c_stops_cleanly_and_leaves_no_partial_file() {
+    if runtime_missing() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let logs = tmp.path().join("logs");
+    std::fs::create_dir_all(&logs).unwrap();
+    let good = std::fs::read_to_string(sample_log()).unwrap();
+    for k in 0..60 {
+        std::fs::write(logs.join(format!("take{k:02}.csv")), &good).unwrap();
+    }
+    let out_dir = tmp.path().join("out");
+    let child = Command::new(env!("CARGO_BIN_EXE_tracksuit"))
+        .current_dir(root())
+        .args(["convert", path_str(&logs), "-o", path_str(&out_dir), "--jobs", "1"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary starts");
+    let started = Instant::now();
+    while !out_dir.join("take00.glb").exists() && started.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // SAFETY: sending SIGINT to our own child process.
+    unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
+    let out = child.wait_with_output().expect("the binary ends");
+    assert_eq!(out.status.code(), Some(130), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("interrupted"), "{}", text(&out.stderr));
+    let written: Vec<_> = std::fs::read_dir(&out_dir).unwrap().flatten().map(|e| e.path()).collect();
+    assert!(!written.is_empty() && written.len() < 60, "stopped part way: {} files", written.len());
+    for file in &written {
+        read_animation_file(file).unwrap_or_else(|e| panic!("{} is complete: {e}", file.display()));
+    }
+    assert!(partial_files(&out_dir).is_empty());
+}
