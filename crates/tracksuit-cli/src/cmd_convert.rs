@@ -10,13 +10,13 @@ use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
+use tracksuit_convert::{ConvertError, Converter, FileReport};
 use tracksuit_engine::{Calibration, Engine, EngineConfig, Models};
 use tracksuit_export::OutputFormat;
 use tracksuit_infer::{BodyModel, HandModel, ModelOptions};
 use tracksuit_math::character;
 use tracksuit_trackers::ReadMode;
 
-use crate::converter::{Converter, FileReport, Interrupted};
 use crate::{error_message, interrupt};
 
 /// Arguments of `tracksuit convert`.
@@ -265,10 +265,10 @@ fn run_task(converter: &mut Converter, task: &Task, progress: &ProgressBar) -> O
             return Outcome::Failed(format!("cannot create {}: {e}", dir.display()));
         }
     }
-    match converter.convert(&task.input, &task.output, task.format, progress) {
+    match converter.convert(&task.input, &task.output, task.format, &|bytes| progress.inc(bytes), &interrupt::requested) {
         Ok(report) => Outcome::Converted(report),
-        Err(e) if e.is::<Interrupted>() => Outcome::Interrupted,
-        Err(e) => Outcome::Failed(error_message(&e)),
+        Err(ConvertError::Interrupted) => Outcome::Interrupted,
+        Err(e) => Outcome::Failed(error_message(&e.into())),
     }
 }
 

@@ -3,7 +3,6 @@
 
 mod cmd_bench;
 mod cmd_convert;
-mod converter;
 mod cmd_dataset;
 mod cmd_doctor;
 mod cmd_eval;
@@ -15,7 +14,6 @@ mod cmd_trackers;
 mod interrupt;
 mod noise_args;
 mod output;
-mod pose_resampler;
 mod report_svg;
 
 use std::process::ExitCode;

@@ -4,27 +4,18 @@ use std::fs::File;
 use std::io::{BufReader, Read};
 use std::path::Path;
 
-use anyhow::{Context, Result};
-use indicatif::ProgressBar;
-
 use tracksuit_engine::{Engine, EngineStats};
-use tracksuit_export::{write_animation, Animation, OutputFormat};
+use tracksuit_export::{write_animation, Animation, ExportError, OutputFormat};
 use tracksuit_trackers::{ReadMode, TrackerLogReader, TrackerRole, TrackerSample};
 
-use crate::interrupt;
-use crate::pose_resampler::PoseResampler;
+use crate::{ConvertError, PoseResampler};
 
-/// Tracker readings read before the engine runs what they completed.
+/// Tracker readings read before the engine runs the frames they completed.
 const SAMPLES_PER_CHUNK: usize = 4096;
 /// Most frames per network batch.
 const FRAMES_PER_BATCH: usize = 512;
-/// Input bytes per read (also how often the progress bar moves).
+/// Input bytes per read (also how often progress is reported).
 const READ_BUFFER_BYTES: usize = 1 << 16;
-
-/// The user asked to stop (Ctrl-C): the file was abandoned, nothing was written.
-#[derive(Debug, thiserror::Error)]
-#[error("interrupted")]
-pub struct Interrupted;
 
 /// What one conversion did.
 #[derive(Debug, Clone, Default)]
@@ -41,7 +32,7 @@ pub struct FileReport {
     pub repairs: EngineStats,
 }
 
-/// An engine and the output settings, reused for file after file.
+/// An engine and the output settings, reused for log after log.
 pub struct Converter {
     engine: Engine,
     fps: f64,
@@ -49,27 +40,47 @@ pub struct Converter {
 }
 
 impl Converter {
-    /// A converter writing animations at `fps` (checked by the caller), reading logs in `mode`.
+    /// A converter writing animations at `fps` (finite, positive), reading logs in `mode`.
     pub fn new(engine: Engine, fps: f64, mode: ReadMode) -> Self {
         Self { engine, fps, mode }
     }
 
-    /// Converts the log at `input` into `output` (written whole or not at all). Input bytes
-    /// read are added to `progress`.
-    pub fn convert(&mut self, input: &Path, output: &Path, format: OutputFormat, progress: &ProgressBar) -> Result<FileReport> {
+    /// Converts the log at `input` into `output` in `format` (written whole or not at all).
+    /// `on_bytes` hears how many input bytes each read consumed (for a progress bar);
+    /// `cancelled` is asked between chunks, and a `true` abandons the file.
+    pub fn convert(
+        &mut self,
+        input: &Path,
+        output: &Path,
+        format: OutputFormat,
+        on_bytes: &(dyn Fn(u64) + Sync),
+        cancelled: &(dyn Fn() -> bool + Sync),
+    ) -> Result<FileReport, ConvertError> {
+        let animation = self.animate(input, on_bytes, cancelled)?;
+        let export_error = |source: ExportError| ConvertError::Export { path: output.to_path_buf(), source };
+        write_animation(output, &animation.animation, format).map_err(export_error)?;
+        Ok(FileReport { output_frames: animation.animation.len(), duration_secs: animation.animation.duration_secs().into(), ..animation.report })
+    }
+
+    /// The animation of the log at `input`, in memory.
+    pub fn animation(&mut self, input: &Path) -> Result<Animation, ConvertError> {
+        Ok(self.animate(input, &|_| {}, &|| false)?.animation)
+    }
+
+    fn animate(&mut self, input: &Path, on_bytes: &(dyn Fn(u64) + Sync), cancelled: &(dyn Fn() -> bool + Sync)) -> Result<Animated, ConvertError> {
         self.engine.reset()?;
-        let file = File::open(input).with_context(|| format!("cannot open {}", input.display()))?;
-        let counted = BufReader::with_capacity(READ_BUFFER_BYTES, ProgressReader { inner: file, progress: progress.clone() });
+        let file = File::open(input).map_err(|source| ConvertError::Open { path: input.to_path_buf(), source })?;
+        let counted = BufReader::with_capacity(READ_BUFFER_BYTES, CountingReader { inner: file, on_bytes });
         let mut reader = TrackerLogReader::from_reader(counted, input.display().to_string(), self.mode)?;
-        let mut job = Job::new(&self.engine, self.fps)?;
+        let mut job = Job::new(&self.engine, self.fps).map_err(ConvertError::Animation)?;
         let mut chunk = Vec::with_capacity(SAMPLES_PER_CHUNK);
         loop {
             chunk.clear();
             for sample in reader.by_ref().take(SAMPLES_PER_CHUNK) {
                 chunk.push(sample?);
             }
-            if interrupt::requested() {
-                return Err(Interrupted.into());
+            if cancelled() {
+                return Err(ConvertError::Interrupted);
             }
             if chunk.is_empty() {
                 break;
@@ -77,16 +88,18 @@ impl Converter {
             job.push(&mut self.engine, &chunk)?;
         }
         job.finish(&mut self.engine)?;
-        anyhow::ensure!(!job.animation.is_empty(), "{} has no tracker readings", input.display());
-        write_animation(output, &job.animation, format).with_context(|| format!("writing {}", output.display()))?;
-        Ok(FileReport {
-            model_frames: job.model_frames,
-            output_frames: job.animation.len(),
-            duration_secs: job.animation.len().saturating_sub(1) as f64 / self.fps,
-            skipped_rows: reader.skipped_rows(),
-            repairs: self.engine.stats(),
-        })
+        if job.animation.is_empty() {
+            return Err(ConvertError::Empty(input.to_path_buf()));
+        }
+        let report = FileReport { model_frames: job.model_frames, skipped_rows: reader.skipped_rows(), repairs: self.engine.stats(), ..FileReport::default() };
+        Ok(Animated { animation: job.animation, report })
     }
+}
+
+/// A log's animation and what it took.
+struct Animated {
+    animation: Animation,
+    report: FileReport,
 }
 
 /// The state of one conversion: the animation so far and what the tail needs.
@@ -100,7 +113,7 @@ struct Job {
 }
 
 impl Job {
-    fn new(engine: &Engine, fps: f64) -> Result<Self> {
+    fn new(engine: &Engine, fps: f64) -> Result<Self, ExportError> {
         Ok(Self {
             animation: Animation::new(engine.skeleton().clone(), fps as f32)?,
             resampler: PoseResampler::new(fps),
@@ -111,7 +124,7 @@ impl Job {
         })
     }
 
-    fn push(&mut self, engine: &mut Engine, samples: &[TrackerSample]) -> Result<()> {
+    fn push(&mut self, engine: &mut Engine, samples: &[TrackerSample]) -> Result<(), ConvertError> {
         for sample in samples {
             engine.push(sample);
             self.last_samples[sample.role.index()] = Some(*sample);
@@ -120,7 +133,7 @@ impl Job {
     }
 
     /// Runs the frames the resampler has finished, in batches, into the animation.
-    fn drain(&mut self, engine: &mut Engine) -> Result<()> {
+    fn drain(&mut self, engine: &mut Engine) -> Result<(), ConvertError> {
         loop {
             let frames = engine.poll_batch(FRAMES_PER_BATCH)?;
             if frames.is_empty() {
@@ -129,14 +142,16 @@ impl Job {
             self.model_frames += frames.len() as u64;
             for frame in frames {
                 let animation = &mut self.animation;
-                self.resampler.push(frame.shown_time_secs, frame.pose, |pose| animation.push(pose))?;
+                self.resampler
+                    .push(frame.shown_time_secs, frame.pose, |pose| animation.push(pose))
+                    .map_err(ConvertError::Animation)?;
             }
         }
     }
 
     /// The end of the log: the last readings are held for `delay - 1` more model frames, so
     /// the delayed output reaches the last real frame.
-    fn finish(&mut self, engine: &mut Engine) -> Result<()> {
+    fn finish(&mut self, engine: &mut Engine) -> Result<(), ConvertError> {
         let period_secs = 1.0 / self.model_rate_hz;
         for k in 1..self.delay {
             for sample in self.last_samples.iter().flatten() {
@@ -148,16 +163,16 @@ impl Job {
     }
 }
 
-/// A reader that adds the bytes it reads to a progress bar.
-struct ProgressReader<R> {
+/// A reader that reports the bytes it reads.
+struct CountingReader<'a, R> {
     inner: R,
-    progress: ProgressBar,
+    on_bytes: &'a (dyn Fn(u64) + Sync),
 }
 
-impl<R: Read> Read for ProgressReader<R> {
+impl<R: Read> Read for CountingReader<'_, R> {
     fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
         let n = self.inner.read(buf)?;
-        self.progress.inc(n as u64);
+        (self.on_bytes)(n as u64);
         Ok(n)
     }
 }
