@@ -10,6 +10,7 @@ use tracksuit_engine::{Engine, EngineConfig, Models, StageTimes};
 use tracksuit_infer::{BodyModel, HandModel, ModelOptions};
 use tracksuit_math::character;
 use tracksuit_trackers::{resample, ReadMode, TrackerLogReader, TrackerSample};
+use crate::model_path::resolve;
 
 /// Arguments of `tracksuit bench`.
 #[derive(clap::Args)]
@@ -44,7 +45,7 @@ fn percentiles(mut values: Vec<f32>) -> serde_json::Value {
 pub fn run(args: Args) -> Result<ExitCode> {
     anyhow::ensure!(args.frames > 0, "--frames must be positive");
     let options = ModelOptions { intra_threads: args.threads };
-    let models = Models { body: BodyModel::load(&args.model, &options)?, hand: Some(HandModel::load(&args.hand_model, &options)?) };
+    let models = Models { body: BodyModel::load(&resolve(&args.model), &options)?, hand: Some(HandModel::load(&resolve(&args.hand_model), &options)?) };
     let config = EngineConfig { wrist_ik: !args.no_wrist_ik, ..EngineConfig::default() };
     let mut engine = Engine::new(models, character::skeleton(), config)?;
     let samples: Vec<TrackerSample> = TrackerLogReader::open(&args.log, ReadMode::Strict)?.collect::<Result<_, _>>()?;

@@ -18,6 +18,7 @@ use tracksuit_math::character;
 use tracksuit_trackers::ReadMode;
 
 use crate::{error_message, interrupt};
+use crate::model_path::resolve;
 
 /// Arguments of `tracksuit convert`.
 #[derive(clap::Args)]
@@ -203,8 +204,8 @@ fn threads_for(args: &Args, tasks: usize) -> usize {
 /// One converter per worker: its own engine and model sessions.
 fn converter(args: &Args, threads: usize) -> Result<Converter> {
     let options = ModelOptions { intra_threads: threads };
-    let body = BodyModel::load(&args.model, &options)?;
-    let hand = if args.no_hands { None } else { Some(HandModel::load(&args.hand_model, &options)?) };
+    let body = BodyModel::load(&resolve(&args.model), &options)?;
+    let hand = if args.no_hands { None } else { Some(HandModel::load(&resolve(&args.hand_model), &options)?) };
     let config = EngineConfig {
         delay: args.delay,
         hands: !args.no_hands,

@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use anyhow::Result;
 
 use tracksuit_infer::{describe, runtime_search_paths, ModelOptions, OnnxModel, Runtime};
+use crate::model_path::resolve;
 
 /// Arguments of `tracksuit doctor`.
 #[derive(clap::Args)]
@@ -51,9 +52,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
         println!("  searched: {}", runtime_search_paths().iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "));
     }
     println!("models in {}:", args.models.display());
-    let models_ok = runtime_ok && MODELS.iter().take(2).map(|m| report_model(&args.models.join(m))).fold(true, |a, b| a & b);
+    let models_ok = runtime_ok && MODELS.iter().take(2).map(|m| report_model(&resolve(&args.models).join(m))).fold(true, |a, b| a & b);
     if runtime_ok {
-        report_model(&args.models.join(MODELS[2]));
+        report_model(&resolve(&args.models).join(MODELS[2]));
     }
     Ok(if runtime_ok && models_ok { ExitCode::SUCCESS } else { ExitCode::FAILURE })
 }

@@ -16,6 +16,7 @@ use tracksuit_mocap::bvh_files;
 use tracksuit_trackers::{OneEuroParams, TrackerFilter, POSITION_FILTER, ROTATION_FILTER};
 
 use crate::report_svg::{line_chart, Series};
+use crate::model_path::resolve;
 
 /// Arguments of `tracksuit eval`.
 #[derive(clap::Args)]
@@ -128,7 +129,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     anyhow::ensure!(position.min_cutoff_hz > 0.0 && position.beta >= 0.0, "--filter-cutoff-hz must be positive and --filter-beta non-negative");
     let filter = (!args.no_filter).then(|| TrackerFilter::new(position, rotation));
     let options = BodyEvalOptions { delays: parse_delays(&args.delays)?, condition, seed: args.seed, fps: 30.0, ik, neutral, filter };
-    let mut model = BodyModel::load(&args.model, &ModelOptions { intra_threads: args.threads })?;
+    let mut model = BodyModel::load(&resolve(&args.model), &ModelOptions { intra_threads: args.threads })?;
     let progress = bar(files.len());
     let report = evaluate_body(&mut model, &files, &options, &mut || progress.inc(1))?;
     progress.finish_and_clear();

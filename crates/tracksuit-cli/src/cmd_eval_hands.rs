@@ -9,6 +9,7 @@ use anyhow::{Context, Result};
 use tracksuit_eval::{evaluate_hands, mean_finger_pose};
 use tracksuit_infer::{HandModel, ModelOptions};
 use tracksuit_mocap::bvh_files;
+use crate::model_path::resolve;
 
 /// Arguments of `tracksuit eval-hands`.
 #[derive(clap::Args)]
@@ -34,7 +35,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let train = bvh_files(&args.mean_from);
     anyhow::ensure!(!train.is_empty(), "no .bvh files in {}", args.mean_from.display());
     let mean = mean_finger_pose(&train, 30.0)?;
-    let mut model = HandModel::load(&args.model, &ModelOptions::default())?;
+    let mut model = HandModel::load(&resolve(&args.model), &ModelOptions::default())?;
     let report = evaluate_hands(&mut model, &files, &mean, 30.0, &mut || {})?;
     println!("hand model `{}` on `{}`: {} clips, {} frames at 30 fps", args.model.display(), args.data.display(), report.clips, report.frames);
     println!("| method | finger rotation (deg, geodesic) | fingertip vs wrist (cm) |\n| --- | --- | --- |");

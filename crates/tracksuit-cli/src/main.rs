@@ -12,6 +12,7 @@ mod cmd_retarget;
 mod cmd_run_model;
 mod cmd_trackers;
 mod interrupt;
+mod model_path;
 mod noise_args;
 mod output;
 mod report_svg;
