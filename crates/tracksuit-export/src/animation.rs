@@ -125,6 +125,14 @@ impl Animation {
     }
 }
 
+/// A one-frame animation of `skeleton` standing in its rest pose (root at its rest offset),
+/// at 30 fps: what `assets/mannequin/mannequin.glb` holds.
+pub fn rest_pose_animation(skeleton: &Skeleton) -> Animation {
+    let root = skeleton.offsets_in_parent().first().copied().unwrap_or(Vec3::ZERO);
+    let rot_local = vec![[0.0, 0.0, 0.0, 1.0]; skeleton.len()];
+    Animation { skeleton: skeleton.clone(), fps: 30.0, rot_local, root_pos_world: vec![root.to_array()] }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -25,7 +25,7 @@ mod mannequin;
 mod mesh;
 mod write;
 
-pub use animation::Animation;
+pub use animation::{rest_pose_animation, Animation};
 pub use bvh_out::{animation_from_bvh, animation_to_bvh, bvh_string};
 pub use error::ExportError;
 pub use format::OutputFormat;
