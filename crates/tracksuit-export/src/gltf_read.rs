@@ -75,8 +75,10 @@ fn decode_data_uri(uri: &str) -> Result<Vec<u8>, ExportError> {
     base64::engine::general_purpose::STANDARD.decode(data).map_err(|e| unsupported(format!("bad base64 buffer: {e}")))
 }
 
-/// The skin's joints as a skeleton, the node-to-joint map and each joint's node rotation.
-fn skin_skeleton(doc: &gltf::Document, skin: &gltf::Skin) -> Result<(Skeleton, HashMap<usize, usize>, Vec<Quat>), ExportError> {
+/// A skin as a skeleton: the skeleton, glTF node index to joint index, each joint's node rotation.
+type SkinSkeleton = (Skeleton, HashMap<usize, usize>, Vec<Quat>);
+
+fn skin_skeleton(doc: &gltf::Document, skin: &gltf::Skin) -> Result<SkinSkeleton, ExportError> {
     let mut parent_of = HashMap::new();
     for node in doc.nodes() {
         for child in node.children() {

@@ -14,6 +14,8 @@
 //!
 //! `docs/export.md` says what the files contain and how to check them.
 
+#![warn(missing_docs)]
+
 mod animation;
 mod bvh_out;
 mod capsule;

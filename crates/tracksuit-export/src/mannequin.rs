@@ -132,9 +132,9 @@ impl<'a> Builder<'a> {
         let up = Vec3::Y * s;
         let c = self.capsule(pelvis - 0.05 * up, pelvis + 0.04 * up, [0.14, 0.095], [0.135, 0.09], Vec3::X, [0.06, 0.05], 2.5, TRUNK);
         self.add(Part { owner: "pelvis", toward: Some("spine"), blend_parent: None, blend_child: Some(0.05), capsule: c });
-        let c = self.capsule(spine, chest, [0.125, 0.085], [0.14, 0.09], Vec3::X, [0.06, 0.06], 2.5, TRUNK);
+        let c = self.capsule(spine, chest, [0.13, 0.088], [0.145, 0.092], Vec3::X, [0.06, 0.06], 2.5, TRUNK);
         self.add(Part { owner: "spine", toward: Some("chest"), blend_parent: Some(0.05), blend_child: Some(0.05), capsule: c });
-        let c = self.capsule(chest + 0.02 * up, neck - 0.05 * up, [0.145, 0.095], [0.16, 0.09], Vec3::X, [0.07, 0.06], 2.5, TRUNK);
+        let c = self.capsule(chest + 0.02 * up, neck - 0.05 * up, [0.15, 0.095], [0.17, 0.1], Vec3::X, [0.07, 0.06], 2.5, TRUNK);
         self.add(Part { owner: "chest", toward: Some("neck"), blend_parent: Some(0.05), blend_child: None, capsule: c });
         let c = self.capsule(neck - 0.02 * up, head, [0.045, 0.045], [0.042, 0.042], Vec3::X, [0.03, 0.03], 2.0, LIMB);
         self.add(Part { owner: "neck", toward: Some("head"), blend_parent: Some(0.03), blend_child: Some(0.03), capsule: c });
@@ -153,9 +153,9 @@ impl<'a> Builder<'a> {
         else {
             return;
         };
-        let c = self.capsule(shoulder, upper, [0.04, 0.045], [0.05, 0.05], Vec3::Y, [0.04, 0.04], 2.0, LIMB);
+        let c = self.capsule(shoulder, upper, [0.045, 0.05], [0.055, 0.055], Vec3::Y, [0.04, 0.04], 2.0, LIMB);
         self.add(Part { owner: &j("shoulder"), toward: Some(&j("upper_arm")), blend_parent: Some(0.03), blend_child: Some(0.04), capsule: c });
-        let c = self.capsule(upper, lower, [0.05, 0.05], [0.036, 0.04], Vec3::Y, [0.045, 0.038], 2.0, LIMB);
+        let c = self.capsule(upper, lower, [0.055, 0.055], [0.04, 0.043], Vec3::Y, [0.045, 0.038], 2.0, LIMB);
         self.add(Part { owner: &j("upper_arm"), toward: Some(&j("lower_arm")), blend_parent: Some(0.04), blend_child: Some(0.035), capsule: c });
         let c = self.capsule(lower, hand, [0.036, 0.042], [0.024, 0.033], Vec3::Y, [0.035, 0.025], 2.0, LIMB);
         self.add(Part { owner: &j("lower_arm"), toward: Some(&j("hand")), blend_parent: Some(0.035), blend_child: Some(0.025), capsule: c });
@@ -201,9 +201,9 @@ impl<'a> Builder<'a> {
             return;
         };
         let s = self.scale;
-        let c = self.capsule(hip, knee, [0.075, 0.08], [0.05, 0.052], Vec3::X, [0.06, 0.05], 2.0, LIMB);
+        let c = self.capsule(hip, knee, [0.085, 0.088], [0.056, 0.058], Vec3::X, [0.06, 0.05], 2.0, LIMB);
         self.add(Part { owner: &j("upper_leg"), toward: Some(&j("lower_leg")), blend_parent: Some(0.05), blend_child: Some(0.05), capsule: c });
-        let c = self.capsule(knee, ankle + Vec3::Y * 0.03 * s, [0.05, 0.055], [0.033, 0.035], Vec3::X, [0.045, 0.03], 2.0, LIMB);
+        let c = self.capsule(knee, ankle + Vec3::Y * 0.03 * s, [0.056, 0.06], [0.036, 0.038], Vec3::X, [0.05, 0.03], 2.0, LIMB);
         self.add(Part { owner: &j("lower_leg"), toward: Some(&j("foot")), blend_parent: Some(0.05), blend_child: Some(0.035), capsule: c });
         let heel = ankle + Vec3::new(0.0, -0.035, -0.045) * s;
         let ball = toes + Vec3::new(0.0, 0.03, -0.005) * s;

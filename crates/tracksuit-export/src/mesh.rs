@@ -61,7 +61,7 @@ impl SkinnedMesh {
                 return bad(v, "non-finite position");
             }
             let len = self.normals[v].iter().map(|x| x * x).sum::<f32>().sqrt();
-            if !((len - 1.0).abs() < 1e-4) {
+            if (len - 1.0).abs().is_nan() || (len - 1.0).abs() >= 1e-4 {
                 return bad(v, "normal is not unit length");
             }
             let w = self.weights[v];
@@ -76,7 +76,7 @@ impl SkinnedMesh {
     }
 
     fn validate_triangles(&self) -> Result<(), ExportError> {
-        if self.indices.is_empty() || self.indices.len() % 3 != 0 {
+        if self.indices.is_empty() || !self.indices.len().is_multiple_of(3) {
             return Err(ExportError::InvalidMesh(format!("{} indices is not a whole number of triangles", self.indices.len())));
         }
         let n = self.positions.len();
