@@ -20,6 +20,7 @@ mod joint;
 mod motion;
 mod motion_builder;
 mod parse;
+mod skeleton_motion;
 mod tokens;
 mod write;
 
@@ -31,4 +32,5 @@ pub use euler::{
 };
 pub use joint::BvhJoint;
 pub use parse::{parse_str, read_file};
+pub use skeleton_motion::CM_PER_M;
 pub use write::{to_string, write_file};

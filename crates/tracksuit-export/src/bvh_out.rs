@@ -6,35 +6,19 @@
 //! bone). Joint frames are world-aligned in the rest pose, so channel values are the local
 //! rotations as they are.
 
-use glam::{Quat, Vec3};
-use tracksuit_bvh::{Bvh, BvhJoint, Channel};
+use glam::Vec3;
+use tracksuit_bvh::{Bvh, CM_PER_M};
 use tracksuit_math::{Pose, Skeleton};
 
 use crate::{Animation, ExportError};
-
-/// Centimetres per metre: BVH files are in centimetres, like most motion capture.
-const CM_PER_M: f32 = 100.0;
 
 /// `animation` as a [`Bvh`] (centimetres).
 pub fn animation_to_bvh(animation: &Animation) -> Result<Bvh, ExportError> {
     if animation.is_empty() {
         return Err(ExportError::EmptyAnimation);
     }
-    let skeleton = animation.skeleton();
-    let offsets = skeleton.offsets_in_parent();
-    let mut frame: Vec<(Vec3, Quat)> = Vec::with_capacity(skeleton.len());
-    let mut frames: Vec<Vec<(Vec3, Quat)>> = Vec::with_capacity(animation.len());
-    for k in 0..animation.len() {
-        frame.clear();
-        let (Some(rotations), Some(root)) = (animation.rotations(k), animation.root_position(k)) else { break };
-        for (j, q) in rotations.iter().enumerate() {
-            let t = if j == 0 { Vec3::from_array(root) } else { offsets[j] };
-            frame.push((t * CM_PER_M, Quat::from_array(*q)));
-        }
-        frames.push(frame.clone());
-    }
-    let bvh = Bvh::from_local_transforms(bvh_joints(skeleton), 1.0 / animation.fps(), frames.iter().map(Vec::as_slice))?;
-    Ok(bvh)
+    let poses: Vec<Pose> = (0..animation.len()).filter_map(|k| animation.pose(k)).collect();
+    Ok(Bvh::from_skeleton_poses(animation.skeleton(), 1.0 / animation.fps(), &poses)?)
 }
 
 /// The BVH text of `animation`.
@@ -42,23 +26,6 @@ pub fn bvh_string(animation: &Animation) -> Result<String, ExportError> {
     let bvh = animation_to_bvh(animation)?;
     bvh.validate()?;
     Ok(tracksuit_bvh::to_string(&bvh))
-}
-
-fn bvh_joints(skeleton: &Skeleton) -> Vec<BvhJoint> {
-    let rot = [Channel::Zrotation, Channel::Xrotation, Channel::Yrotation];
-    let pos = [Channel::Xposition, Channel::Yposition, Channel::Zposition];
-    (0..skeleton.len())
-        .map(|j| {
-            let parent = skeleton.parents()[j];
-            let channels = if parent.is_none() { [pos, rot].concat() } else { rot.to_vec() };
-            let offset = skeleton.offsets_in_parent()[j] * CM_PER_M;
-            let mut joint = BvhJoint::new(skeleton.names()[j].clone(), parent, offset, channels);
-            if skeleton.children(j).next().is_none() {
-                joint.end_site = Some(Vec3::ZERO);
-            }
-            joint
-        })
-        .collect()
 }
 
 /// Reads BVH written by [`bvh_string`] (or any BVH whose rest frames are world-aligned, in

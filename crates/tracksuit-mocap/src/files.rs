@@ -2,14 +2,9 @@
 
 use std::path::Path;
 
-use glam::{Quat, Vec3};
-
-use tracksuit_bvh::{Bvh, BvhJoint, Channel};
+use tracksuit_bvh::Bvh;
 
 use crate::{Clip, MocapError, Retargeter, SourceRig};
-
-/// Centimetres per metre: tracksuit's own BVH files are in centimetres, like most mocap.
-const CM_PER_M: f32 = 100.0;
 
 /// Reads a BVH file of a known rig and retargets it onto the character skeleton.
 pub fn load_clip(path: &Path) -> Result<Clip, MocapError> {
@@ -33,38 +28,7 @@ pub fn clip_from_bvh(bvh: &Bvh, source_name: &str) -> Result<Clip, MocapError> {
 /// The clip as BVH on the character skeleton (centimetres; root with 6 channels, every other
 /// joint with `Zrotation Xrotation Yrotation`; end joints keep zero rotations).
 pub fn clip_to_bvh(clip: &Clip) -> Result<Bvh, MocapError> {
-    let rot = vec![Channel::Zrotation, Channel::Xrotation, Channel::Yrotation];
-    let skeleton = &clip.skeleton;
-    let joints: Vec<BvhJoint> = (0..skeleton.len())
-        .map(|j| {
-            let parent = skeleton.parents()[j];
-            let channels = match parent {
-                None => [vec![Channel::Xposition, Channel::Yposition, Channel::Zposition], rot.clone()].concat(),
-                Some(_) => rot.clone(),
-            };
-            let offset = skeleton.offsets_in_parent()[j] * CM_PER_M;
-            let mut joint = BvhJoint::new(skeleton.names()[j].clone(), parent, offset, channels);
-            if skeleton.children(j).next().is_none() {
-                joint.end_site = Some(Vec3::ZERO);
-            }
-            joint
-        })
-        .collect();
-    let frames: Vec<Vec<(Vec3, Quat)>> = clip
-        .poses
-        .iter()
-        .map(|pose| {
-            (0..skeleton.len())
-                .map(|j| {
-                    let rot = pose.rot_local.get(j).copied().unwrap_or(Quat::IDENTITY);
-                    let t = if j == 0 { pose.root_pos_world * CM_PER_M } else { skeleton.offsets_in_parent()[j] * CM_PER_M };
-                    (t, rot)
-                })
-                .collect()
-        })
-        .collect();
-    let frame_time_secs = 1.0 / clip.fps;
-    Ok(Bvh::from_local_transforms(joints, frame_time_secs, frames.iter().map(|f| f.as_slice()))?)
+    Ok(Bvh::from_skeleton_poses(&clip.skeleton, 1.0 / clip.fps, &clip.poses)?)
 }
 
 /// Writes the clip as a BVH file (atomically: a temporary file renamed into place).
