@@ -10,8 +10,8 @@
 //!
 //! Callgrind starts with instrumentation off (`--instr-atstart=no`) and each setup switches it
 //! on as its last step ([`callgrind_start_instrumentation`]): uninstrumented, loading the
-//! runtime and a session takes seconds instead of a minute, and the counts do not change
-//! (callgrind still counts only inside the benchmark function).
+//! runtime and a session takes seconds instead of a minute, and the counts moved by at most
+//! 0.2 % (callgrind still counts only inside the benchmark function).
 //!
 //! Run it through `scripts/check-instructions`, which compares the counts with the committed
 //! baseline `benches/baselines/instructions.json` (`--update` rewrites it). Needs valgrind and
