@@ -5,7 +5,7 @@ use std::io::{BufReader, Read};
 use std::path::Path;
 
 use tracksuit_engine::{Engine, EngineStats};
-use tracksuit_export::{write_animation, Animation, ExportError, OutputFormat};
+use tracksuit_export::{mannequin, write_animation_with_mesh, Animation, ExportError, OutputFormat, SkinnedMesh};
 use tracksuit_trackers::{ReadMode, TrackerLogReader, TrackerRole, TrackerSample};
 
 use crate::{ConvertError, PoseResampler};
@@ -32,9 +32,10 @@ pub struct FileReport {
     pub repairs: EngineStats,
 }
 
-/// An engine and the output settings, reused for log after log.
+/// An engine, the output settings and the character mesh, reused for log after log.
 pub struct Converter {
     engine: Engine,
+    mesh: SkinnedMesh,
     fps: f64,
     mode: ReadMode,
 }
@@ -42,7 +43,8 @@ pub struct Converter {
 impl Converter {
     /// A converter writing animations at `fps` (finite, positive), reading logs in `mode`.
     pub fn new(engine: Engine, fps: f64, mode: ReadMode) -> Self {
-        Self { engine, fps, mode }
+        let mesh = mannequin(engine.skeleton());
+        Self { engine, mesh, fps, mode }
     }
 
     /// Converts the log at `input` into `output` in `format` (written whole or not at all).
@@ -58,7 +60,7 @@ impl Converter {
     ) -> Result<FileReport, ConvertError> {
         let animation = self.animate(input, on_bytes, cancelled)?;
         let export_error = |source: ExportError| ConvertError::Export { path: output.to_path_buf(), source };
-        write_animation(output, &animation.animation, format).map_err(export_error)?;
+        write_animation_with_mesh(output, &animation.animation, &self.mesh, format).map_err(export_error)?;
         Ok(FileReport { output_frames: animation.animation.len(), duration_secs: animation.animation.duration_secs().into(), ..animation.report })
     }
 

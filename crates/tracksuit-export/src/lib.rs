@@ -35,4 +35,4 @@ pub use gltf_read::{read_animation_file, read_glb_animation};
 pub use gltf_write::{glb_bytes, gltf_json_embedded, GltfWriter};
 pub use mannequin::{mannequin, MANNEQUIN_COLOR};
 pub use mesh::SkinnedMesh;
-pub use write::{write_animation, write_gltf};
+pub use write::{write_animation, write_animation_with_mesh};

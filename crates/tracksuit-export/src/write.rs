@@ -20,13 +20,13 @@ pub fn write_animation(path: &Path, animation: &Animation, format: OutputFormat)
             let text = bvh_string(animation)?;
             write_with(path, |out| out.write_all(text.as_bytes()))
         }
-        OutputFormat::Glb | OutputFormat::Gltf => write_gltf(path, animation, &mannequin(animation.skeleton()), format),
+        OutputFormat::Glb | OutputFormat::Gltf => write_animation_with_mesh(path, animation, &mannequin(animation.skeleton()), format),
     }
 }
 
 /// As [`write_animation`] for `.glb` or `.gltf`, with a mesh of the caller's (for many files
 /// of one skeleton, build the mesh once). `format` `Bvh` writes BVH and ignores the mesh.
-pub fn write_gltf(path: &Path, animation: &Animation, mesh: &SkinnedMesh, format: OutputFormat) -> Result<(), ExportError> {
+pub fn write_animation_with_mesh(path: &Path, animation: &Animation, mesh: &SkinnedMesh, format: OutputFormat) -> Result<(), ExportError> {
     if format == OutputFormat::Bvh {
         return write_animation(path, animation, format);
     }
