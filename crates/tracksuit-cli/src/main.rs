@@ -3,6 +3,7 @@
 
 mod cmd_bench;
 mod cmd_convert;
+mod convert_summary;
 mod cmd_dataset;
 mod cmd_doctor;
 mod cmd_eval;
