@@ -4,7 +4,7 @@ use glam::Vec3;
 use rand::rngs::StdRng;
 use rand::SeedableRng;
 
-use tracksuit_features::{frame_features, PoseEncoding, FRAME_FEATURES};
+use tracksuit_features::{frame_features, PoseEncoding, RootPose, FRAME_FEATURES, ROOT_POSE_LEN};
 use tracksuit_mocap::virtual_trackers::{tracker_frames, VirtualTrackerOptions};
 use tracksuit_mocap::Clip;
 use tracksuit_trackers::{TrackerOffset, TrackerPose, TrackerRole};
@@ -20,6 +20,8 @@ pub struct BodyClipArrays {
     pub features: Vec<f32>,
     /// `frames x 120` body targets (6D local rotations of the body joints but the root).
     pub targets: Vec<f32>,
+    /// `frames x 9` root targets: the true pelvis joint seen from the pelvis tracker ([`RootPose`]).
+    pub roots: Vec<f32>,
     /// The clip's skeleton offsets (joint order of the character), metres.
     pub offsets: Vec<Vec3>,
 }
@@ -47,9 +49,17 @@ pub fn body_clip_arrays(clip: &Clip, clip_id: usize, copy: usize, options: &Data
     let dt = 1.0 / options.fps;
     let mut features = Vec::with_capacity(frames * FRAME_FEATURES);
     let mut targets = vec![0.0; frames * encoding.len()];
+    let mut roots = Vec::with_capacity(frames * ROOT_POSE_LEN);
+    let pelvis = TrackerRole::Pelvis.index();
     for k in 1..=frames {
         features.extend_from_slice(&frame_features(&poses[k - 1], &poses[k], dt));
         encoding.encode(&clip.poses[k], &mut targets[(k - 1) * encoding.len()..k * encoding.len()]);
+        roots.extend_from_slice(&true_root(&clip.poses[k]).encode(&poses[k][pelvis]));
     }
-    Ok(BodyClipArrays { frames, features, targets, offsets: clip.skeleton.offsets_in_parent().to_vec() })
+    Ok(BodyClipArrays { frames, features, targets, roots, offsets: clip.skeleton.offsets_in_parent().to_vec() })
+}
+
+/// The pose's root joint (the pelvis, joint 0) in the world.
+fn true_root(pose: &tracksuit_math::Pose) -> RootPose {
+    RootPose { pos_world: pose.root_pos_world, rot_world: pose.rot_local.first().copied().unwrap_or_default() }
 }

@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use tracksuit_features::{FRAME_FEATURES, WINDOW_FRAMES};
+use tracksuit_features::{FRAME_FEATURES, ROOT_POSE_LEN, WINDOW_FRAMES};
 use tracksuit_mocap::{bvh_files, load_clip};
 
 use crate::body::{body_clip_arrays, BodyClipArrays};
@@ -160,27 +160,32 @@ fn write_body(out: &Path, clips: &[(ClipRecord, Vec<BodyClipArrays>)], options: 
     let count: usize = clips.iter().flat_map(|(_, c)| c).map(|a| window_starts(a.frames, options.stride).count()).sum();
     let mut inputs = NpyWriter::create(&out.join("body_inputs.npy"), NpyType::F32, &[count, WINDOW_FRAMES, FRAME_FEATURES])?;
     let mut targets = NpyWriter::create(&out.join("body_targets.npy"), NpyType::F32, &[count, WINDOW_FRAMES, BODY_TARGET])?;
+    let mut roots = NpyWriter::create(&out.join("body_root_targets.npy"), NpyType::F32, &[count, WINDOW_FRAMES, ROOT_POSE_LEN])?;
     let mut clip_of = NpyWriter::create(&out.join("body_window_clip.npy"), NpyType::I32, &[count])?;
     let mut start_of = NpyWriter::create(&out.join("body_window_start.npy"), NpyType::I32, &[count])?;
     let mut input_stats = ColumnStats::new(FRAME_FEATURES);
     let mut target_stats = ColumnStats::new(BODY_TARGET);
+    let mut root_stats = ColumnStats::new(ROOT_POSE_LEN);
     for (clip_id, (_, copies)) in clips.iter().enumerate() {
         for arrays in copies {
             input_stats.add_rows(&arrays.features);
             target_stats.add_rows(&arrays.targets);
+            root_stats.add_rows(&arrays.roots);
             for start in window_starts(arrays.frames, options.stride) {
                 inputs.write_f32(&arrays.features[start * FRAME_FEATURES..(start + WINDOW_FRAMES) * FRAME_FEATURES])?;
                 targets.write_f32(&arrays.targets[start * BODY_TARGET..(start + WINDOW_FRAMES) * BODY_TARGET])?;
+                roots.write_f32(&arrays.roots[start * ROOT_POSE_LEN..(start + WINDOW_FRAMES) * ROOT_POSE_LEN])?;
                 clip_of.write_i32(&[clip_id as i32])?;
                 start_of.write_i32(&[start as i32])?;
             }
         }
     }
-    for w in [inputs, targets, clip_of, start_of] {
+    for w in [inputs, targets, roots, clip_of, start_of] {
         w.finish()?;
     }
     write_stats(out, "body_input", &input_stats)?;
     write_stats(out, "body_target", &target_stats)?;
+    write_stats(out, "body_root_target", &root_stats)?;
     let joints = tracksuit_math::character::JOINT_COUNT;
     let offsets: Vec<f32> = clips.iter().flat_map(|(_, c)| c[0].offsets.iter().flat_map(|v| v.to_array())).collect();
     write_f32_array(&out.join("body_clip_offsets.npy"), &[clips.len(), joints, 3], &offsets)?;

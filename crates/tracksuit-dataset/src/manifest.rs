@@ -12,7 +12,7 @@ use tracksuit_trackers::TrackerRole;
 use crate::{DatasetError, DatasetOptions, DatasetSummary};
 
 /// Format version of the dataset folder; bump on any change of meaning.
-pub const DATASET_VERSION: u32 = 1;
+pub const DATASET_VERSION: u32 = 2;
 
 /// One clip used.
 #[derive(Debug, Clone)]
@@ -47,6 +47,7 @@ pub fn write_skeleton(out: &Path) -> Result<(), DatasetError> {
         "feature_layout": ["pos_in_root x3", "rot6d_in_root x6", "lin_vel_in_root x3", "ang_vel_in_root x3"],
         "frame_features": FRAME_FEATURES,
         "window_frames": WINDOW_FRAMES,
+        "root_layout": ["pelvis rot6d_in_root x6", "pelvis pos minus pelvis tracker pos, in root x3 (m)"],
     });
     let path = out.join("skeleton.json");
     let text = serde_json::to_string_pretty(&value).map_err(|e| json_error(&path, e))?;

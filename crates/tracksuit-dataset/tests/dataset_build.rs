@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 use glam::{Quat, Vec3};
 use rand::SeedableRng;
 use tracksuit_dataset::{build_dataset, DatasetInputs, DatasetOptions, TrackerAugmentation};
-use tracksuit_features::{frame_features, FRAME_FEATURES, WINDOW_FRAMES};
+use tracksuit_features::{frame_features, RootPose, FEATURES_PER_TRACKER, FRAME_FEATURES, ROOT_POSE_LEN, WINDOW_FRAMES};
+use tracksuit_math::rotation::quat_from_rot6d;
 use tracksuit_fs::npy::read_f32_array;
 use tracksuit_mocap::virtual_trackers::{tracker_frames, VirtualTrackerOptions};
 use tracksuit_mocap::{load_clip, save_clip};
@@ -57,6 +58,47 @@ fn shapes_and_features_match_the_engine_function() {
     assert_eq!(&inputs[start..start + FRAME_FEATURES], &expected[..]);
     let std = read_f32_array(&out.join("body_input_std.npy")).unwrap().1;
     assert!(std.iter().all(|s| *s > 0.0 && s.is_finite()));
+
+    // Exact trackers: the true root is the pelvis tracker, so the root target is its own
+    // rotation feature and a zero offset.
+    let (rshape, roots) = read_f32_array(&out.join("body_root_targets.npy")).unwrap();
+    assert_eq!(rshape, vec![frames + 1 - WINDOW_FRAMES, WINDOW_FRAMES, ROOT_POSE_LEN]);
+    let pelvis_rot = &inputs[start + FEATURES_PER_TRACKER + 3..start + FEATURES_PER_TRACKER + 9];
+    let root = &roots[(window * WINDOW_FRAMES + slot) * ROOT_POSE_LEN..][..ROOT_POSE_LEN];
+    assert!(pelvis_rot.iter().zip(&root[..6]).all(|(a, b)| (a - b).abs() < 1e-5), "{pelvis_rot:?} vs {root:?}");
+    assert!(root[6..].iter().all(|v| v.abs() < 1e-6));
+    assert_eq!(read_f32_array(&out.join("body_root_target_std.npy")).unwrap().0, vec![ROOT_POSE_LEN]);
+}
+
+#[test]
+fn root_targets_undo_the_pelvis_tracker_offset() {
+    let tmp = tempfile::tempdir().unwrap();
+    let clip = load_clip(&sample()).unwrap();
+    let dir = one_clip_dir(tmp.path(), "in", &clip);
+    let options = DatasetOptions {
+        augmentation: TrackerAugmentation { noise: TrackerNoise::new(0.0, 0.0), offset_sigma_m: 0.02, offset_sigma_rad: 0.1 },
+        ..DatasetOptions::default()
+    };
+    build(&dir, &tmp.path().join("ds"), &options);
+    let roots = read_f32_array(&tmp.path().join("ds/body_root_targets.npy")).unwrap().1;
+    let inputs = read_f32_array(&tmp.path().join("ds/body_inputs.npy")).unwrap().1;
+    let frame0 = |a: &[f32], size: usize, k: usize| a[k * size..(k + 1) * size].to_vec();
+    let (root, features) = (frame0(&roots, ROOT_POSE_LEN, 0), frame0(&inputs, FRAME_FEATURES, 0));
+    let offset = Vec3::from_slice(&root[6..]).length();
+    assert!(offset > 1e-3 && offset < 0.2, "a rigid offset of a few cm: {offset}");
+    let tracker_rot = &features[FEATURES_PER_TRACKER + 3..FEATURES_PER_TRACKER + 9];
+    let worst = tracker_rot.iter().zip(&root[..6]).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+    assert!(worst > 1e-3, "the true pelvis rotation is not the offset tracker's");
+    // Decoded from the offset tracker (its pose in its own root frame, read back from the
+    // features), the root lands on the clip's true pelvis: same height, same tilt.
+    let tracker_pos = Vec3::from_slice(&features[FEATURES_PER_TRACKER..FEATURES_PER_TRACKER + 3]);
+    let rot6d: [f32; 6] = std::array::from_fn(|i| tracker_rot[i]);
+    let tracker = TrackerPose::new(tracker_pos, quat_from_rot6d(&rot6d));
+    let decoded = RootPose::decode(&root, &tracker).unwrap();
+    let truth = &load_clip(&dir.join("motion.bvh")).unwrap().resampled(30.0).poses[1];
+    assert!((decoded.pos_world.y - truth.root_pos_world.y).abs() < 1e-4, "{} vs {}", decoded.pos_world.y, truth.root_pos_world.y);
+    let up = |q: Quat| (q * Vec3::Y).y;
+    assert!((up(decoded.rot_world) - up(truth.rot_local[0])).abs() < 1e-4);
 }
 
 #[test]

@@ -5,11 +5,15 @@
 //! - [`FeatureWindow`]: the last [`WINDOW_FRAMES`] = 10 frames of features, oldest first.
 //! - [`PoseEncoding`]: local joint rotations as 6D vectors, for the body model's targets
 //!   (every body joint but the root) and the hand model's (every finger joint).
+//! - [`RootPose`]: the root joint relative to the pelvis tracker, [`ROOT_POSE_LEN`] = 9
+//!   numbers a frame, the body model's optional second output.
 
 mod encoding;
 mod frame;
+mod root;
 mod window;
 
 pub use encoding::PoseEncoding;
 pub use frame::{frame_features, FEATURES_PER_TRACKER, FRAME_FEATURES};
+pub use root::{RootPose, ROOT_POSE_LEN};
 pub use window::{FeatureWindow, WINDOW_FEATURES, WINDOW_FRAMES};
