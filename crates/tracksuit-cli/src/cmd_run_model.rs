@@ -1,6 +1,7 @@
 //! `tracksuit run-model --model M.onnx --input in.npy --output out.npy`: runs any tracksuit
 //! model on a batch of rows, through the same Rust path the engine uses (parity checks,
-//! debugging).
+//! debugging). A model's further outputs (the body model's `root_pose`) go beside the first,
+//! as `out_<name>.npy`.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -13,13 +14,14 @@ use tracksuit_infer::{ModelOptions, OnnxModel};
 /// Arguments of `tracksuit run-model`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Model (ONNX, one input and one output, a dynamic batch axis first).
+    /// Model (ONNX, one input and one or more outputs, a dynamic batch axis first).
     #[arg(long)]
     model: PathBuf,
     /// Input rows (`.npy`, f32, first axis the batch).
     #[arg(long)]
     input: PathBuf,
-    /// Output rows (`.npy`, f32), written atomically.
+    /// Output rows (`.npy`, f32) of the first output, written atomically; output `name` after
+    /// the first goes to the same path with `_<name>` before `.npy`.
     #[arg(long)]
     output: PathBuf,
 }
@@ -29,12 +31,21 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let (shape, values) = read_f32_array(&args.input)?;
     let batch = *shape.first().context("the input array has no batch axis")?;
     let mut model = OnnxModel::load(&args.model, &ModelOptions::default())?;
-    let out = model.run_f32(&values, batch)?;
-    let out_shape: Vec<usize> = match model.outputs().first() {
-        Some(info) => std::iter::once(batch).chain(info.shape.iter().skip(1).map(|d| d.unwrap_or(1))).collect(),
-        None => vec![batch, out.len() / batch.max(1)],
-    };
-    write_f32_array(&args.output, &out_shape, &out)?;
-    println!("{}: {} rows -> {}", args.model.display(), batch, args.output.display());
+    let sizes = model.output_row_sizes()?;
+    let mut buffers: Vec<Vec<f32>> = sizes.iter().map(|s| vec![0.0; batch.saturating_mul(*s)]).collect();
+    let mut outs: Vec<&mut [f32]> = buffers.iter_mut().map(Vec::as_mut_slice).collect();
+    model.run_f32_outputs_into(&values, batch, &mut outs)?;
+    for (k, (info, out)) in model.outputs().iter().zip(&buffers).enumerate() {
+        let out_shape: Vec<usize> = std::iter::once(batch).chain(info.shape.iter().skip(1).map(|d| d.unwrap_or(1))).collect();
+        let path = if k == 0 { args.output.clone() } else { beside(&args.output, &info.name) };
+        write_f32_array(&path, &out_shape, out)?;
+        println!("{}: {} rows -> {} ({})", args.model.display(), batch, path.display(), info.name);
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `dir/out.npy` and `name` -> `dir/out_name.npy`.
+fn beside(first: &std::path::Path, name: &str) -> PathBuf {
+    let stem = first.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    first.with_file_name(format!("{stem}_{name}.npy"))
 }

@@ -20,10 +20,27 @@ pub fn fixture_check(
     input_npy: &Path,
     output_npy: &Path,
 ) -> Result<FixtureCheck, InferError> {
+    fixture_check_output(model, input_npy, output_npy, 0)
+}
+
+/// Like [`fixture_check`] for output `output` (graph order) of a model with several.
+pub fn fixture_check_output(
+    model: &mut OnnxModel,
+    input_npy: &Path,
+    output_npy: &Path,
+    output: usize,
+) -> Result<FixtureCheck, InferError> {
     let (input_shape, input) = npy_read(input_npy)?;
     let (_, expected) = npy_read(output_npy)?;
     let rows = input_shape.first().copied().unwrap_or(0);
-    let actual = model.run_f32(&input, rows)?;
+    let sizes = model.output_row_sizes()?;
+    if output >= sizes.len() {
+        return Err(InferError::ShapeMismatch { what: "fixture output index", expected: sizes.len(), got: output });
+    }
+    let mut buffers: Vec<Vec<f32>> = sizes[..=output].iter().map(|s| vec![0.0; rows.saturating_mul(*s)]).collect();
+    let mut outs: Vec<&mut [f32]> = buffers.iter_mut().map(Vec::as_mut_slice).collect();
+    model.run_f32_outputs_into(&input, rows, &mut outs)?;
+    let actual = &buffers[output];
     if actual.len() != expected.len() {
         return Err(InferError::ShapeMismatch {
             what: "fixture output",

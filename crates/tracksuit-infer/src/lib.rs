@@ -2,8 +2,9 @@
 //! build time), loads ONNX models through the `ort` crate and runs them on plain `f32` buffers.
 //!
 //! - [`Runtime`] discovers and loads `libonnxruntime.so` once per process ([`describe`] reports it).
-//! - [`OnnxModel`] is a single-input, single-output model with a dynamic batch axis.
-//! - [`BodyModel`] and [`HandModel`] check the tracksuit model signatures at load time.
+//! - [`OnnxModel`] is a single-input model with one or more outputs and a dynamic batch axis.
+//! - [`BodyModel`] and [`HandModel`] check the tracksuit model signatures at load time (the
+//!   body model's second output, the root, is optional).
 //! - [`fixture_check`] compares a model against its `.npy` input/output fixtures.
 
 #![warn(missing_docs)]
@@ -19,10 +20,10 @@ mod tensor_info;
 
 pub use body::{
     BODY_FEATURES, BODY_FRAMES, BODY_INPUT_NAME, BODY_OUTPUT_NAME, BODY_OUTPUT_SIZE, BODY_POSE_6D,
-    BodyModel,
+    BODY_ROOT_OUTPUT_NAME, BODY_ROOT_OUTPUT_SIZE, BODY_ROOT_POSE, BodyModel,
 };
 pub use error::InferError;
-pub use fixture::{FixtureCheck, fixture_check};
+pub use fixture::{FixtureCheck, fixture_check, fixture_check_output};
 pub use hand::{HAND_CONTEXT, HAND_INPUT_NAME, HAND_OUTPUT_NAME, HAND_OUTPUT_SIZE, HandModel};
 pub use model::OnnxModel;
 pub use options::ModelOptions;

@@ -1,4 +1,5 @@
-//! A loaded ONNX model with one `f32` input and one `f32` output, both with a leading batch axis.
+//! A loaded ONNX model with one `f32` input and one or more `f32` outputs, all with a leading
+//! batch axis.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -10,8 +11,9 @@ use crate::{InferError, ModelOptions, Runtime, TensorInfo};
 
 /// An ONNX Runtime session plus what the model declares about itself.
 ///
-/// Any model can be loaded and inspected; [`OnnxModel::run_f32`] needs exactly one `f32` input
-/// and one `f32` output whose dimensions after the batch axis are fixed.
+/// Any model can be loaded and inspected; running needs exactly one `f32` input and at least one
+/// `f32` output, with fixed dimensions after the batch axis. [`OnnxModel::run_f32`] returns the
+/// first output; [`OnnxModel::run_f32_outputs_into`] fills several.
 pub struct OnnxModel {
     path: PathBuf,
     session: Session,
@@ -94,18 +96,24 @@ impl OnnxModel {
 
     /// `f32` values per batch row of the single input (e.g. 900 for `[batch, 900]`).
     pub fn input_row_size(&self) -> Result<usize, InferError> {
-        Ok(self.single_io()?.0)
+        Ok(self.io_sizes()?.0)
     }
 
-    /// `f32` values per batch row of the single output (e.g. 1200 for `[batch, 10, 120]`).
+    /// `f32` values per batch row of the first output (e.g. 1200 for `[batch, 10, 120]`).
     pub fn output_row_size(&self) -> Result<usize, InferError> {
-        Ok(self.single_io()?.1)
+        Ok(self.io_sizes()?.1[0])
+    }
+
+    /// `f32` values per batch row of every output, in graph order.
+    pub fn output_row_sizes(&self) -> Result<Vec<usize>, InferError> {
+        Ok(self.io_sizes()?.1)
     }
 
     /// Runs `batch` rows of `input` (row-major, `batch * input_row_size` values) and returns
     /// `batch * output_row_size` values.
     pub fn run_f32(&mut self, input: &[f32], batch: usize) -> Result<Vec<f32>, InferError> {
-        let (in_row, out_row) = self.single_io()?;
+        let (in_row, out_rows) = self.io_sizes()?;
+        let out_row = out_rows[0];
         // Check the input before allocating an output sized from the caller's batch.
         length_check("input", rows_len(batch, in_row), input.len())?;
         let mut out = vec![0.0; rows_len(batch, out_row)];
@@ -122,9 +130,23 @@ impl OnnxModel {
         batch: usize,
         out: &mut [f32],
     ) -> Result<(), InferError> {
-        let (in_row, out_row) = self.single_io()?;
+        self.run_f32_outputs_into(input, batch, &mut [out])
+    }
+
+    /// Runs `batch` rows of `input` and writes output `k` (graph order) into `outs[k]`
+    /// (`batch * output_row_sizes()[k]` values); outputs past `outs.len()` are dropped.
+    pub fn run_f32_outputs_into(
+        &mut self,
+        input: &[f32],
+        batch: usize,
+        outs: &mut [&mut [f32]],
+    ) -> Result<(), InferError> {
+        let (in_row, out_rows) = self.io_sizes()?;
         length_check("input", rows_len(batch, in_row), input.len())?;
-        length_check("output buffer", rows_len(batch, out_row), out.len())?;
+        length_check("outputs asked for", outs.len().min(out_rows.len()), outs.len())?;
+        for (out, row) in outs.iter().zip(&out_rows) {
+            length_check("output buffer", rows_len(batch, *row), out.len())?;
+        }
         self.batch_check(batch)?;
         if batch == 0 {
             return Ok(());
@@ -134,26 +156,23 @@ impl OnnxModel {
         }
         let tensor = TensorRef::from_array_view((self.input_shape.as_slice(), input))
             .map_err(InferError::ort("wrapping the input"))?;
-        let outputs = self
+        let results = self
             .session
             .run(ort::inputs![tensor])
             .map_err(InferError::ort("running the model"))?;
-        let output_name = self
-            .outputs
-            .first()
-            .map(|o| o.name.as_str())
-            .unwrap_or_default();
-        let value = outputs
-            .get(output_name)
-            .ok_or_else(|| InferError::UnsupportedModel {
-                path: self.path.clone(),
-                reason: format!("output `{output_name}` missing from the run's results"),
-            })?;
-        let (_, data) = value
-            .try_extract_tensor::<f32>()
-            .map_err(InferError::ort("reading the output"))?;
-        length_check("model output", out.len(), data.len())?;
-        out.copy_from_slice(data);
+        for (out, info) in outs.iter_mut().zip(&self.outputs) {
+            let value = results
+                .get(info.name.as_str())
+                .ok_or_else(|| InferError::UnsupportedModel {
+                    path: self.path.clone(),
+                    reason: format!("output `{}` missing from the run's results", info.name),
+                })?;
+            let (_, data) = value
+                .try_extract_tensor::<f32>()
+                .map_err(InferError::ort("reading the output"))?;
+            length_check("model output", out.len(), data.len())?;
+            out.copy_from_slice(data);
+        }
         Ok(())
     }
 
@@ -166,19 +185,32 @@ impl OnnxModel {
         output_name: &str,
         output_dims: &[usize],
     ) -> Result<(), InferError> {
+        self.signature_check_outputs(input_name, input_dims, &[(output_name, output_dims)])
+    }
+
+    /// Like [`OnnxModel::signature_check`] for a model whose outputs are exactly `outputs`
+    /// (name and dimensions after the batch axis), in graph order.
+    pub fn signature_check_outputs(
+        &self,
+        input_name: &str,
+        input_dims: &[usize],
+        outputs: &[(&str, &[usize])],
+    ) -> Result<(), InferError> {
         let ok = matches!(self.inputs.as_slice(), [i] if i.matches(input_name, input_dims))
-            && matches!(self.outputs.as_slice(), [o] if o.matches(output_name, output_dims));
+            && self.outputs.len() == outputs.len()
+            && self.outputs.iter().zip(outputs).all(|(o, (name, dims))| o.matches(name, dims));
         if ok {
             return Ok(());
         }
         let dims = |d: &[usize]| d.iter().map(|d| format!(", {d}")).collect::<String>();
+        let expected_outputs = outputs
+            .iter()
+            .map(|(name, d)| format!("{name}: f32[batch{}]", dims(d)))
+            .collect::<Vec<_>>()
+            .join(", ");
         Err(InferError::WrongSignature {
             path: self.path.clone(),
-            expected: format!(
-                "{input_name}: f32[batch{}] -> {output_name}: f32[batch{}]",
-                dims(input_dims),
-                dims(output_dims)
-            ),
+            expected: format!("{input_name}: f32[batch{}] -> {expected_outputs}", dims(input_dims)),
             found: self.signature(),
         })
     }
@@ -195,31 +227,42 @@ impl OnnxModel {
         format!("{} -> {}", list(&self.inputs), list(&self.outputs))
     }
 
-    /// Per-row sizes of the single input and output, or why the model cannot be run as such.
-    fn single_io(&self) -> Result<(usize, usize), InferError> {
+    /// Per-row sizes of the single input and of every output (at least one), or why the model
+    /// cannot be run as such.
+    fn io_sizes(&self) -> Result<(usize, Vec<usize>), InferError> {
         let unsupported = |reason: String| InferError::UnsupportedModel {
             path: self.path.clone(),
             reason,
         };
-        let ([input], [output]) = (self.inputs.as_slice(), self.outputs.as_slice()) else {
+        let [input] = self.inputs.as_slice() else {
             return Err(unsupported(format!(
-                "needs one input and one output, has {}",
+                "needs one input and at least one output, has {}",
                 self.signature()
             )));
         };
-        if !input.is_f32 || !output.is_f32 {
+        if self.outputs.is_empty() {
+            return Err(unsupported(format!(
+                "needs one input and at least one output, has {}",
+                self.signature()
+            )));
+        }
+        if !input.is_f32 || self.outputs.iter().any(|o| !o.is_f32) {
             return Err(unsupported(format!(
                 "needs f32 tensors, has {}",
                 self.signature()
             )));
         }
-        match (input.row_size(), output.row_size()) {
-            (Some(in_row), Some(out_row)) => Ok((in_row, out_row)),
-            _ => Err(unsupported(format!(
-                "needs fixed dimensions after the batch axis, has {}",
-                self.signature()
-            ))),
-        }
+        let fixed = |reason: &TensorInfo| {
+            reason.row_size().ok_or_else(|| {
+                unsupported(format!(
+                    "needs fixed dimensions after the batch axis, has {}",
+                    self.signature()
+                ))
+            })
+        };
+        let in_row = fixed(input)?;
+        let out_rows = self.outputs.iter().map(fixed).collect::<Result<Vec<_>, _>>()?;
+        Ok((in_row, out_rows))
     }
 
     /// A model exported with a fixed batch size only accepts that size.

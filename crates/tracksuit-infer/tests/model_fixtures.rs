@@ -1,10 +1,12 @@
 //! Parity of the trained models (workspace `models/`) with their Python fixtures.
-//! A model that is not trained yet is skipped; a model without fixtures fails.
+//! A model that is not trained yet is skipped; a model without fixtures fails. A body model
+//! with the root output (`root_pose`) also needs `<name>_root_output.npy` and matches it.
 
 use std::path::{Path, PathBuf};
 
 use tracksuit_infer::{
     BodyModel, FixtureCheck, HandModel, InferError, ModelOptions, Runtime, fixture_check,
+    fixture_check_output,
 };
 
 const TOLERANCE: f32 = 1e-4;
@@ -48,15 +50,36 @@ fn parity(name: &str) {
         return;
     }
     let check = fixture_run(name, &model_path, &input, &output).unwrap_or_else(|e| panic!("{e}"));
+    report(name, "body_pose_6d", &check);
+    if !name.starts_with("hand") {
+        root_parity(name, &model_path, &input);
+    }
+}
+
+fn report(name: &str, output: &str, check: &FixtureCheck) {
     println!(
-        "models/{name}.onnx: {} rows, max abs diff {:e}",
+        "models/{name}.onnx {output}: {} rows, max abs diff {:e}",
         check.rows, check.max_abs_diff
     );
     assert!(
         check.max_abs_diff <= TOLERANCE,
-        "models/{name}.onnx: max abs diff {} > {TOLERANCE}",
+        "models/{name}.onnx {output}: max abs diff {} > {TOLERANCE}",
         check.max_abs_diff
     );
+}
+
+/// The root output, when the model has one, against `<name>_root_output.npy`; a model without
+/// it must not ship a root fixture (a stale one would mean the files do not belong together).
+fn root_parity(name: &str, model_path: &Path, input: &Path) {
+    let root_fixture = models_dir().join(format!("fixtures/{name}_root_output.npy"));
+    let mut body = BodyModel::load(model_path, &ModelOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+    if !body.has_root() {
+        assert!(!root_fixture.is_file(), "models/{name}.onnx has no root output but {} exists", root_fixture.display());
+        return;
+    }
+    assert!(root_fixture.is_file(), "models/{name}.onnx has a root output but no {}", root_fixture.display());
+    let check = fixture_check_output(body.model(), input, &root_fixture, 1).unwrap_or_else(|e| panic!("{e}"));
+    report(name, "root_pose", &check);
 }
 
 #[test]

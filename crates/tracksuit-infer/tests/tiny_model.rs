@@ -215,3 +215,38 @@ fn typed_wrappers_accept_their_signatures() {
     assert_eq!(&fingers[..], &context[..HAND_OUTPUT_SIZE]);
     assert!(hand.metadata().is_empty());
 }
+
+#[test]
+fn body_model_with_root_output_runs_both() {
+    if Runtime::get().is_err() {
+        return;
+    }
+    use tracksuit_infer::{BODY_FEATURES, BODY_OUTPUT_SIZE, BODY_ROOT_OUTPUT_SIZE};
+    let features: Vec<f32> = (0..2 * BODY_FEATURES).map(|i| i as f32 * 0.5).collect();
+    let mut plain = BodyModel::load(&data("body_like.onnx"), &ModelOptions::default()).expect("body_like");
+    assert!(!plain.has_root());
+    let mut pose = vec![0.0; 2 * BODY_OUTPUT_SIZE];
+    let mut root = vec![-1.0; 2 * BODY_ROOT_OUTPUT_SIZE];
+    assert!(!plain.run_with_root_into(&features, 2, &mut pose, &mut root).expect("run"));
+    assert!(root.iter().all(|v| *v == -1.0), "no root output: buffer untouched");
+
+    let mut body = BodyModel::load(&data("body_root_like.onnx"), &ModelOptions::default()).expect("body_root_like");
+    assert!(body.has_root());
+    let mut pose_root = vec![0.0; 2 * BODY_OUTPUT_SIZE];
+    assert!(body.run_with_root_into(&features, 2, &mut pose_root, &mut root).expect("run"));
+    assert_eq!(pose_root, pose, "the pose output is the same graph as body_like's");
+    for row in 0..2 {
+        let want = &features[row * BODY_FEATURES..row * BODY_FEATURES + BODY_ROOT_OUTPUT_SIZE];
+        assert_eq!(&root[row * BODY_ROOT_OUTPUT_SIZE..(row + 1) * BODY_ROOT_OUTPUT_SIZE], want);
+    }
+    // The single-output call still returns the pose alone.
+    assert_eq!(body.run(&features, 2).expect("run"), pose);
+    let mut short = vec![0.0; BODY_ROOT_OUTPUT_SIZE];
+    assert!(matches!(
+        body.run_with_root_into(&features, 2, &mut pose_root, &mut short),
+        Err(InferError::ShapeMismatch { what: "output buffer", .. })
+    ));
+    // A body model whose second output is something else is refused.
+    let error = HandModel::load(&data("body_root_like.onnx"), &ModelOptions::default()).err().expect("not a hand model");
+    assert!(matches!(error, InferError::WrongSignature { .. }), "{error}");
+}
