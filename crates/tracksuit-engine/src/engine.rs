@@ -1,7 +1,7 @@
 //! [`Engine`]: tracker samples in, a posed character out, one frame per model frame.
 
-use tracksuit_features::{frame_features, FeatureWindow, PoseEncoding, WINDOW_FEATURES, WINDOW_FRAMES};
-use tracksuit_infer::{BodyModel, HandModel, BODY_OUTPUT_SIZE, BODY_POSE_6D, HAND_OUTPUT_SIZE};
+use tracksuit_features::{frame_features, FeatureWindow, PoseEncoding, RootPose, WINDOW_FEATURES, WINDOW_FRAMES};
+use tracksuit_infer::{BodyModel, HandModel, BODY_OUTPUT_SIZE, BODY_POSE_6D, BODY_ROOT_OUTPUT_SIZE, BODY_ROOT_POSE, HAND_OUTPUT_SIZE};
 use tracksuit_math::character::tracked_rest_positions;
 use tracksuit_math::{forward_kinematics, Pose, Skeleton};
 use tracksuit_trackers::{Resampler, ResamplerConfig, TrackerFilter, TrackerFrame, TrackerPose, TrackerRole, TrackerSample};
@@ -52,6 +52,8 @@ pub struct Engine {
     /// largest batch seen, reused every frame).
     window_input: Vec<f32>,
     body_output: Vec<f32>,
+    /// The body model's root output per batch row, for models that have one.
+    root_output: Option<Vec<f32>>,
     hand_input: Vec<f32>,
     hand_output: Vec<f32>,
 }
@@ -111,6 +113,7 @@ impl Engine {
             stats: EngineStats::default(),
             window_input: vec![0.0; WINDOW_FEATURES],
             body_output: vec![0.0; BODY_OUTPUT_SIZE],
+            root_output: None,
             hand_input: vec![0.0; HAND_INPUT_SIZE],
             hand_output: vec![0.0; HAND_OUTPUT_SIZE],
         })
@@ -240,7 +243,13 @@ impl Engine {
         }
         let body_started = Instant::now();
         let body_output = grown(&mut self.body_output, batch * BODY_OUTPUT_SIZE);
-        models.body.run_into(&self.window_input[..batch * WINDOW_FEATURES], batch, body_output)?;
+        let input = &self.window_input[..batch * WINDOW_FEATURES];
+        if models.body.has_root() {
+            let root_output = grown(self.root_output.get_or_insert_with(Vec::new), batch * BODY_ROOT_OUTPUT_SIZE);
+            models.body.run_with_root_into(input, batch, body_output, root_output)?;
+        } else {
+            models.body.run_into(input, batch, body_output)?;
+        }
         let body_us = micros(body_started) / batch as f32;
         let hands_started = Instant::now();
         if let (true, Some(hand)) = (self.config.hands, models.hand.as_mut()) {
@@ -295,7 +304,8 @@ impl Engine {
     }
 
     /// The body pose of the window slot `delay` frames from its end (fractional: slerped),
-    /// with the root from the pelvis tracker of that frame.
+    /// with the root from the model's root output seen from that frame's pelvis tracker, or
+    /// the pelvis tracker itself for models without one.
     fn pose_at_delay(&self, row: usize, delay: f32, targets: &[TrackerPose; TrackerRole::COUNT]) -> Pose {
         let slot = (WINDOW_FRAMES as f32 - delay).clamp(0.0, (WINDOW_FRAMES - 1) as f32);
         let lower = slot.floor() as usize;
@@ -310,10 +320,26 @@ impl Engine {
                 pose.rot_local[j] = pose.rot_local[j].slerp(next.rot_local[j], t).normalize();
             }
         }
-        let pelvis = targets[TrackerRole::Pelvis.index()];
-        pose.root_pos_world = pelvis.pos_world;
-        pose.rot_local[0] = pelvis.rot_world;
+        let root = self.root_at(row, lower, upper, t, &targets[TrackerRole::Pelvis.index()]);
+        pose.root_pos_world = root.pos_world;
+        pose.rot_local[0] = root.rot_world;
         pose
+    }
+
+    /// The root of batch row `row`, slots `lower`..`upper` blended by `t`, seen from `pelvis`;
+    /// the tracker itself without a root output or when the output cannot be decoded.
+    fn root_at(&self, row: usize, lower: usize, upper: usize, t: f32, pelvis: &TrackerPose) -> RootPose {
+        let tracker = RootPose::from_tracker(pelvis);
+        let Some(out) = &self.root_output else { return tracker };
+        let slot = |s: usize| {
+            let start = row * BODY_ROOT_OUTPUT_SIZE + s * BODY_ROOT_POSE;
+            out.get(start..start + BODY_ROOT_POSE).and_then(|v| RootPose::decode(v, pelvis))
+        };
+        match (slot(lower), slot(upper)) {
+            (Some(a), Some(b)) if t > 0.0 => RootPose { pos_world: a.pos_world.lerp(b.pos_world, t), rot_world: a.rot_world.slerp(b.rot_world, t).normalize() },
+            (Some(a), _) => a,
+            _ => tracker,
+        }
     }
 
     fn slot_6d(&self, row: usize, slot: usize) -> &[f32] {

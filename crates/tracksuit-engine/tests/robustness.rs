@@ -147,3 +147,33 @@ fn delay_changes_between_any_two_frames_without_a_jump_in_time() {
         assert!((0.45..=1.55).contains(&advance), "shown time advanced {advance} frames at {}", w[1].time_secs);
     }
 }
+
+#[test]
+fn the_root_comes_from_the_model_when_it_has_a_root_output() {
+    if Runtime::get().is_err() {
+        return;
+    }
+    let stand_in = |name: &str| root().join("crates/tracksuit-infer/tests/data").join(name);
+    let options = ModelOptions::default();
+    let config = EngineConfig { foot_ik: false, wrist_ik: false, ..EngineConfig::default() };
+    let frames = |body: &str| {
+        let body = BodyModel::load(&stand_in(body), &options).expect("stand-in loads");
+        let mut e = Engine::new(Models { body, hand: None }, character::skeleton(), config.clone()).expect("engine starts");
+        run(&mut e, &sample_log(), |_, _| {})
+    };
+    let (tracker_root, model_root) = (frames("body_like.onnx"), frames("body_root_like.onnx"));
+    assert_eq!(tracker_root.len(), model_root.len());
+    // The stand-in's "root" is a slice of its input: not the pelvis tracker, but decodable.
+    let moved = tracker_root
+        .iter()
+        .zip(&model_root)
+        .filter(|(a, b)| {
+            assert!(b.pose.is_finite());
+            (a.joints_world[0].pos_world - b.joints_world[0].pos_world).length() > 1e-3
+        })
+        .count();
+    assert!(moved > tracker_root.len() * 9 / 10, "root moved on {moved} of {} frames", tracker_root.len());
+    // The rest of the pose is the same network output.
+    let (a, b) = (&tracker_root[100].pose, &model_root[100].pose);
+    assert!(a.rot_local[1..].iter().zip(&b.rot_local[1..]).all(|(x, y)| x.dot(*y).abs() > 1.0 - 1e-6));
+}

@@ -299,7 +299,7 @@ fn model_poses(s: &Scored<'_>, windows: &ModelWindows, body: &PoseEncoding, dela
         .map(|f| {
             let out = windows.body_6d(f, delay).ok_or_else(|| EvalError::Input(format!("no window for frame {f}")))?;
             let pelvis = s.trackers[f].poses[TrackerRole::Pelvis.index()].unwrap_or_default();
-            Ok(pose_from_window(&s.clip.skeleton, body, out, &pelvis))
+            Ok(pose_from_window(&s.clip.skeleton, body, out, windows.root(f, delay), &pelvis))
         })
         .collect()
 }

@@ -1,7 +1,7 @@
 //! [`model_windows`]: a clip's tracker windows through the body model, offline and batched.
 
-use tracksuit_features::{frame_features, FeatureWindow, PoseEncoding, FRAME_FEATURES, WINDOW_FEATURES, WINDOW_FRAMES};
-use tracksuit_infer::{BodyModel, BODY_OUTPUT_SIZE};
+use tracksuit_features::{frame_features, FeatureWindow, PoseEncoding, RootPose, FRAME_FEATURES, WINDOW_FEATURES, WINDOW_FRAMES};
+use tracksuit_infer::{BodyModel, BODY_OUTPUT_SIZE, BODY_ROOT_OUTPUT_SIZE};
 use tracksuit_math::{Pose, Skeleton};
 use tracksuit_trackers::{TrackerFrame, TrackerPose, TrackerRole};
 
@@ -15,6 +15,8 @@ const BATCH: usize = 256;
 pub struct ModelWindows {
     /// `windows x 10 x 120` decoded 6D body poses, window `w` ending at tracker frame `w + 10`.
     pub outputs: Vec<f32>,
+    /// `windows x 10 x 9` root outputs, for models that have them (`tracksuit_features::RootPose`).
+    pub roots: Option<Vec<f32>>,
     /// Number of windows.
     pub windows: usize,
 }
@@ -40,10 +42,19 @@ pub fn model_windows(model: &mut BodyModel, trackers: &[TrackerFrame], fps: f32)
     }
     let windows = inputs.len() / WINDOW_FEATURES;
     let mut outputs = vec![0.0; windows * BODY_OUTPUT_SIZE];
-    for (chunk, out) in inputs.chunks(BATCH * WINDOW_FEATURES).zip(outputs.chunks_mut(BATCH * BODY_OUTPUT_SIZE)) {
-        model.run_into(chunk, chunk.len() / WINDOW_FEATURES, out)?;
+    let mut roots = vec![0.0; if model.has_root() { windows * BODY_ROOT_OUTPUT_SIZE } else { 0 }];
+    let root_chunks = roots.chunks_mut(BATCH * BODY_ROOT_OUTPUT_SIZE).map(Some).chain(std::iter::repeat_with(|| None));
+    for ((chunk, out), root) in inputs.chunks(BATCH * WINDOW_FEATURES).zip(outputs.chunks_mut(BATCH * BODY_OUTPUT_SIZE)).zip(root_chunks) {
+        let batch = chunk.len() / WINDOW_FEATURES;
+        match root {
+            Some(root) => {
+                model.run_with_root_into(chunk, batch, out, root)?;
+            }
+            None => model.run_into(chunk, batch, out)?,
+        }
     }
-    Ok(ModelWindows { outputs, windows })
+    let roots = model.has_root().then_some(roots);
+    Ok(ModelWindows { outputs, roots, windows })
 }
 
 impl ModelWindows {
@@ -55,23 +66,37 @@ impl ModelWindows {
     /// Decoded 6D body pose of frame `frame` as seen with `delay` (1: the newest frame of the
     /// window ending at `frame`; `d`: slot `10 - d` of the window ending at `frame + d - 1`).
     pub fn body_6d(&self, frame: usize, delay: usize) -> Option<&[f32]> {
-        let end = frame.checked_add(delay.checked_sub(1)?)?;
-        let w = end.checked_sub(WINDOW_FRAMES)?;
-        let slot = WINDOW_FRAMES.checked_sub(delay)?;
-        if w >= self.windows {
-            return None;
-        }
+        let (w, slot) = self.window_slot(frame, delay)?;
         let size = BODY_OUTPUT_SIZE / WINDOW_FRAMES;
         let start = w * BODY_OUTPUT_SIZE + slot * size;
         self.outputs.get(start..start + size)
     }
+
+    /// The root output (9 numbers) of frame `frame` as seen with `delay`, as [`Self::body_6d`];
+    /// `None` for models without one.
+    pub fn root(&self, frame: usize, delay: usize) -> Option<&[f32]> {
+        let (w, slot) = self.window_slot(frame, delay)?;
+        let size = BODY_ROOT_OUTPUT_SIZE / WINDOW_FRAMES;
+        let start = w * BODY_ROOT_OUTPUT_SIZE + slot * size;
+        self.roots.as_ref()?.get(start..start + size)
+    }
+
+    /// The window and slot that show `frame` at `delay`.
+    fn window_slot(&self, frame: usize, delay: usize) -> Option<(usize, usize)> {
+        let end = frame.checked_add(delay.checked_sub(1)?)?;
+        let w = end.checked_sub(WINDOW_FRAMES)?;
+        let slot = WINDOW_FRAMES.checked_sub(delay)?;
+        (w < self.windows).then_some((w, slot))
+    }
 }
 
-/// The character pose of one frame: the pelvis from its tracker, the body joints from the
-/// model's 6D output, everything else at rest.
-pub fn pose_from_window(skeleton: &Skeleton, body: &PoseEncoding, body_6d: &[f32], pelvis: &TrackerPose) -> Pose {
-    let mut pose = Pose::rest(skeleton.len(), pelvis.pos_world);
-    pose.rot_local[0] = pelvis.rot_world;
+/// The character pose of one frame: the body joints from the model's 6D output, the root from
+/// the model's root output seen from the frame's pelvis tracker (`root`, when the model has
+/// one) or else the pelvis tracker itself, everything else at rest.
+pub fn pose_from_window(skeleton: &Skeleton, body: &PoseEncoding, body_6d: &[f32], root: Option<&[f32]>, pelvis: &TrackerPose) -> Pose {
+    let root = root.and_then(|r| RootPose::decode(r, pelvis)).unwrap_or_else(|| RootPose::from_tracker(pelvis));
+    let mut pose = Pose::rest(skeleton.len(), root.pos_world);
+    pose.rot_local[0] = root.rot_world;
     body.decode(body_6d, &mut pose);
     pose
 }
@@ -92,7 +117,7 @@ mod tests {
                 outputs[w * BODY_OUTPUT_SIZE + s * size] = (w * 100 + s) as f32;
             }
         }
-        ModelWindows { outputs, windows }
+        ModelWindows { outputs, roots: None, windows }
     }
 
     #[test]
@@ -116,11 +141,43 @@ mod tests {
         let bend = Quat::from_rotation_x(0.4);
         let values: Vec<f32> = (0..body.joints().len()).flat_map(|_| rot6d_from_quat(bend)).collect();
         let pelvis = TrackerPose::new(Vec3::new(1.0, 0.9, 2.0), Quat::from_rotation_y(1.0));
-        let pose = pose_from_window(&skeleton, &body, &values, &pelvis);
+        let pose = pose_from_window(&skeleton, &body, &values, None, &pelvis);
         assert_eq!(pose.root_pos_world, pelvis.pos_world);
         assert_eq!(pose.rot_local[0], pelvis.rot_world);
         assert!(pose.rot_local[body.joints()[3]].dot(bend).abs() > 1.0 - 1e-5);
         let finger = skeleton.index_of("left_index_1").unwrap();
         assert_eq!(pose.rot_local[finger], Quat::IDENTITY);
+    }
+
+    #[test]
+    fn pose_takes_the_root_from_the_root_output_when_there_is_one() {
+        let skeleton = character::skeleton();
+        let body = PoseEncoding::body(&skeleton).unwrap();
+        let values: Vec<f32> = (0..body.joints().len()).flat_map(|_| rot6d_from_quat(Quat::IDENTITY)).collect();
+        let pelvis = TrackerPose::new(Vec3::new(1.0, 0.9, 2.0), Quat::from_rotation_y(1.0) * Quat::from_rotation_x(0.05));
+        let truth = RootPose { pos_world: Vec3::new(1.01, 0.88, 2.02), rot_world: Quat::from_rotation_y(1.0) };
+        let root = truth.encode(&pelvis);
+        let pose = pose_from_window(&skeleton, &body, &values, Some(&root), &pelvis);
+        assert!((pose.root_pos_world - truth.pos_world).length() < 1e-5);
+        assert!(pose.rot_local[0].dot(truth.rot_world).abs() > 1.0 - 1e-6);
+        let bad = [f32::NAN; 9];
+        assert_eq!(pose_from_window(&skeleton, &body, &values, Some(&bad), &pelvis).root_pos_world, pelvis.pos_world, "undecodable: the tracker");
+    }
+
+    #[test]
+    fn root_follows_the_same_window_and_slot_as_the_pose() {
+        let mut m = numbered(20);
+        assert!(m.root(10, 1).is_none(), "no root output");
+        let size = BODY_ROOT_OUTPUT_SIZE / WINDOW_FRAMES;
+        let mut roots = vec![0.0; 20 * BODY_ROOT_OUTPUT_SIZE];
+        for w in 0..20 {
+            for s in 0..WINDOW_FRAMES {
+                roots[w * BODY_ROOT_OUTPUT_SIZE + s * size] = (w * 100 + s) as f32;
+            }
+        }
+        m.roots = Some(roots);
+        assert_eq!(m.root(10, 5).unwrap()[0], 405.0);
+        assert_eq!(m.root(12, 10).unwrap()[0], 1100.0);
+        assert!(m.root(29, 2).is_none());
     }
 }
