@@ -42,6 +42,35 @@ def test_body_shapes_and_raw_io():
     torch.testing.assert_close(m.normalise_targets(y), m.forward_normalised(x), rtol=1e-5, atol=1e-5)
 
 
+def test_body_root_output_is_a_second_output_and_leaves_the_pose_alone():
+    root_mean, root_std = np.linspace(-1, 1, 9), np.linspace(0.5, 2, 9)
+    m = BodyAutoencoder(root_output=True, root_mean=root_mean, root_std=root_std).eval()
+    assert m.decoder[-1].out_features == 1200 + 90
+    x = torch.randn(3, 900)
+    pose, root = m(x)
+    assert pose.shape == (3, 10, 120) and root.shape == (3, 10, 9)
+    pose_n, root_n = m.forward_both(x)
+    torch.testing.assert_close(m.normalise_roots(root), root_n, rtol=1e-5, atol=1e-5)
+    torch.testing.assert_close(m.normalise_targets(pose), pose_n, rtol=1e-5, atol=1e-5)
+    torch.testing.assert_close(m.forward_normalised(x), pose_n)
+    assert BodyAutoencoder().forward_both(x)[1] is None
+    assert count_parameters(m) == PAPER_BODY_PARAMS + 812 * 90 + 90
+
+
+def test_warm_start_copies_weights_and_grows_the_output_layer(tmp_path):
+    from tracksuit_train.train import warm_start
+
+    torch.manual_seed(0)
+    old = BodyAutoencoder(encoder_hidden=32, latent=8, decoder_hidden=16)
+    torch.save({"state_dict": old.state_dict()}, tmp_path / "old.pt")
+    new = BodyAutoencoder(encoder_hidden=32, latent=8, decoder_hidden=16, root_output=True)
+    info = warm_start(new, tmp_path / "old.pt")
+    assert info["grown"] == 2 and not info["skipped"]
+    x = torch.randn(4, 900)
+    with torch.no_grad():
+        torch.testing.assert_close(new(x)[0], old(x))
+
+
 def test_paper_hand_parameter_count_and_shapes():
     cfg = load_config(CONFIGS / "hand_paper.toml")
     model = build_model(cfg)

@@ -30,14 +30,22 @@ def test_shipped_model_matches_fixture(file, fixture, in_name, in_width, out_nam
     assert x.dtype == np.float32 and expected.dtype == np.float32
     assert x.shape[1] == in_width and expected.shape[1:] == out_shape
     sess = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
-    (inp,), (out,) = sess.get_inputs(), sess.get_outputs()
-    assert inp.name == in_name and out.name == out_name
+    (inp,), outs = sess.get_inputs(), sess.get_outputs()
+    assert inp.name == in_name and outs[0].name == out_name
     assert isinstance(inp.shape[0], str), "batch axis must be dynamic"
-    got = sess.run(None, {in_name: x})[0]
-    assert np.max(np.abs(got - expected)) <= 1e-5
-    # dynamic batch: one row alone gives the same answer
-    one = sess.run(None, {in_name: x[:1]})[0]
-    assert np.max(np.abs(one - expected[:1])) <= 1e-5
+    root_fixture = FIXTURES / f"{fixture}_root_output.npy"
+    if len(outs) > 1:  # the body model's optional root output
+        assert [o.name for o in outs] == [out_name, "root_pose"] and root_fixture.exists()
+        expected = [expected, np.load(root_fixture)]
+        assert expected[1].shape[1:] == (10, 9)
+    else:
+        assert not root_fixture.exists(), f"{root_fixture} belongs to no output of {file}"
+        expected = [expected]
+    got = sess.run(None, {in_name: x})
+    one = sess.run(None, {in_name: x[:1]})  # dynamic batch: one row alone gives the same answer
+    for k, e in enumerate(expected):
+        assert np.max(np.abs(got[k] - e)) <= 1e-5
+        assert np.max(np.abs(one[k] - e[:1])) <= 1e-5
     proto = onnx.load(str(path), load_external_data=False)
     assert proto.opset_import[0].version == 17
     meta = {p.key: p.value for p in proto.metadata_props}

@@ -32,6 +32,7 @@ val_fraction = 0.5
 encoder_hidden = 32
 latent = 8
 decoder_hidden = 16
+root_output = {root}
 hand_hidden = 16
 [train]
 epochs = 2
@@ -65,9 +66,9 @@ def tiny_dataset(tmp_path_factory):
     return root, bvh, binary
 
 
-def _config(root: Path, bvh: Path, kind: str, fk: float) -> dict:
-    name = f"tiny_{kind}"
-    text = TINY.format(name=name, kind=kind, ds=root / "ds", bvh=bvh, out=root / name, fk=fk)
+def _config(root: Path, bvh: Path, kind: str, fk: float, root_output: bool = False) -> dict:
+    name = f"tiny_{kind}" + ("_root" if root_output else "")
+    text = TINY.format(name=name, kind=kind, ds=root / "ds", bvh=bvh, out=root / name, fk=fk, root="true" if root_output else "false")
     path = root / f"{name}.toml"
     path.write_text(text)
     return load_config(path)
@@ -79,7 +80,7 @@ def test_build_train_export_body_and_hand(tiny_dataset):
     ds = build_dataset(body, binary=binary)
     manifest = json.loads((ds / "manifest.json").read_text())
     assert manifest["counts"]["body_windows"] > 0 and manifest["counts"]["hand_samples"] > 0
-    for cfg in (body, _config(root, bvh, "hand", fk=0.0)):
+    for cfg in (body, _config(root, bvh, "body", fk=0.0, root_output=True), _config(root, bvh, "hand", fk=0.0)):
         summary = train(cfg, quiet=True)
         assert summary["info"]["total_steps"] == 5
         assert summary["info"]["val_samples"] > 0 and summary["info"]["train_samples"] > 0
@@ -95,14 +96,22 @@ def test_build_train_export_body_and_hand(tiny_dataset):
         model, _ = load_checkpoint(out / "model.pt")
         x = fixture_inputs(model, 5, seed=3)
         with torch.no_grad():
-            expected = model(torch.from_numpy(x)).numpy()
-        assert onnx_max_diff(onnx_path, x, expected) <= 1e-5
-        # and through the Rust side (tracksuit-infer, the engine's path)
+            expected = model(torch.from_numpy(x))
+        expected = [t.numpy() for t in (expected if isinstance(expected, tuple) else (expected,))]
+        assert len(expected) == (2 if cfg["model"]["root_output"] and cfg["kind"] == "body" else 1)
+        for k, e in enumerate(expected):
+            assert onnx_max_diff(onnx_path, x, e, k) <= 1e-5
+        if len(expected) > 1:
+            assert expected[1].shape == (5, 10, 9)
+            assert "root_mse" in summary["val_best"] and "mpjpe_root_cm" in summary["val_best"]
+        # and through the Rust side (tracksuit-infer, the engine's path); further outputs go
+        # beside the first as <stem>_<name>.npy
         np.save(root / "rust_in.npy", x)
         subprocess.run([str(binary), "run-model", "--model", str(onnx_path), "--input", str(root / "rust_in.npy"), "--output", str(root / "rust_out.npy")], check=True, capture_output=True)
-        rust = np.load(root / "rust_out.npy")
-        assert rust.shape == expected.shape
-        assert np.abs(rust - expected).max() <= 1e-4
+        rust = [np.load(root / "rust_out.npy")] + ([np.load(root / "rust_out_root_pose.npy")] if len(expected) > 1 else [])
+        for r, e in zip(rust, expected):
+            assert r.shape == e.shape
+            assert np.abs(r - e).max() <= 1e-4
 
 
 def test_cli_entry_points_run(tiny_dataset):

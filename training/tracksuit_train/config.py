@@ -49,6 +49,9 @@ DEFAULTS: dict[str, Any] = {
         "decoder_layers": 4,
         "decoder_hidden": 512,
         "dropout": 0.0,
+        # a second output: the root (pelvis joint) relative to the pelvis tracker, 9 per frame
+        "root_output": False,
+        "root_features": 9,
         # hand model
         "context_frames": 3,
         "hand_layers": 4,
@@ -66,6 +69,13 @@ DEFAULTS: dict[str, Any] = {
         "weight_decay": 0.0,
         "optimizer": "adamw",  # "adamw" | "adam"
         "fk_weight": 0.0,  # weight of the forward-kinematics position loss (metres^2 -> cm^2)
+        "root_weight": 1.0,  # weight of the root output's normalised MSE (model.root_output)
+        # warm start: a checkpoint (model.pt) whose weights are copied where the shapes allow
+        # (an output layer that grew keeps the old rows; the new rows start as initialised)
+        "init_from": "",
+        # "all", or "root": only the root rows of the body model's output layer learn (the rest
+        # keeps the warm start, so the pose output stays exactly the init model's)
+        "trainable": "all",
         "val_batch_size": 4096,
         "max_val_samples": 0,  # 0 = every held-out sample
     },
@@ -123,6 +133,8 @@ def resolve_paths(cfg: dict) -> dict:
     data["body"] = [str(expand_path(p)) for p in data["body"]]
     data["hands"] = [str(expand_path(p)) for p in data["hands"]]
     data["extra_val"] = [str(expand_path(p)) for p in data["extra_val"]]
+    if cfg["train"].get("init_from"):
+        cfg["train"]["init_from"] = str(expand_path(cfg["train"]["init_from"]))
     cfg["output"]["dir"] = str(expand_path(cfg["output"]["dir"].format(name=cfg["name"])))
     exp = cfg["export"]
     exp["path"] = str(_repo_path(exp["path"])) if exp["path"] else str(Path(cfg["output"]["dir"]) / "model.onnx")

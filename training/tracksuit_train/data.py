@@ -26,6 +26,7 @@ class Split:
     stats: dict  # input_mean, input_std, target_mean, target_std
     manifest: dict
     clip_offsets: np.ndarray | None = None  # [C, J, 3] (body only)
+    roots: np.ndarray | None = None  # [N, 10, 9] root targets (body, dataset format 2 and later)
 
 
 def read_manifest(dataset: str | Path) -> dict:
@@ -63,6 +64,7 @@ def load_split(dataset: str | Path, kind: str, val_fraction: float, val_seed: in
         clips = manifest["body_clips"]
         prefix = "body"
         offsets = np.load(ds / "body_clip_offsets.npy")
+        roots = np.load(ds / "body_root_targets.npy", mmap_mode=mode) if (ds / "body_root_targets.npy").exists() else None
     elif kind == "hand":
         inputs = np.load(ds / "hand_inputs.npy", mmap_mode=mode)
         targets = np.load(ds / "hand_targets.npy", mmap_mode=mode)
@@ -70,6 +72,7 @@ def load_split(dataset: str | Path, kind: str, val_fraction: float, val_seed: in
         clips = manifest["hand_clips"]
         prefix = "hand"
         offsets = None
+        roots = None
     else:
         raise ValueError(f"unknown kind {kind!r}")
     if len(inputs) != len(targets) or len(inputs) != len(clip):
@@ -84,6 +87,11 @@ def load_split(dataset: str | Path, kind: str, val_fraction: float, val_seed: in
         "target_mean": np.load(ds / f"{prefix}_target_mean.npy"),
         "target_std": np.load(ds / f"{prefix}_target_std.npy"),
     }
+    if roots is not None:
+        if len(roots) != len(inputs):
+            raise ValueError(f"{ds}: body_root_targets.npy disagrees in length")
+        stats["root_mean"] = np.load(ds / "body_root_target_mean.npy")
+        stats["root_std"] = np.load(ds / "body_root_target_std.npy")
     return Split(
         inputs=inputs,
         targets=targets,
@@ -94,4 +102,5 @@ def load_split(dataset: str | Path, kind: str, val_fraction: float, val_seed: in
         stats=stats,
         manifest=manifest,
         clip_offsets=offsets,
+        roots=roots,
     )

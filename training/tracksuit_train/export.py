@@ -6,6 +6,9 @@ The normalisation travels inside the graph:
 
 - body: ``features`` f32 ``[batch, 900]`` (10 frames x 90 raw tracker features, oldest first)
   -> ``body_pose_6d`` f32 ``[batch, 10, 120]`` (raw 6D local rotations of the 20 body joints)
+- body with ``model.root_output``: a second output ``root_pose`` f32 ``[batch, 10, 9]`` (per frame
+  the pelvis joint's rotation as 6D in the frame's root frame, then its position minus the pelvis
+  tracker's in that frame, metres; docs/dataset.md)
 - hand: ``body_pose_6d_context`` f32 ``[batch, 360]`` (raw body 6D of frames t-1, t, t+1)
   -> ``finger_pose_6d`` f32 ``[batch, 180]`` (raw 6D of the 30 finger joints at t)
 
@@ -13,7 +16,7 @@ Opset 17, TorchScript exporter (``dynamo=False``: one file, no external data), d
 axis. ``metadata_props`` carry the config, dataset counts, date, training info and the layout.
 With ``export.fixture_name`` set, ``models/fixtures/<name>_input.npy`` (synthetic rows drawn,
 seeded, from N(mean, std) of the model's own input statistics: no data-derived values) and
-``<name>_output.npy`` (the PyTorch float32 output) are written, and onnxruntime is checked
+``<name>_output.npy`` (the PyTorch float32 output; ``<name>_root_output.npy`` for the root) are written, and onnxruntime is checked
 against PyTorch (max abs difference must be <= 1e-5).
 """
 
@@ -46,6 +49,10 @@ LAYOUT = {
         "lin_vel_in_root 3 m/s, ang_vel_in_root 3 rad/s); docs/dataset.md",
         "output": "body_pose_6d f32 [batch, 10, 120]: per frame (oldest first) the 6D local rotations "
         "[m00, m10, m20, m01, m11, m21] of the 20 body_target_joints (not normalised)",
+        "root_name": "root_pose",
+        "root": "root_pose f32 [batch, 10, 9]: per frame (oldest first) the pelvis joint's world rotation as 6D in the "
+        "frame's root frame (pelvis tracker on the floor, turned by its heading), then the pelvis joint's position minus "
+        "the pelvis tracker's, in that frame (metres; not normalised)",
     },
     "hand": {
         "input_name": "body_pose_6d_context",
@@ -80,7 +87,7 @@ def _metadata(cfg: dict, ckpt: dict) -> dict[str, str]:
             dict(info, epoch=ckpt.get("epoch"), val_loss=ckpt.get("val_loss"), dataset=None), sort_keys=True
         ),
         "tracksuit.input": layout["input"],
-        "tracksuit.output": layout["output"],
+        "tracksuit.output": layout["output"] + (f"; {layout['root']}" if cfg["model"].get("root_output") and cfg["kind"] == "body" else ""),
         "tracksuit.normalisation": "inside the graph: raw input in, raw 6D out",
         "tracksuit.window_frames": str(cfg["model"]["window"]),
     }
@@ -107,14 +114,15 @@ def export_model(cfg: dict, checkpoint: str | Path | None = None, out: str | Pat
     out.parent.mkdir(parents=True, exist_ok=True)
     steps = tqdm(total=4, desc=f"export {cfg['name']}", unit="step", dynamic_ncols=True)
     dummy = torch.zeros(2, model.in_size)
+    outputs = [layout["output_name"]] + ([layout["root_name"]] if getattr(model, "root_output", False) else [])
     with torch.no_grad():
         torch.onnx.export(
             model,
             (dummy,),
             str(out),
             input_names=[layout["input_name"]],
-            output_names=[layout["output_name"]],
-            dynamic_axes={layout["input_name"]: {0: "batch"}, layout["output_name"]: {0: "batch"}},
+            output_names=outputs,
+            dynamic_axes={layout["input_name"]: {0: "batch"}, **{name: {0: "batch"} for name in outputs}},
             opset_version=int(cfg["export"]["opset"]),
             do_constant_folding=True,
             dynamo=False,
@@ -122,8 +130,9 @@ def export_model(cfg: dict, checkpoint: str | Path | None = None, out: str | Pat
     steps.update(1)
     proto = onnx.load(str(out))
     with torch.no_grad():
-        out_shape = tuple(model(dummy).shape[1:])
-    _fix_output_dims(proto, out_shape)
+        out_shapes = [tuple(t.shape[1:]) for t in _as_tuple(model(dummy))]
+    for k, shape in enumerate(out_shapes):
+        _fix_output_dims(proto, shape, k)
     del proto.metadata_props[:]
     meta = _metadata(cfg, ckpt)
     summary = Path(cfg["output"]["dir"]) / "summary.json"
@@ -140,8 +149,8 @@ def export_model(cfg: dict, checkpoint: str | Path | None = None, out: str | Pat
     steps.update(1)
     x = fixture_inputs(model, int(cfg["export"]["fixture_rows"]), int(cfg["export"]["fixture_seed"]))
     with torch.no_grad():
-        y = model(torch.from_numpy(x)).numpy().astype(np.float32)
-    diff = onnx_max_diff(out, x, y)
+        ys = [t.numpy().astype(np.float32) for t in _as_tuple(model(torch.from_numpy(x)))]
+    diff = max(onnx_max_diff(out, x, y, k) for k, y in enumerate(ys))
     steps.update(1)
     report = {"onnx": str(out), "bytes": out.stat().st_size, "max_abs_diff_vs_torch": diff, "checkpoint": str(checkpoint)}
     if diff > PARITY_TOL:
@@ -150,9 +159,16 @@ def export_model(cfg: dict, checkpoint: str | Path | None = None, out: str | Pat
     name = cfg["export"]["fixture_name"]
     if fixtures and name:
         FIXTURE_DIR.mkdir(parents=True, exist_ok=True)
-        np.save(FIXTURE_DIR / f"{name}_input.npy", x)
-        np.save(FIXTURE_DIR / f"{name}_output.npy", y)
-        report["fixtures"] = [str(FIXTURE_DIR / f"{name}_input.npy"), str(FIXTURE_DIR / f"{name}_output.npy")]
+        paths = [FIXTURE_DIR / f"{name}_input.npy", FIXTURE_DIR / f"{name}_output.npy"]
+        np.save(paths[0], x)
+        np.save(paths[1], ys[0])
+        root_fixture = FIXTURE_DIR / f"{name}_root_output.npy"
+        if len(ys) > 1:
+            np.save(root_fixture, ys[1])
+            paths.append(root_fixture)
+        elif root_fixture.exists():
+            root_fixture.unlink()  # a model without the root output replaces one with it
+        report["fixtures"] = [str(p) for p in paths]
     for extra in cfg["export"]["also"]:
         Path(extra).parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(out, extra)
@@ -162,9 +178,13 @@ def export_model(cfg: dict, checkpoint: str | Path | None = None, out: str | Pat
     return report
 
 
-def _fix_output_dims(proto, shape_after_batch: tuple[int, ...]) -> None:
+def _as_tuple(y) -> tuple:
+    return y if isinstance(y, tuple) else (y,)
+
+
+def _fix_output_dims(proto, shape_after_batch: tuple[int, ...], index: int = 0) -> None:
     """Write the static output dims (a Reshape leaves them symbolic); the batch stays dynamic."""
-    dims = proto.graph.output[0].type.tensor_type.shape.dim
+    dims = proto.graph.output[index].type.tensor_type.shape.dim
     if len(dims) != 1 + len(shape_after_batch):
         raise RuntimeError(f"output rank {len(dims)} != {1 + len(shape_after_batch)}")
     dims[0].Clear()
@@ -174,14 +194,14 @@ def _fix_output_dims(proto, shape_after_batch: tuple[int, ...]) -> None:
         d.dim_value = int(size)
 
 
-def onnx_max_diff(path: str | Path, x: np.ndarray, expected: np.ndarray) -> float:
-    """Run the ONNX file with onnxruntime on ``x``; max abs difference to ``expected``."""
+def onnx_max_diff(path: str | Path, x: np.ndarray, expected: np.ndarray, output: int = 0) -> float:
+    """Run the ONNX file with onnxruntime on ``x``; max abs difference of output ``output`` to ``expected``."""
     import onnxruntime as ort
 
     opts = ort.SessionOptions()
     opts.intra_op_num_threads = 1
     sess = ort.InferenceSession(str(path), opts, providers=["CPUExecutionProvider"])
-    got = sess.run(None, {sess.get_inputs()[0].name: x})[0]
+    got = sess.run(None, {sess.get_inputs()[0].name: x})[output]
     if got.shape != expected.shape:
         raise RuntimeError(f"onnx output shape {got.shape} != torch {expected.shape}")
     return float(np.max(np.abs(got.astype(np.float64) - expected.astype(np.float64))))

@@ -25,6 +25,11 @@ hidden layer* (the first layer already sees the input alone). With ``x`` the nor
     g3 = ELU(V3 [g2, z])              512 + 300  -> 512
     y  =     V4 [g3, z]               512 + 300  -> 1200 = 10 x 120   (linear: normalised 6D)
 
+With ``root_output`` the last decoder layer also writes the root (``10 x 9`` more numbers:
+per frame the pelvis joint's rotation as 6D in the frame's root frame and its position minus the
+pelvis tracker's, docs/dataset.md), returned as a second output ``root_pose [B, 10, 9]``; the
+pose output and its layout are unchanged.
+
 That is 7,404,748 parameters (~29.6 MB in fp32), which matches the ~7.5 M / ~30 MB of the
 project notes; the other reading (4 hidden layers *plus* an output layer) would give ~9.8 M.
 ELU follows every hidden layer; the latent and the output are linear (the paper puts ELU "in the
@@ -55,7 +60,8 @@ def _as_buffer(values, size: int, repeat: int = 1) -> torch.Tensor:
 
 
 class BodyAutoencoder(nn.Module):
-    """Window autoencoder: raw tracker features ``[B, 900]`` -> raw 6D body pose ``[B, 10, 120]``."""
+    """Window autoencoder: raw tracker features ``[B, 900]`` -> raw 6D body pose ``[B, 10, 120]``
+    (and, with ``root_output``, the raw root ``[B, 10, 9]`` as a second output)."""
 
     def __init__(
         self,
@@ -72,6 +78,10 @@ class BodyAutoencoder(nn.Module):
         input_std=None,
         target_mean=None,
         target_std=None,
+        root_output: bool = False,
+        root_features: int = 9,
+        root_mean=None,
+        root_std=None,
     ):
         super().__init__()
         if encoder_layers < 2 or decoder_layers < 2:
@@ -81,6 +91,9 @@ class BodyAutoencoder(nn.Module):
         self.out_frames = window
         self.pose_features = pose_features
         self.out_size = window * pose_features
+        self.root_output = bool(root_output)
+        self.root_features = root_features if self.root_output else 0
+        self.root_size = window * self.root_features
         self.encoder = nn.ModuleList()
         self.encoder.append(nn.Linear(self.in_size, encoder_hidden))
         for _ in range(encoder_layers - 2):
@@ -90,7 +103,7 @@ class BodyAutoencoder(nn.Module):
         self.decoder.append(nn.Linear(latent, decoder_hidden))
         for _ in range(decoder_layers - 2):
             self.decoder.append(nn.Linear(decoder_hidden + latent, decoder_hidden))
-        self.decoder.append(nn.Linear(decoder_hidden + latent, self.out_size))
+        self.decoder.append(nn.Linear(decoder_hidden + latent, self.out_size + self.root_size))
         self.act = nn.ELU()
         self.drop = nn.Dropout(dropout) if dropout > 0 else nn.Identity()
         ones_in, ones_out = np.ones(frame_features), np.ones(pose_features)
@@ -98,6 +111,10 @@ class BodyAutoencoder(nn.Module):
         self.register_buffer("input_std", _as_buffer(input_std if input_std is not None else ones_in, frame_features, window))
         self.register_buffer("target_mean", _as_buffer(target_mean if target_mean is not None else 0 * ones_out, pose_features, window))
         self.register_buffer("target_std", _as_buffer(target_std if target_std is not None else ones_out, pose_features, window))
+        if self.root_output:
+            ones_root = np.ones(root_features)
+            self.register_buffer("root_mean", _as_buffer(root_mean if root_mean is not None else 0 * ones_root, root_features, window))
+            self.register_buffer("root_std", _as_buffer(root_std if root_std is not None else ones_root, root_features, window))
 
     def encode(self, x_norm: torch.Tensor) -> torch.Tensor:
         h = self.drop(self.act(self.encoder[0](x_norm)))
@@ -115,14 +132,29 @@ class BodyAutoencoder(nn.Module):
         """``[B, 10, 120]`` or ``[B, 1200]`` raw 6D -> ``[B, 1200]`` normalised."""
         return (y_raw.reshape(y_raw.shape[0], -1) - self.target_mean) / self.target_std
 
-    def forward_normalised(self, x_raw: torch.Tensor) -> torch.Tensor:
-        """Raw ``[B, 900]`` (or ``[B, 10, 90]``) -> normalised prediction ``[B, 1200]``."""
-        x = (x_raw.reshape(x_raw.shape[0], -1) - self.input_mean) / self.input_std
-        return self.decode(self.encode(x))
+    def normalise_roots(self, r_raw: torch.Tensor) -> torch.Tensor:
+        """``[B, 10, 9]`` raw root targets -> ``[B, 90]`` normalised (root models only)."""
+        return (r_raw.reshape(r_raw.shape[0], -1) - self.root_mean) / self.root_std
 
-    def forward(self, features: torch.Tensor) -> torch.Tensor:
-        y = self.forward_normalised(features) * self.target_std + self.target_mean
-        return y.reshape(-1, self.out_frames, self.pose_features)
+    def forward_both(self, x_raw: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """Raw ``[B, 900]`` -> normalised ``([B, 1200] pose, [B, 90] root or None)``."""
+        x = (x_raw.reshape(x_raw.shape[0], -1) - self.input_mean) / self.input_std
+        y = self.decode(self.encode(x))
+        if not self.root_output:
+            return y, None
+        return y[:, : self.out_size], y[:, self.out_size :]
+
+    def forward_normalised(self, x_raw: torch.Tensor) -> torch.Tensor:
+        """Raw ``[B, 900]`` (or ``[B, 10, 90]``) -> normalised pose prediction ``[B, 1200]``."""
+        return self.forward_both(x_raw)[0]
+
+    def forward(self, features: torch.Tensor):
+        pose, root = self.forward_both(features)
+        pose = (pose * self.target_std + self.target_mean).reshape(-1, self.out_frames, self.pose_features)
+        if root is None:
+            return pose
+        root = (root * self.root_std + self.root_mean).reshape(-1, self.out_frames, self.root_features)
+        return pose, root
 
 
 class HandNet(nn.Module):
@@ -183,6 +215,8 @@ def build_model(cfg: dict, stats: dict | None = None) -> nn.Module:
             decoder_layers=m["decoder_layers"], decoder_hidden=m["decoder_hidden"], dropout=m["dropout"],
             input_mean=stats.get("input_mean"), input_std=stats.get("input_std"),
             target_mean=stats.get("target_mean"), target_std=stats.get("target_std"),
+            root_output=m.get("root_output", False), root_features=m.get("root_features", 9),
+            root_mean=stats.get("root_mean"), root_std=stats.get("root_std"),
         )
     if cfg["kind"] == "hand":
         return HandNet(

@@ -6,7 +6,16 @@ Writes to the run's output dir (``output.dir``): ``log.csv`` and ``log.json`` (t
 validation loss per epoch), ``model.pt`` (the weights of the best validation epoch, with the
 config, the statistics and the training info) and ``last.pt``, and ``summary.json``.
 Losses are MSE on normalised targets (eq. 2 / eq. 3), plus ``fk_weight`` x the FK-position MSE
-(metres^2) when that is set.
+(metres^2) when that is set, plus ``root_weight`` x the normalised MSE of the root output when the
+model has one (``model.root_output``).
+
+Validation also reports, on datasets with root targets, the joint positions seen from the pelvis
+tracker's root frame (so a wrong root counts, as in ``tracksuit eval``): ``mpjpe_root_cm`` with
+the root the engine would use (the model's, or the pelvis tracker's for models without a root
+output), ``mpjpe_tracker_root_cm`` and ``mpjpe_true_root_cm`` with the tracker's and the true
+root, ``root_rot_deg`` / ``root_pos_cm`` (the root used vs the true one) and ``mpjre_deg``
+(geodesic, the 20 local rotations and the root's world rotation, as ``tracksuit eval``); each
+over all 10 frames of the window, and ``*_d1`` at the newest frame (delay 1).
 """
 
 from __future__ import annotations
@@ -27,7 +36,7 @@ from tqdm import tqdm
 
 from .config import load_config
 from .data import Split, load_split, read_skeleton
-from .kinematics import BodyFK, as_tensor
+from .kinematics import BodyFK, as_tensor, rot6d_to_matrix
 from .models import build_model, count_parameters
 
 
@@ -37,12 +46,54 @@ def seed_everything(seed: int) -> None:
     torch.manual_seed(seed)
 
 
-def _batch(split: Split, idx: np.ndarray) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+def _batch(split: Split, idx: np.ndarray) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor | None, torch.Tensor]:
+    """Inputs, pose targets, root targets (None when the dataset has none) and clip indices."""
     idx = np.sort(idx)
     x = as_tensor(split.inputs[idx])
     y = as_tensor(split.targets[idx])
+    r = as_tensor(split.roots[idx]) if split.roots is not None else None
     c = torch.from_numpy(split.clip[idx].astype(np.int64))
-    return x, y, c
+    return x, y, r, c
+
+
+# The pelvis tracker's 6D rotation in its root frame: tracker 1 of 6, numbers 3..9 of its 15.
+PELVIS_ROT6D = slice(15 + 3, 15 + 9)
+
+
+def _geodesic_deg(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    """Angle between rotation matrices ``[..., 3, 3]``, degrees."""
+    cos = ((a.transpose(-1, -2) @ b).diagonal(dim1=-2, dim2=-1).sum(-1) - 1) / 2
+    return torch.rad2deg(torch.arccos(cos.clamp(-1.0, 1.0)))
+
+
+def root_metrics(fk: BodyFK, x, y_raw, pose_raw, root_true, root_pred, off) -> dict[str, torch.Tensor]:
+    """Per-frame sums over a batch (``[F]`` each) of the root-aware errors (see the module doc)."""
+    n, frames = y_raw.shape[:2]
+    pad = torch.zeros(n, frames, 1, 3)
+    local_true = torch.cat([pad, fk.positions(y_raw, off)], dim=2)
+    local_pred = torch.cat([pad, fk.positions(pose_raw, off)], dim=2)
+
+    def place(local, root6d, offset):
+        return offset.unsqueeze(2) + (rot6d_to_matrix(root6d).unsqueeze(2) @ local.unsqueeze(-1)).squeeze(-1)
+
+    truth = place(local_true, root_true[..., :6], root_true[..., 6:])
+    tracker6d = x.reshape(n, frames, -1)[..., PELVIS_ROT6D]
+    used = root_pred if root_pred is not None else torch.cat([tracker6d, torch.zeros(n, frames, 3)], dim=-1)
+
+    def mpjpe(root):
+        return (place(local_pred, root[..., :6], root[..., 6:]) - truth).norm(dim=-1).mean(dim=2).sum(0) * 100
+
+    true_rot = rot6d_to_matrix(root_true[..., :6])
+    root_rot = _geodesic_deg(rot6d_to_matrix(used[..., :6]), true_rot)
+    joints = _geodesic_deg(rot6d_to_matrix(pose_raw.reshape(n, frames, -1, 6)), rot6d_to_matrix(y_raw.reshape(n, frames, -1, 6)))
+    return {
+        "mpjpe_root_cm": mpjpe(used),
+        "mpjpe_tracker_root_cm": mpjpe(torch.cat([tracker6d, torch.zeros(n, frames, 3)], dim=-1)),
+        "mpjpe_true_root_cm": mpjpe(root_true),
+        "root_rot_deg": root_rot.sum(0),
+        "root_pos_cm": (used[..., 6:] - root_true[..., 6:]).norm(dim=-1).sum(0) * 100,
+        "mpjre_deg": ((joints.sum(-1) + root_rot) / (joints.shape[-1] + 1)).sum(0),
+    }
 
 
 class LossFn:
@@ -50,18 +101,25 @@ class LossFn:
 
     def __init__(self, cfg: dict, model, split: Split, dataset: str):
         self.model = model
+        self.root_weight = float(cfg["train"]["root_weight"]) if getattr(model, "root_output", False) else 0.0
+        if getattr(model, "root_output", False) and split.roots is None:
+            raise ValueError(f"{dataset} has no body_root_targets.npy: rebuild it with the current `tracksuit dataset`")
         self.fk_weight = float(cfg["train"]["fk_weight"]) if cfg["kind"] == "body" else 0.0
         self.fk = None
         if self.fk_weight > 0:
             self.fk = BodyFK(read_skeleton(dataset))
             self.offsets = as_tensor(split.clip_offsets)
 
-    def __call__(self, x, y, c) -> tuple[torch.Tensor, dict]:
-        pred = self.model.forward_normalised(x)
+    def __call__(self, x, y, r, c) -> tuple[torch.Tensor, dict]:
+        pred, root = self.model.forward_both(x)
         target = self.model.normalise_targets(y)
         mse = torch.mean((pred - target) ** 2)
         parts = {"mse": float(mse.detach())}
         loss = mse
+        if root is not None:
+            root_mse = torch.mean((root - self.model.normalise_roots(r)) ** 2)
+            parts["root_mse"] = float(root_mse.detach())
+            loss = loss + self.root_weight * root_mse
         if self.fk is not None:
             frames = self.model.out_frames
             pred_raw = (pred * self.model.target_std + self.model.target_mean).reshape(len(x), frames, -1)
@@ -78,16 +136,24 @@ class LossFn:
 
 @torch.no_grad()
 def evaluate(model, split: Split, idx: np.ndarray, batch_size: int, loss_fn: LossFn | None = None) -> dict:
-    """Mean normalised MSE (and raw 6D MSE, FK error when a loss_fn with FK is given) over ``idx``."""
+    """Mean normalised MSE (and raw 6D MSE, FK error when a loss_fn with FK is given, the
+    root-aware errors when the dataset has root targets) over ``idx``. ``loss`` is the selection
+    criterion: the pose MSE, plus ``root_weight`` x the root MSE for root models."""
     model.eval()
     total = {"mse": 0.0, "raw_mse": 0.0}
     count = 0
+    root_weight = float(loss_fn.root_weight) if loss_fn is not None else 1.0
+    per_frame: dict[str, torch.Tensor] = {}
     for start in range(0, len(idx), batch_size):
-        x, y, c = _batch(split, idx[start : start + batch_size])
-        pred = model.forward_normalised(x)
+        x, y, r, c = _batch(split, idx[start : start + batch_size])
+        pred, root = model.forward_both(x)
         n = len(x)
         sq = (pred - model.normalise_targets(y)) ** 2
         total["mse"] += float(torch.mean(sq)) * n
+        root_raw = None
+        if root is not None and r is not None:
+            total["root_mse"] = total.get("root_mse", 0.0) + float(torch.mean((root - model.normalise_roots(r)) ** 2)) * n
+            root_raw = (root * model.root_std + model.root_mean).reshape(n, model.out_frames, -1)
         if getattr(model, "out_frames", 1) > 1:
             per = sq.reshape(n, model.out_frames, -1).mean(dim=(0, 2)) * n
             total["mse_per_frame"] = per if "mse_per_frame" not in total else total["mse_per_frame"] + per
@@ -98,12 +164,60 @@ def evaluate(model, split: Split, idx: np.ndarray, batch_size: int, loss_fn: Los
             off = loss_fn.offsets[c]
             d = loss_fn.fk.positions(raw.reshape(n, frames, -1), off) - loss_fn.fk.positions(y.reshape(n, frames, -1), off)
             total["mpjpe_cm"] = total.get("mpjpe_cm", 0.0) + float(d.norm(dim=-1).mean()) * 100 * n
+            if r is not None:
+                sums = root_metrics(loss_fn.fk, x, y.reshape(n, frames, -1), raw.reshape(n, frames, -1), r, root_raw, off)
+                for k, v in sums.items():
+                    per_frame[k] = v if k not in per_frame else per_frame[k] + v
         count += n
     model.train()
     out = {k: v / max(count, 1) for k, v in total.items()}
+    out["loss"] = out["mse"] + root_weight * out.get("root_mse", 0.0)
     if "mse_per_frame" in out:  # oldest frame first; the newest (delay d = 1) is the last
         out["mse_per_frame"] = [round(float(v), 6) for v in out["mse_per_frame"]]
+    for k, v in per_frame.items():
+        v = v / max(count, 1)
+        out[k] = float(v.mean())
+        out[f"{k}_d1"] = float(v[-1])
     return out
+
+
+def warm_start(model, checkpoint: str | Path) -> dict:
+    """Copy the weights of ``checkpoint`` into ``model`` where the shapes allow; a tensor that
+    grew along its first axis (an output layer with more outputs) gets the old rows. Returns
+    counts of what was copied, for the run's info."""
+    state = torch.load(checkpoint, map_location="cpu", weights_only=False)["state_dict"]
+    own = model.state_dict()
+    copied, grown, skipped = 0, 0, []
+    with torch.no_grad():
+        for key, value in state.items():
+            if key not in own:
+                skipped.append(key)
+            elif own[key].shape == value.shape:
+                own[key].copy_(value)
+                copied += 1
+            elif own[key].dim() == value.dim() and own[key].shape[1:] == value.shape[1:] and own[key].shape[0] > value.shape[0]:
+                own[key][: value.shape[0]].copy_(value)
+                grown += 1
+            else:
+                skipped.append(key)
+    return {"init_from": str(checkpoint), "copied": copied, "grown": grown, "skipped": skipped}
+
+
+def restrict_to_root(model) -> int:
+    """Freeze every weight but the root rows of the output layer (``train.trainable = "root"``);
+    returns the number of weights left to learn."""
+    if not getattr(model, "root_output", False):
+        raise ValueError('train.trainable = "root" needs model.root_output = true')
+    for p in model.parameters():
+        p.requires_grad_(False)
+    last = model.decoder[-1]
+    pose_rows = model.out_size
+    for p in (last.weight, last.bias):
+        p.requires_grad_(True)
+        mask = torch.zeros_like(p)
+        mask[pose_rows:] = 1.0
+        p.register_hook(lambda g, m=mask: g * m)
+    return int(last.weight[pose_rows:].numel() + last.bias[pose_rows:].numel())
 
 
 def _lr_at(cfg: dict, step: int, total_steps: int) -> float:
@@ -132,12 +246,14 @@ def train(cfg: dict, quiet: bool = False) -> dict:
     split = load_split(data["dataset"], cfg["kind"], data["val_fraction"], data["val_seed"])
     load_secs = time.time() - started
     model = build_model(cfg, split.stats)
+    init = warm_start(model, t["init_from"]) if t.get("init_from") else None
+    trainable = restrict_to_root(model) if t.get("trainable", "all") == "root" else None
     n_params = count_parameters(model)
     loss_fn = LossFn(cfg, model, split, data["dataset"])
     if t["optimizer"] == "adam":
-        opt = torch.optim.Adam(model.parameters(), lr=t["lr"], weight_decay=t["weight_decay"])
+        opt = torch.optim.Adam([p for p in model.parameters() if p.requires_grad], lr=t["lr"], weight_decay=t["weight_decay"])
     else:
-        opt = torch.optim.AdamW(model.parameters(), lr=t["lr"], weight_decay=t["weight_decay"])
+        opt = torch.optim.AdamW([p for p in model.parameters() if p.requires_grad], lr=t["lr"], weight_decay=t["weight_decay"])
     bs = int(t["batch_size"])
     per_epoch = int(t["samples_per_epoch"]) or len(split.train_idx)
     per_epoch = min(per_epoch, len(split.train_idx))
@@ -149,7 +265,7 @@ def train(cfg: dict, quiet: bool = False) -> dict:
     rng = np.random.default_rng(int(cfg["seed"]))
     log: list[dict] = []
     csv_path = out / "log.csv"
-    fields = ["epoch", "step", "samples_seen", "lr", "train_loss", "train_mse", "train_fk_m2", "val_loss", "val_mse", "val_raw_mse", "val_mpjpe_cm", "epoch_secs", "samples_per_sec"]
+    fields = ["epoch", "step", "samples_seen", "lr", "train_loss", "train_mse", "train_fk_m2", "train_root_mse", "val_loss", "val_mse", "val_root_mse", "val_raw_mse", "val_mpjpe_cm", "val_mpjpe_root_cm", "epoch_secs", "samples_per_sec"]
     with open(csv_path, "w", newline="") as f:
         csv.DictWriter(f, fieldnames=fields).writeheader()
     info = {
@@ -171,6 +287,10 @@ def train(cfg: dict, quiet: bool = False) -> dict:
         "torch": torch.__version__,
         "load_secs": round(load_secs, 1),
     }
+    if init is not None:
+        info["warm_start"] = init
+    if trainable is not None:
+        info["trainable"] = f"root rows of the output layer only ({trainable} weights)"
     (out / "val_clips.json").write_text(json.dumps(split.val_clip_files, indent=0))
     if not quiet:
         print(json.dumps(info, indent=1), file=sys.stderr)
@@ -191,11 +311,11 @@ def train(cfg: dict, quiet: bool = False) -> dict:
             if step >= total_steps:
                 break
             idx = order[b * bs : (b + 1) * bs]
-            x, y, c = _batch(split, idx)
+            x, y, r, c = _batch(split, idx)
             lr = _lr_at(cfg, step, total_steps)
             for g in opt.param_groups:
                 g["lr"] = lr
-            loss, parts = loss_fn(x, y, c)
+            loss, parts = loss_fn(x, y, r, c)
             opt.zero_grad(set_to_none=True)
             loss.backward()
             opt.step()
@@ -209,8 +329,9 @@ def train(cfg: dict, quiet: bool = False) -> dict:
                 bar.set_postfix(loss=f"{parts['loss']:.4f}", lr=f"{lr:.1e}")
         ep_secs = time.time() - ep_start
         val = evaluate(model, split, val_idx, int(t["val_batch_size"]), loss_fn) if len(val_idx) else {}
-        val_loss = val.get("mse", float("nan"))
-        # the selection criterion is the normalised MSE (comparable across configs, FK or not)
+        val_loss = val.get("loss", float("nan"))
+        # the selection criterion is the normalised MSE (comparable across configs, FK or not;
+        # with the root output: plus root_weight x its normalised MSE)
         row = {
             "epoch": epoch,
             "step": step,
@@ -219,10 +340,13 @@ def train(cfg: dict, quiet: bool = False) -> dict:
             "train_loss": sums.get("loss", 0.0) / max(n_batches, 1),
             "train_mse": sums.get("mse", 0.0) / max(n_batches, 1),
             "train_fk_m2": sums.get("fk_m2", float("nan")) / max(n_batches, 1),
+            "train_root_mse": sums.get("root_mse", float("nan")) / max(n_batches, 1),
             "val_loss": val_loss,
             "val_mse": val.get("mse", float("nan")),
+            "val_root_mse": val.get("root_mse", float("nan")),
             "val_raw_mse": val.get("raw_mse", float("nan")),
             "val_mpjpe_cm": val.get("mpjpe_cm", float("nan")),
+            "val_mpjpe_root_cm": val.get("mpjpe_root_cm", float("nan")),
             "epoch_secs": round(ep_secs, 1),
             "samples_per_sec": round(n_batches * bs / max(ep_secs, 1e-9), 1),
         }
