@@ -200,6 +200,10 @@ class HandNet(nn.Module):
         x = (x_raw.reshape(x_raw.shape[0], -1) - self.input_mean) / self.input_std
         return self.net(x)
 
+    def forward_both(self, x_raw: torch.Tensor) -> tuple[torch.Tensor, None]:
+        """As the body model's: the normalised prediction and no root output."""
+        return self.forward_normalised(x_raw), None
+
     def forward(self, body_pose_6d_context: torch.Tensor) -> torch.Tensor:
         return self.forward_normalised(body_pose_6d_context) * self.target_std + self.target_mean
 

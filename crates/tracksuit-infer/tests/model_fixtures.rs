@@ -50,7 +50,7 @@ fn parity(name: &str) {
         return;
     }
     let check = fixture_run(name, &model_path, &input, &output).unwrap_or_else(|e| panic!("{e}"));
-    report(name, "body_pose_6d", &check);
+    report(name, if name.starts_with("hand") { "finger_pose_6d" } else { "body_pose_6d" }, &check);
     if !name.starts_with("hand") {
         root_parity(name, &model_path, &input);
     }
