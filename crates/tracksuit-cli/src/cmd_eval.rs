@@ -44,6 +44,9 @@ pub struct Args {
     /// wrist trackers by default).
     #[arg(long)]
     no_wrist_ik: bool,
+    /// Let the foot IK follow the ankle trackers even while a foot is planted (no foot lock).
+    #[arg(long)]
+    no_foot_lock: bool,
     /// Feed the trackers unfiltered (the engine smooths them with its One Euro filter by default).
     #[arg(long)]
     no_filter: bool,
@@ -119,7 +122,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             None
         }
     };
-    let ik = EngineConfig { wrist_ik: !args.no_wrist_ik, knee_damping: knee_damping(&args.knee_damping)?, ..EngineConfig::default() };
+    let ik = EngineConfig { wrist_ik: !args.no_wrist_ik, foot_lock: !args.no_foot_lock, knee_damping: knee_damping(&args.knee_damping)?, ..EngineConfig::default() };
     let position = OneEuroParams { min_cutoff_hz: args.filter_cutoff_hz, beta: args.filter_beta, ..POSITION_FILTER };
     let rotation = OneEuroParams {
         min_cutoff_hz: args.filter_cutoff_hz,
@@ -197,6 +200,7 @@ fn write_outputs(out: &Path, report: &BodyReport, markdown: &str, args: &Args) -
         "seed": args.seed,
         "knee_damping": args.knee_damping,
         "wrist_ik": !args.no_wrist_ik,
+        "foot_lock": !args.no_foot_lock,
         "filter": (!args.no_filter).then(|| serde_json::json!({"cutoff_hz": args.filter_cutoff_hz, "beta": args.filter_beta})),
         "trackers": report.trackers,
         "clips": report.clips,

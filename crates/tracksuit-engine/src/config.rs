@@ -18,6 +18,9 @@ pub struct EngineConfig {
     pub filter: bool,
     /// After the networks, re-solve the legs so the feet reach the ankle trackers (METHOD.md).
     pub foot_ik: bool,
+    /// Hold each ankle target still while its foot is planted (low and slow), so the foot IK
+    /// does not make a standing foot slide with tracker noise (`FootLock`).
+    pub foot_lock: bool,
     /// Also re-solve the arms so the hands reach the wrist trackers (on: measured on noisy
     /// trackers it lowers MPJPE 2.79 -> 2.56 cm and raises MPJRE 3.75 -> 5.67 degrees).
     pub wrist_ik: bool,
@@ -40,6 +43,7 @@ impl Default for EngineConfig {
             hands: true,
             filter: true,
             foot_ik: true,
+            foot_lock: true,
             wrist_ik: true,
             knee_damping: KneeDamping::StraighteningOnly,
             max_jump_m: 0.5,

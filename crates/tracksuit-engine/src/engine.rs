@@ -13,7 +13,7 @@ use tracksuit_ik::{IkOnly, JointTarget, LimbTargets};
 use crate::guard::TrackerGuard;
 use crate::history::PoseHistory;
 use crate::limbs::Limbs;
-use crate::{Calibration, EngineConfig, EngineError, EngineFrame, EngineStats, SmoothDelay, StageTimes, TrackerStatus};
+use crate::{Calibration, FootLock, EngineConfig, EngineError, EngineFrame, EngineStats, SmoothDelay, StageTimes, TrackerStatus};
 
 /// The networks the engine runs.
 pub struct Models {
@@ -36,6 +36,7 @@ pub struct Engine {
     solver: Solver,
     calibration: Calibration,
     limbs: Limbs,
+    foot_lock: FootLock,
     skeleton: Skeleton,
     config: EngineConfig,
     body: PoseEncoding,
@@ -99,6 +100,7 @@ impl Engine {
             solver,
             calibration,
             limbs,
+            foot_lock: FootLock::default(),
             skeleton,
             delay: SmoothDelay::new(config.delay),
             config,
@@ -203,6 +205,7 @@ impl Engine {
         self.window = FeatureWindow::new();
         self.history = PoseHistory::default();
         self.previous = None;
+        self.foot_lock.reset();
         self.stats = EngineStats::default();
         Ok(())
     }
@@ -298,7 +301,8 @@ impl Engine {
             self.fingers.decode(&self.hand_output[row * HAND_OUTPUT_SIZE..(row + 1) * HAND_OUTPUT_SIZE], &mut pose);
         }
         let ik_started = Instant::now();
-        self.limbs.apply(&self.skeleton, &mut pose, targets, &self.config);
+        let targets = if self.config.foot_ik && self.config.foot_lock { self.foot_lock.apply(targets, (1.0 / self.config.model_rate_hz) as f32) } else { *targets };
+        self.limbs.apply(&self.skeleton, &mut pose, &targets, &self.config);
         times.ik_us = micros(ik_started);
         pose
     }

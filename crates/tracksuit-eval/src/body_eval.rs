@@ -7,7 +7,7 @@ use rand::rngs::StdRng;
 use rand::SeedableRng;
 use serde::Serialize;
 
-use tracksuit_engine::{limb_targets, EngineConfig, Limbs};
+use tracksuit_engine::{limb_targets, EngineConfig, FootLock, Limbs};
 use tracksuit_features::{PoseEncoding, WINDOW_FRAMES};
 use tracksuit_ik::IkOnly;
 use tracksuit_infer::BodyModel;
@@ -251,12 +251,15 @@ fn evaluate_clip(
         let model_poses = model_poses(&scored, &windows, &body, delay, first, last)?;
         let mut ik_config = options.ik.clone();
         ik_config.foot_ik = true;
+        let mut lock = ik_config.foot_lock.then(FootLock::default);
         let model_ik: Vec<Pose> = model_poses
             .iter()
             .zip(first..last)
             .map(|(p, f)| {
                 let mut pose = p.clone();
-                limbs.apply(&clip.skeleton, &mut pose, &scored.targets(f), &ik_config);
+                let targets = scored.targets(f);
+                let targets = lock.as_mut().map_or(targets, |l| l.apply(&targets, 1.0 / options.fps));
+                limbs.apply(&clip.skeleton, &mut pose, &targets, &ik_config);
                 pose
             })
             .collect();
