@@ -48,8 +48,10 @@ def torch_eager(onnx_path: Path, threads: int):
     from tracksuit_train.models import BodyAutoencoder
 
     torch.set_num_threads(threads)
-    model = BodyAutoencoder()
-    weights = {i.name: torch.from_numpy(numpy_helper.to_array(i).copy()) for i in onnx.load(str(onnx_path)).graph.initializer}
+    graph = onnx.load(str(onnx_path)).graph
+    # models with the root output (a second graph output) have a wider last decoder layer
+    model = BodyAutoencoder(root_output=len(graph.output) > 1)
+    weights = {i.name: torch.from_numpy(numpy_helper.to_array(i).copy()) for i in graph.initializer}
     model.load_state_dict({k: weights[k] for k in model.state_dict()})
     model.eval()
 
