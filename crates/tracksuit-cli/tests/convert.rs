@@ -243,3 +243,38 @@ fn ctrl_c_stops_cleanly_and_leaves_no_partial_file() {
     }
     assert!(partial_files(&out_dir).is_empty());
 }
+
+#[test]
+fn a_calibration_scales_the_character_and_a_bad_one_is_refused() {
+    if runtime_missing() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let roles = ["head", "pelvis", "left_wrist", "right_wrist", "left_ankle", "right_ankle"];
+    let offsets: serde_json::Map<String, serde_json::Value> =
+        roles.iter().map(|r| (r.to_string(), serde_json::json!({ "pos_local_m": [0.0, 0.0, 0.0], "rot_local_xyzw": [0.0, 0.0, 0.0, 1.0] }))).collect();
+    let calibration = tmp.path().join("me.json");
+    let json = serde_json::json!({ "format": "tracksuit calibration", "version": tracksuit_engine::CALIBRATION_VERSION, "scale": 1.1, "offsets": offsets });
+    std::fs::write(&calibration, json.to_string()).unwrap();
+    let plain = tmp.path().join("plain.glb");
+    let scaled = tmp.path().join("scaled.glb");
+    let log = sample_log();
+    for (file, extra) in [(&plain, None), (&scaled, Some(&calibration))] {
+        let mut args = vec!["convert", path_str(&log), "-o", path_str(file)];
+        if let Some(c) = extra {
+            args.extend(["--calibration", path_str(c)]);
+        }
+        let out = tracksuit(&args);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+    }
+    let (plain, scaled) = (read_animation_file(&plain).unwrap(), read_animation_file(&scaled).unwrap());
+    let shin = plain.skeleton().index_of("left_lower_leg").unwrap();
+    let ratio = scaled.skeleton().offsets_in_parent()[shin].length() / plain.skeleton().offsets_in_parent()[shin].length();
+    assert!((ratio - 1.1).abs() < 1e-4, "bones scaled by the calibration: {ratio}");
+
+    std::fs::write(&calibration, "{ not json").unwrap();
+    let out = tracksuit(&["convert", path_str(&sample_log()), "-o", path_str(&tmp.path().join("bad.glb")), "--calibration", path_str(&calibration)]);
+    assert!(!out.status.success());
+    assert!(text(&out.stderr).contains("me.json"), "{}", text(&out.stderr));
+    assert!(!tmp.path().join("bad.glb").exists());
+}
