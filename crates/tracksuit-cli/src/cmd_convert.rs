@@ -127,8 +127,9 @@ fn plan(args: &Args) -> Result<(Vec<Task>, Vec<(Task, String)>)> {
     let pairs = if args.input.is_dir() {
         let format = args.format.format();
         anyhow::ensure!(!args.output.is_file(), "{} is a file; a folder of logs needs an output folder", args.output.display());
-        log_files(&args.input)?
-            .into_iter()
+        let logs = log_files(&args.input)?;
+        anyhow::ensure!(!logs.is_empty(), "no tracker logs (*.csv) in {} or below", args.input.display());
+        logs.into_iter()
             .map(|input| {
                 let relative = input.strip_prefix(&args.input).unwrap_or(&input).with_extension(format.extension());
                 (input, args.output.join(relative), format)

@@ -186,8 +186,11 @@ fn an_existing_file_is_kept_without_force() {
 fn bad_arguments_and_logs_get_clear_errors() {
     let tmp = tempfile::tempdir().unwrap();
     let log = sample_log();
-    let cases: [(&[&str], &str); 3] = [
+    let empty = tmp.path().join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let cases: [(&[&str], &str); 4] = [
         (&["convert", "no/such.csv", "-o", "x.glb"], "does not exist"),
+        (&["convert", path_str(&empty), "-o", "out"], "no tracker logs"),
         (&["convert", path_str(&log), "-o", "x.fbx"], ".glb, .gltf or .bvh"),
         (&["convert", path_str(&log), "-o", "x.glb", "--delay", "11"], "--delay"),
     ];
