@@ -2,56 +2,15 @@
 //! [`Engine::reset`] makes an engine ready for another log. Runs the trained models when
 //! `models/` has them, else tracksuit-infer's weightless stand-ins; skips without ONNX Runtime.
 
-use std::path::{Path, PathBuf};
+mod common;
 
-use tracksuit_engine::{Engine, EngineConfig, EngineFrame, Models};
-use tracksuit_infer::{BodyModel, HandModel, ModelOptions, Runtime};
-use tracksuit_math::character;
-use tracksuit_trackers::{ReadMode, TrackerLogReader, TrackerSample};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn model_path(name: &str, stand_in: &str) -> PathBuf {
-    let trained = root().join("models").join(name);
-    if trained.is_file() { trained } else { root().join("crates/tracksuit-infer/tests/data").join(stand_in) }
-}
-
-fn engine(config: EngineConfig) -> Option<Engine> {
-    if let Err(e) = Runtime::get() {
-        eprintln!("skipping: {e}");
-        return None;
-    }
-    let options = ModelOptions::default();
-    let body = BodyModel::load(&model_path("body.onnx", "body_like.onnx"), &options).expect("body model loads");
-    let hand = HandModel::load(&model_path("hand.onnx", "hand_like.onnx"), &options).expect("hand model loads");
-    Some(Engine::new(Models { body, hand: Some(hand) }, character::skeleton(), config).expect("engine starts"))
-}
-
-fn sample_log() -> Vec<TrackerSample> {
-    let path = root().join("assets/samples/procedural_walk_trackers.csv");
-    TrackerLogReader::open(&path, ReadMode::Strict).expect("sample opens").collect::<Result<_, _>>().expect("sample parses")
-}
-
-fn frame_by_frame(engine: &mut Engine, samples: &[TrackerSample]) -> Vec<EngineFrame> {
-    let mut out = Vec::new();
-    for s in samples {
-        engine.push(s);
-        while let Some(frame) = engine.poll().expect("models run") {
-            out.push(frame);
-        }
-    }
-    engine.finish();
-    while let Some(frame) = engine.poll().expect("models run") {
-        out.push(frame);
-    }
-    out
-}
+use common::{engine, run, sample_log};
+use tracksuit_engine::{Engine, EngineConfig, EngineFrame};
+use tracksuit_trackers::TrackerSample;
 
 fn batched(engine: &mut Engine, samples: &[TrackerSample], chunk: usize, batch: usize) -> Vec<EngineFrame> {
     let mut out = Vec::new();
-    let mut drain = |engine: &mut Engine, out: &mut Vec<EngineFrame>| loop {
+    let drain = |engine: &mut Engine, out: &mut Vec<EngineFrame>| loop {
         let frames = engine.poll_batch(batch).expect("models run");
         if frames.is_empty() {
             break;
@@ -85,7 +44,7 @@ fn batches_give_the_frames_of_the_per_frame_path() {
     let config = EngineConfig { delay: 5, ..EngineConfig::default() };
     let (Some(mut single), Some(mut batch)) = (engine(config.clone()), engine(config)) else { return };
     let samples = sample_log();
-    let expected = frame_by_frame(&mut single, &samples);
+    let expected = run(&mut single, &samples, |_, _| {});
     let got = batched(&mut batch, &samples, 500, 64);
     assert!(expected.len() > 200);
     let diff = max_joint_difference_m(&expected, &got);

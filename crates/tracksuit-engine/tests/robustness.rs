@@ -3,54 +3,14 @@
 //! else the weightless stand-ins of tracksuit-infer's tests (the checks are about the
 //! pipeline, not the network); skips when ONNX Runtime is missing.
 
-use std::path::{Path, PathBuf};
+mod common;
 
+use common::{engine, root, run, sample_log};
 use glam::Vec3;
 use tracksuit_engine::{Engine, EngineConfig, EngineFrame, Models, TrackerStatus};
-use tracksuit_infer::{BodyModel, HandModel, ModelOptions, Runtime};
+use tracksuit_infer::{BodyModel, ModelOptions, Runtime};
 use tracksuit_math::character;
-use tracksuit_trackers::{ReadMode, TrackerLogReader, TrackerRole, TrackerSample};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn model_path(name: &str, stand_in: &str) -> PathBuf {
-    let trained = root().join("models").join(name);
-    if trained.is_file() { trained } else { root().join("crates/tracksuit-infer/tests/data").join(stand_in) }
-}
-
-fn engine(config: EngineConfig) -> Option<Engine> {
-    if let Err(e) = Runtime::get() {
-        eprintln!("skipping: {e}");
-        return None;
-    }
-    let options = ModelOptions::default();
-    let body = BodyModel::load(&model_path("body.onnx", "body_like.onnx"), &options).expect("body model loads");
-    let hand = HandModel::load(&model_path("hand.onnx", "hand_like.onnx"), &options).expect("hand model loads");
-    Some(Engine::new(Models { body, hand: Some(hand) }, character::skeleton(), config).expect("engine starts"))
-}
-
-fn sample_log() -> Vec<TrackerSample> {
-    let path = root().join("assets/samples/procedural_walk_trackers.csv");
-    TrackerLogReader::open(&path, ReadMode::Strict).unwrap().collect::<Result<_, _>>().unwrap()
-}
-
-fn run(engine: &mut Engine, samples: &[TrackerSample], mut each: impl FnMut(&mut Engine, usize)) -> Vec<EngineFrame> {
-    let mut out = Vec::new();
-    for s in samples {
-        engine.push(s);
-        while let Some(frame) = engine.poll().expect("models run") {
-            out.push(frame);
-            each(engine, out.len());
-        }
-    }
-    engine.finish();
-    while let Some(frame) = engine.poll().expect("models run") {
-        out.push(frame);
-    }
-    out
-}
+use tracksuit_trackers::{TrackerRole, TrackerSample};
 
 /// Finite everywhere, every joint within 2.5 m of the pelvis, the pelvis on the pelvis tracker path.
 fn assert_sane(frames: &[EngineFrame], label: &str) {
