@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Checks that every crate is listed in ARCHITECTURE.md and depends only on lower layers."""
+"""Checks that every crate is listed in ARCHITECTURE.md and depends (dev-dependencies too) only on
+lower layers, and that the test-support crate is a dev-dependency only."""
 import pathlib
 import re
 import sys
@@ -19,7 +20,9 @@ for manifest in sorted(root.glob("crates/*/Cargo.toml")):
     if name not in layers:
         problems.append(f"{name} is not listed in ARCHITECTURE.md")
         continue
-    for dep in package.get("dependencies", {}):
+    if "tracksuit-testkit" in package.get("dependencies", {}):
+        problems.append(f"{name} depends on tracksuit-testkit: test support is a dev-dependency only")
+    for dep in [*package.get("dependencies", {}), *package.get("dev-dependencies", {})]:
         if dep.startswith("tracksuit-"):
             if dep not in layers:
                 problems.append(f"{name} depends on unlisted {dep}")

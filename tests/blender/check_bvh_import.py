@@ -17,14 +17,18 @@
 # Any exception makes Blender exit with code 3 (--python-exit-code 3).
 
 import builtins
+import os
 import sys
 
-import bpy
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import common  # noqa: E402  (numpy workaround, shared helpers)
+
+import bpy  # noqa: E402
 
 # Debian 12's Blender 3.4.1 runs on Python 3.11, where open(..., 'rU') raises
 # "ValueError: invalid mode: 'rU'"; the bundled BVH importer opens every file that way.
 # Text mode already uses universal newlines, so dropping the 'U' changes nothing else.
-import io_anim_bvh.import_bvh as import_bvh
+import io_anim_bvh.import_bvh as import_bvh  # noqa: E402
 
 
 def _open_without_u(file, mode="r", *args, **kwargs):
@@ -33,25 +37,12 @@ def _open_without_u(file, mode="r", *args, **kwargs):
 
 import_bvh.open = _open_without_u
 
-# Harmless here; Debian's numpy breaks some bundled add-ons without it.
-try:
-    import numpy
-
-    if not hasattr(numpy, "bool"):
-        numpy.bool = bool
-except ImportError:
-    pass
-
 
 def main():
-    argv = sys.argv[sys.argv.index("--") + 1:]
-    path, frames_arg, bones_arg = argv
-    frames = [int(f) for f in frames_arg.split(",") if f]
-    bone_names = [b for b in bones_arg.split(",") if b]
-
-    # Start from an empty scene (factory startup has a cube, a camera and a light).
-    for obj in list(bpy.data.objects):
-        bpy.data.objects.remove(obj, do_unlink=True)
+    path, frames_arg, bones_arg = common.script_args(3)
+    frames = common.csv_list(frames_arg, int)
+    bone_names = common.csv_list(bones_arg)
+    common.clear_scene()
 
     frame_start = 1
     result = bpy.ops.import_anim.bvh(
@@ -67,27 +58,17 @@ def main():
         raise RuntimeError("BVH import returned %r" % (result,))
 
     scene = bpy.context.scene
-    armatures = [o for o in scene.objects if o.type == "ARMATURE"]
-    print("TRACKSUIT armatures %d" % len(armatures))
-    if len(armatures) != 1:
+    arm = common.the_armature(scene)
+    if arm is None:
         return
-    arm = armatures[0]
-    print("TRACKSUIT bones %d" % len(arm.data.bones))
     action = arm.animation_data.action if arm.animation_data else None
     if action is not None:
         start, end = action.frame_range
-        print("TRACKSUIT frame_range %r %r" % (start, end))
-    print("TRACKSUIT fps %r" % (scene.render.fps / scene.render.fps_base))
-
+        common.report("frame_range", float(start), float(end))
+    common.report("fps", float(scene.render.fps / scene.render.fps_base))
     for frame in frames:
         scene.frame_set(frame_start + frame)
-        for name in bone_names:
-            pbone = arm.pose.bones.get(name)
-            if pbone is None:
-                print("TRACKSUIT missing %s" % name)
-                continue
-            head = arm.matrix_world @ pbone.head
-            print("TRACKSUIT head %d %s %r %r %r" % (frame, name, head.x, head.y, head.z))
+        common.report_heads(arm, frame, bone_names)
 
 
 main()

@@ -19,17 +19,13 @@
 # Blender's glTF importer turns glTF's +Y up into +Z up: a glTF point (x, y, z) lands at
 # Blender (x, -z, y). Any exception makes Blender exit with code 3 (--python-exit-code 3).
 
+import os
 import sys
 
-try:
-    import numpy
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import common  # noqa: E402  (numpy workaround, shared helpers)
 
-    if not hasattr(numpy, "bool"):
-        numpy.bool = bool  # Debian's numpy breaks the bundled glTF add-on without it
-except ImportError:
-    pass
-
-import bpy
+import bpy  # noqa: E402
 
 
 def report_mesh_bounds(scene, frame, meshes):
@@ -45,17 +41,14 @@ def report_mesh_bounds(scene, frame, meshes):
                 lo[k] = min(lo[k], p[k])
                 hi[k] = max(hi[k], p[k])
         evaluated.to_mesh_clear()
-    print("TRACKSUIT mesh_bounds %d %r %r %r %r %r %r" % (frame, *lo, *hi))
+    common.report("mesh_bounds", frame, *lo, *hi)
 
 
 def main():
-    argv = sys.argv[sys.argv.index("--") + 1:]
-    path, fps_arg, frames_arg, bones_arg = argv
-    frames = [int(f) for f in frames_arg.split(",") if f]
-    bone_names = [b for b in bones_arg.split(",") if b]
-
-    for obj in list(bpy.data.objects):
-        bpy.data.objects.remove(obj, do_unlink=True)
+    path, fps_arg, frames_arg, bones_arg = common.script_args(4)
+    frames = common.csv_list(frames_arg, int)
+    bone_names = common.csv_list(bones_arg)
+    common.clear_scene()
     scene = bpy.context.scene
     scene.render.fps = int(round(float(fps_arg)))
     scene.render.fps_base = scene.render.fps / float(fps_arg)
@@ -64,36 +57,27 @@ def main():
     if "FINISHED" not in result:
         raise RuntimeError("glTF import returned %r" % (result,))
 
-    armatures = [o for o in scene.objects if o.type == "ARMATURE"]
-    print("TRACKSUIT armatures %d" % len(armatures))
-    if len(armatures) != 1:
+    arm = common.the_armature(scene)
+    if arm is None:
         return
-    arm = armatures[0]
-    print("TRACKSUIT bones %d" % len(arm.data.bones))
     for bone in arm.data.bones:
-        print("TRACKSUIT bone %s" % bone.name)
+        common.report("bone", bone.name)
     meshes = [o for o in scene.objects if o.type == "MESH"]
-    print("TRACKSUIT meshes %d" % len(meshes))
+    common.report("meshes", len(meshes))
     skinned = sum(
         len(o.data.vertices)
         for o in meshes
         if any(m.type == "ARMATURE" and m.object == arm for m in o.modifiers) or o.parent == arm
     )
-    print("TRACKSUIT skinned_vertices %d" % skinned)
+    common.report("skinned_vertices", skinned)
     action = arm.animation_data.action if arm.animation_data else None
     if action is None:
         return
     start, end = action.frame_range
-    print("TRACKSUIT frame_range %r %r" % (start, end))
+    common.report("frame_range", float(start), float(end))
     for frame in frames:
         scene.frame_set(int(round(start)) + frame)
-        for name in bone_names:
-            pbone = arm.pose.bones.get(name)
-            if pbone is None:
-                print("TRACKSUIT missing %s" % name)
-                continue
-            head = arm.matrix_world @ pbone.head
-            print("TRACKSUIT head %d %s %r %r %r" % (frame, name, head.x, head.y, head.z))
+        common.report_heads(arm, frame, bone_names)
         report_mesh_bounds(scene, frame, meshes)
 
 

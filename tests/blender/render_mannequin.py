@@ -15,23 +15,14 @@ VIEWS = {
 }
 
 import math
+import os
 import sys
 
-try:
-    import numpy
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import common  # noqa: E402  (numpy workaround, shared helpers)
 
-    if not hasattr(numpy, "bool"):
-        numpy.bool = bool  # Debian's numpy breaks the bundled glTF add-on without it
-except ImportError:
-    pass
-
-import bpy
-from mathutils import Vector
-
-
-def clear_scene():
-    for obj in list(bpy.data.objects):
-        bpy.data.objects.remove(obj, do_unlink=True)
+import bpy  # noqa: E402
+from mathutils import Vector  # noqa: E402
 
 
 def look_at(obj, target):
@@ -76,7 +67,7 @@ def main():
     src, out = argv[0], argv[1]
     view = argv[2] if len(argv) > 2 else "body"
     frame = int(argv[3]) if len(argv) > 3 else 1
-    clear_scene()
+    common.clear_scene()
     result = bpy.ops.import_scene.gltf(filepath=src)
     if "FINISHED" not in result:
         raise RuntimeError("glTF import returned %r" % (result,))

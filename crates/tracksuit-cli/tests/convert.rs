@@ -8,11 +8,8 @@ use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use tracksuit_export::read_animation_file;
+use tracksuit_testkit::{gltf_validator, repo_root as root};
 use tracksuit_trackers::{ReadMode, TrackerLogReader, TrackerRole};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
 
 fn sample_log() -> PathBuf {
     root().join("assets/samples/procedural_walk_trackers.csv")
@@ -38,18 +35,6 @@ fn runtime_missing() -> bool {
             true
         }
     }
-}
-
-/// Runs the Khronos glTF validator where it is installed; false (with a message) where not.
-fn validate_gltf(file: &Path) -> bool {
-    let script = root().join("tests/gltf/validate.mjs");
-    if !root().join("tests/gltf/node_modules/gltf-validator").is_dir() || !script.is_file() {
-        eprintln!("skipping the glTF validator: run `npm ci --prefix tests/gltf`");
-        return false;
-    }
-    let out = Command::new("node").arg(&script).arg(file).output().expect("node runs");
-    assert!(out.status.success(), "validator on {}:\n{}{}", file.display(), text(&out.stdout), text(&out.stderr));
-    true
 }
 
 /// Files left in `dir` (recursively) whose name marks an unfinished write.
@@ -106,7 +91,7 @@ fn the_sample_converts_to_a_valid_glb_that_follows_the_trackers() {
     assert!(best_lag.abs() <= 1, "the animation is aligned in time with the log (best lag {best_lag} frames)");
     let moved_m = (glam::Vec3::from(animation.root_positions()[240]) - glam::Vec3::from(animation.root_positions()[0])).length();
     assert!(moved_m > 0.3, "the character moves ({moved_m} m)");
-    validate_gltf(&glb);
+    gltf_validator::assert_valid(&glb);
 }
 
 #[test]
@@ -126,7 +111,7 @@ fn gltf_and_bvh_outputs_at_another_rate() {
     assert!((gltf.fps() - 60.0).abs() < 1e-3);
     let bvh = std::fs::read_to_string(tmp.path().join("walk.bvh")).unwrap();
     assert!(bvh.starts_with("HIERARCHY") && bvh.contains("Frames: 481"), "{}", &bvh[..200.min(bvh.len())]);
-    validate_gltf(&tmp.path().join("walk.gltf"));
+    gltf_validator::assert_valid(&tmp.path().join("walk.gltf"));
 }
 
 #[test]

@@ -3,8 +3,6 @@
 //! (shared data; skipped without it) the written motion follows the clip and passes the Khronos
 //! validator (where `npm ci --prefix tests/gltf` installed it). Skips without ONNX Runtime.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use rand::rngs::StdRng;
 use rand::SeedableRng;
@@ -15,11 +13,8 @@ use tracksuit_infer::{BodyModel, HandModel, ModelOptions, Runtime};
 use tracksuit_math::{character, forward_kinematics, JointTransform};
 use tracksuit_mocap::virtual_trackers::{frames_to_samples, tracker_frames, VirtualTrackerOptions};
 use tracksuit_mocap::{bvh_files, load_clip, shared_data_dir};
+use tracksuit_testkit::{gltf_validator, repo_root as root};
 use tracksuit_trackers::{ReadMode, TrackerLogWriter, TrackerNoise};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
 
 /// A converter posing `skeleton` (the character, or a clip's own proportions).
 fn converter(skeleton: tracksuit_math::Skeleton) -> Option<Converter> {
@@ -51,16 +46,6 @@ fn worst_difference(a: &Animation, b: &Animation) -> (f32, f32) {
         }
     }
     worst
-}
-
-fn validate(file: &Path) {
-    let script = root().join("tests/gltf/validate.mjs");
-    if !root().join("tests/gltf/node_modules/gltf-validator").is_dir() {
-        eprintln!("skipping the glTF validator: run `npm ci --prefix tests/gltf`");
-        return;
-    }
-    let out = Command::new("node").arg(&script).arg(file).output().expect("node runs");
-    assert!(out.status.success(), "validator:\n{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
 }
 
 #[test]
@@ -103,7 +88,7 @@ fn a_test_clip_converts_to_a_valid_glb_that_follows_the_motion() {
 
     let glb = tmp.path().join("clip.glb");
     converter.convert(&log, &glb, OutputFormat::Glb, &|_| {}, &|| false).expect("converts");
-    validate(&glb);
+    gltf_validator::assert_valid(&glb);
     let animation = read_animation_file(&glb).expect("reads back");
     let truth = clip.resampled(30.0);
     let frames = animation.len().min(truth.len());

@@ -11,13 +11,13 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::path::Path;
 
 use glam::Vec3;
 use tracksuit_export::{mannequin, write_animation, Animation, OutputFormat};
 use tracksuit_math::forward_kinematics;
+use tracksuit_testkit::blender::{csv_arg, find_blender, run_script, Report};
+use tracksuit_testkit::tail;
 
 /// Bones whose world-space heads are compared (the root, extremities, fingertips).
 const CHECKED_BONES: [&str; 10] = [
@@ -27,93 +27,6 @@ const CHECKED_BONES: [&str; 10] = [
 
 /// Largest accepted head position difference (metres).
 const TOLERANCE_M: f32 = 1e-3;
-
-/// Longest a single Blender run may take.
-const BLENDER_TIMEOUT: Duration = Duration::from_secs(180);
-
-fn find_blender() -> Option<PathBuf> {
-    if let Some(path) = std::env::var_os("BLENDER").filter(|p| !p.is_empty()) {
-        return Some(PathBuf::from(path));
-    }
-    common::find_on_path("blender")
-}
-
-/// What a Blender script reported.
-#[derive(Debug, Default)]
-struct Report {
-    armatures: Option<usize>,
-    bones: Option<usize>,
-    bone_names: Vec<String>,
-    meshes: Option<usize>,
-    skinned_vertices: Option<usize>,
-    frame_range: Option<(f32, f32)>,
-    heads: Vec<(usize, String, Vec3)>,
-    mesh_bounds: Vec<(usize, Vec3, Vec3)>,
-    missing: Vec<String>,
-}
-
-fn parse_report(stdout: &str) -> Result<Report, String> {
-    let mut report = Report::default();
-    for line in stdout.lines() {
-        let Some(rest) = line.strip_prefix("TRACKSUIT ") else { continue };
-        let words: Vec<&str> = rest.split_whitespace().collect();
-        let num = |i: usize| -> Result<f32, String> {
-            words.get(i).and_then(|w| w.parse::<f64>().ok()).map(|v| v as f32).ok_or_else(|| format!("bad line {line:?}"))
-        };
-        let vec = |i: usize| -> Result<Vec3, String> { Ok(Vec3::new(num(i)?, num(i + 1)?, num(i + 2)?)) };
-        match words.first().copied() {
-            Some("armatures") => report.armatures = Some(num(1)? as usize),
-            Some("bones") => report.bones = Some(num(1)? as usize),
-            Some("bone") => report.bone_names.push(words.get(1).unwrap_or(&"?").to_string()),
-            Some("meshes") => report.meshes = Some(num(1)? as usize),
-            Some("skinned_vertices") => report.skinned_vertices = Some(num(1)? as usize),
-            Some("frame_range") => report.frame_range = Some((num(1)?, num(2)?)),
-            Some("fps") => {}
-            Some("head") if words.len() == 6 => report.heads.push((num(1)? as usize, words[2].to_string(), vec(3)?)),
-            Some("mesh_bounds") if words.len() == 8 => report.mesh_bounds.push((num(1)? as usize, vec(2)?, vec(5)?)),
-            Some("missing") => report.missing.push(words.get(1).unwrap_or(&"?").to_string()),
-            _ => return Err(format!("unexpected line {line:?}")),
-        }
-    }
-    Ok(report)
-}
-
-/// Runs a script under Blender with `args` after `--`; returns stdout, or an error with output.
-fn run_blender(blender: &Path, script: &str, args: &[String], work: &Path, label: &str) -> Result<String, String> {
-    let out_path = work.join(format!("{label}.stdout"));
-    let err_path = work.join(format!("{label}.stderr"));
-    let mut child = Command::new(blender)
-        .args(["-b", "--factory-startup", "--python-exit-code", "3", "--python"])
-        .arg(common::repo_root().join("tests/blender").join(script))
-        .arg("--")
-        .args(args)
-        .stdin(Stdio::null())
-        .stdout(std::fs::File::create(&out_path).map_err(|e| e.to_string())?)
-        .stderr(std::fs::File::create(&err_path).map_err(|e| e.to_string())?)
-        .spawn()
-        .map_err(|e| format!("cannot start {}: {e}", blender.display()))?;
-    let started = Instant::now();
-    let status = loop {
-        if let Some(status) = child.try_wait().map_err(|e| e.to_string())? {
-            break Some(status);
-        }
-        if started.elapsed() > BLENDER_TIMEOUT {
-            let _ = child.kill();
-            let _ = child.wait();
-            break None;
-        }
-        std::thread::sleep(Duration::from_millis(50));
-    };
-    let stdout = std::fs::read_to_string(&out_path).unwrap_or_default();
-    let stderr = std::fs::read_to_string(&err_path).unwrap_or_default();
-    let output = format!("--- stdout ---\n{}\n--- stderr ---\n{}", common::tail(&stdout, 40), common::tail(&stderr, 40));
-    eprintln!("{label}: Blender took {:.1} s", started.elapsed().as_secs_f32());
-    match status {
-        Some(s) if s.success() => Ok(stdout),
-        Some(s) => Err(format!("Blender failed ({s}) on {label}\n{output}")),
-        None => Err(format!("Blender ran over {BLENDER_TIMEOUT:?} on {label}\n{output}")),
-    }
-}
 
 /// Frames checked: the first, two inside and the last.
 fn checked_frames(animation: &Animation) -> Vec<usize> {
@@ -164,10 +77,9 @@ fn check_glb(blender: &Path, animation: &Animation, work: &Path) -> Result<(), S
     let path = work.join("synthetic.glb");
     write_animation(&path, animation, OutputFormat::Glb).map_err(|e| e.to_string())?;
     let frames = checked_frames(animation);
-    let frames_arg = frames.iter().map(|f| f.to_string()).collect::<Vec<_>>().join(",");
-    let args = [path.display().to_string(), animation.fps().to_string(), frames_arg, CHECKED_BONES.join(",")];
-    let stdout = run_blender(blender, "check_gltf_import.py", &args, work, "glb")?;
-    let report = parse_report(&stdout).map_err(|e| format!("glb: {e}\n{}", common::tail(&stdout, 40)))?;
+    let args = [path.display().to_string(), animation.fps().to_string(), csv_arg(&frames), csv_arg(&CHECKED_BONES)];
+    let stdout = run_script(blender, "check_gltf_import.py", &args, work, "glb")?;
+    let report = Report::parse(&stdout).map_err(|e| format!("glb: {e}\n{}", tail(&stdout, 40)))?;
     let mut problems = check_motion(animation, &report, &frames, "glb");
     let mut names = report.bone_names.clone();
     let mut expected: Vec<String> = animation.skeleton().names().to_vec();
@@ -211,10 +123,9 @@ fn check_bvh(blender: &Path, animation: &Animation, work: &Path) -> Result<(), S
     let path = work.join("synthetic.bvh");
     write_animation(&path, animation, OutputFormat::Bvh).map_err(|e| e.to_string())?;
     let frames = checked_frames(animation);
-    let frames_arg = frames.iter().map(|f| f.to_string()).collect::<Vec<_>>().join(",");
-    let args = [path.display().to_string(), frames_arg, CHECKED_BONES.join(",")];
-    let stdout = run_blender(blender, "check_bvh_import.py", &args, work, "bvh")?;
-    let report = parse_report(&stdout).map_err(|e| format!("bvh: {e}\n{}", common::tail(&stdout, 40)))?;
+    let args = [path.display().to_string(), csv_arg(&frames), csv_arg(&CHECKED_BONES)];
+    let stdout = run_script(blender, "check_bvh_import.py", &args, work, "bvh")?;
+    let report = Report::parse(&stdout).map_err(|e| format!("bvh: {e}\n{}", tail(&stdout, 40)))?;
     let mut problems = check_motion(animation, &report, &frames, "bvh");
     let n = animation.len() as f32;
     if report.frame_range != Some((1.0, n)) {

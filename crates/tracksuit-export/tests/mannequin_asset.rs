@@ -1,14 +1,12 @@
 //! The committed `assets/mannequin/mannequin.glb` is exactly what the code makes (so it never
 //! goes stale): regenerate it with `cargo run -p tracksuit-export --example make_mannequin`.
 
-mod common;
-
 use tracksuit_export::{glb_bytes, mannequin, read_glb_animation, rest_pose_animation};
 use tracksuit_math::character;
 
 #[test]
 fn committed_mannequin_matches_the_code() {
-    let path = common::repo_root().join("assets/mannequin/mannequin.glb");
+    let path = tracksuit_testkit::repo_root().join("assets/mannequin/mannequin.glb");
     let committed = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let skeleton = character::skeleton();
     let animation = rest_pose_animation(&skeleton);

@@ -7,60 +7,38 @@
 
 mod common;
 
-use std::path::PathBuf;
-use std::process::Command;
+use std::path::Path;
 
 use tracksuit_export::{gltf_json_embedded, mannequin, write_animation, OutputFormat};
-
-/// Node and the validator script, or why the test is skipped.
-fn validator() -> Result<(PathBuf, PathBuf), String> {
-    let node = common::find_on_path("node").ok_or("node not found (apt-get install nodejs npm)")?;
-    let dir = common::repo_root().join("tests/gltf");
-    if !dir.join("node_modules/gltf-validator").is_dir() {
-        return Err(format!("{}/node_modules has no gltf-validator (run: npm ci --prefix tests/gltf)", dir.display()));
-    }
-    Ok((node, dir.join("validate.mjs")))
-}
+use tracksuit_testkit::gltf_validator;
 
 #[test]
 fn written_gltf_passes_the_khronos_validator() {
-    let (node, script) = match validator() {
-        Ok(found) => found,
-        Err(why) => {
-            eprintln!("skipping the glTF validator: {why}");
-            return;
-        }
-    };
     let work = tempfile::tempdir().unwrap();
     let animation = common::synthetic_animation();
     let glb = work.path().join("synthetic.glb");
     let gltf = work.path().join("synthetic.gltf");
     write_animation(&glb, &animation, OutputFormat::Glb).unwrap();
     write_animation(&gltf, &animation, OutputFormat::Gltf).unwrap();
-    let asset = common::repo_root().join("assets/mannequin/mannequin.glb");
-    let mut files = vec![glb, gltf];
+    let asset = tracksuit_testkit::repo_root().join("assets/mannequin/mannequin.glb");
+    let mut files: Vec<&Path> = vec![&glb, &gltf];
     if asset.is_file() {
-        files.push(asset);
+        files.push(&asset);
     }
-    let output = Command::new(&node).arg(&script).args(&files).output().unwrap();
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    for line in stdout.lines().filter(|l| l.contains("\"file\"") || l.contains("\"num")) {
+    let verdict = match gltf_validator::validate(&files) {
+        Ok(v) => v,
+        Err(why) => return eprintln!("skipping the glTF validator: {why}"),
+    };
+    for line in verdict.stdout.lines().filter(|l| l.contains("\"file\"") || l.contains("\"num")) {
         eprintln!("{line}");
     }
-    assert!(output.status.success(), "glTF-Validator found errors or warnings:\n{stdout}\n{}", String::from_utf8_lossy(&output.stderr));
-    assert_eq!(stdout.matches("\"numErrors\": 0").count(), files.len(), "one clean report per file");
+    assert!(verdict.passed(), "glTF-Validator found errors or warnings:\n{}\n{}", verdict.stdout, verdict.stderr);
+    assert_eq!(verdict.stdout.matches("\"numErrors\": 0").count(), files.len(), "one clean report per file");
 }
 
 /// The check can fail: a file with a dangling node index is reported and the script exits 1.
 #[test]
 fn validator_script_fails_on_a_broken_file() {
-    let (node, script) = match validator() {
-        Ok(found) => found,
-        Err(why) => {
-            eprintln!("skipping the glTF validator: {why}");
-            return;
-        }
-    };
     let animation = common::synthetic_animation();
     let text = gltf_json_embedded(&animation, &mannequin(animation.skeleton())).unwrap();
     assert!(text.contains("\"skeleton\":0"));
@@ -68,8 +46,10 @@ fn validator_script_fails_on_a_broken_file() {
     let work = tempfile::tempdir().unwrap();
     let path = work.path().join("broken.gltf");
     std::fs::write(&path, broken).unwrap();
-    let output = Command::new(node).arg(script).arg(&path).output().unwrap();
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    assert_eq!(output.status.code(), Some(1), "{stdout}");
-    assert!(stdout.contains("UNRESOLVED_REFERENCE"), "{stdout}");
+    let verdict = match gltf_validator::validate(&[&path]) {
+        Ok(v) => v,
+        Err(why) => return eprintln!("skipping the glTF validator: {why}"),
+    };
+    assert_eq!(verdict.code, Some(1), "{}", verdict.stdout);
+    assert!(verdict.stdout.contains("UNRESOLVED_REFERENCE"), "{}", verdict.stdout);
 }
