@@ -99,10 +99,8 @@ pub fn run(args: Args) -> Result<ExitCode> {
     interrupt::install();
     let (tasks, skipped) = plan(&args)?;
     let single = !args.input.is_dir();
-    if single {
-        if let Some((task, _)) = skipped.first() {
-            bail!("{} exists; pass --force to replace it", task.output.display());
-        }
+    if single && let Some((task, _)) = skipped.first() {
+        bail!("{} exists; pass --force to replace it", task.output.display());
     }
     let started = Instant::now();
     let (outcomes, load_secs) = if tasks.is_empty() { (Vec::new(), 0.0) } else { convert_all(&args, &tasks)? };
@@ -122,8 +120,11 @@ fn validate(args: &Args) -> Result<()> {
     Ok(())
 }
 
+/// A task not run, and why.
+type Skipped = (Task, String);
+
 /// The tasks to run and those skipped because their output exists (with the reason).
-fn plan(args: &Args) -> Result<(Vec<Task>, Vec<(Task, String)>)> {
+fn plan(args: &Args) -> Result<(Vec<Task>, Vec<Skipped>)> {
     let pairs = if args.input.is_dir() {
         let format = args.format.format();
         anyhow::ensure!(!args.output.is_file(), "{} is a file; a folder of logs needs an output folder", args.output.display());
@@ -248,10 +249,10 @@ fn run_task(converter: &mut Converter, task: &Task, progress: &ProgressBar) -> O
     if interrupt::requested() {
         return Outcome::Interrupted;
     }
-    if let Some(dir) = task.output.parent().filter(|d| !d.as_os_str().is_empty()) {
-        if let Err(e) = std::fs::create_dir_all(dir) {
-            return Outcome::Failed(format!("cannot create {}: {e}", dir.display()));
-        }
+    if let Some(dir) = task.output.parent().filter(|d| !d.as_os_str().is_empty())
+        && let Err(e) = std::fs::create_dir_all(dir)
+    {
+        return Outcome::Failed(format!("cannot create {}: {e}", dir.display()));
     }
     match converter.convert(&task.input, &task.output, task.format, &|bytes| progress.inc(bytes), &interrupt::requested) {
         Ok(report) => Outcome::Converted(report),

@@ -65,7 +65,10 @@ pub struct DatasetSummary {
 }
 
 /// One loaded clip: its record and its arrays.
-type Loaded<T> = Result<(ClipRecord, T), (PathBuf, String)>;
+/// A file that could not be used, and why.
+type Failed = (PathBuf, String);
+
+type Loaded<T> = Result<(ClipRecord, T), Failed>;
 
 /// Builds the dataset into `out_dir`, calling `on_file` after each file is processed.
 pub fn build_dataset(
@@ -112,7 +115,7 @@ pub fn build_dataset(
     Ok(summary)
 }
 
-fn split<T>(loaded: Vec<Loaded<T>>) -> (Vec<(ClipRecord, T)>, Vec<(PathBuf, String)>) {
+fn split<T>(loaded: Vec<Loaded<T>>) -> (Vec<(ClipRecord, T)>, Vec<Failed>) {
     let mut ok = Vec::new();
     let mut failed = Vec::new();
     for item in loaded {

@@ -141,19 +141,19 @@ fn features(mut input: FeaturesInput) -> FeaturesInput {
 /// Body model stage: the model and the windows of consecutive frames.
 struct BodyInput {
     model: BodyModel,
-    windows: Vec<Box<[f32; WINDOW_FEATURES]>>,
+    windows: Vec<[f32; WINDOW_FEATURES]>,
     output: Vec<f32>,
 }
 
 /// The body model's input windows of `count` consecutive frames of the walk.
-fn walk_windows(count: usize) -> Vec<Box<[f32; WINDOW_FEATURES]>> {
+fn walk_windows(count: usize) -> Vec<[f32; WINDOW_FEATURES]> {
     let trackers = walk_trackers(&walk());
     let mut window = FeatureWindow::new();
     let mut windows = Vec::with_capacity(count);
     for (k, pair) in trackers.windows(2).enumerate() {
         window.push(&frame_features(&pair[0], &pair[1], 1.0 / RATE_HZ));
         if k + 1 >= WINDOW_FRAMES && windows.len() < count {
-            let mut input = Box::new([0.0; WINDOW_FEATURES]);
+            let mut input = [0.0; WINDOW_FEATURES];
             window.write_to(&mut input);
             windows.push(input);
         }

@@ -61,7 +61,9 @@ impl EngineConfig {
         if !(self.model_rate_hz.is_finite() && self.model_rate_hz > 0.0 && self.model_rate_hz <= 1000.0) {
             return Err(EngineError::Config(format!("model rate must be in (0, 1000] Hz, got {}", self.model_rate_hz)));
         }
-        if !(self.max_jump_m.is_finite() && self.max_jump_m > 0.0) || !(self.hold_secs.is_finite() && self.hold_secs >= 0.0) {
+        let jump_ok = self.max_jump_m.is_finite() && self.max_jump_m > 0.0;
+        let hold_ok = self.hold_secs.is_finite() && self.hold_secs >= 0.0;
+        if !(jump_ok && hold_ok) {
             return Err(EngineError::Config("max jump and hold time must be finite and positive".into()));
         }
         Ok(())

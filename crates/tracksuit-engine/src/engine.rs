@@ -26,7 +26,7 @@ pub struct Models {
 /// How the body is posed.
 enum Solver {
     /// The paper's networks (body autoencoder, hand model), then IK.
-    Network(Models),
+    Network(Box<Models>),
     /// The IK-only baseline of the paper's Table 1.
     IkOnly(Box<IkOnly>),
 }
@@ -77,7 +77,7 @@ impl Engine {
 
     /// An engine posing `base` scaled by the calibration, mapping each tracker to its joint.
     pub fn with_calibration(models: Models, base: &Skeleton, calibration: Calibration, config: EngineConfig) -> Result<Self, EngineError> {
-        Self::build(Solver::Network(models), base, calibration, config)
+        Self::build(Solver::Network(Box::new(models)), base, calibration, config)
     }
 
     /// The IK-only baseline behind the same API: every frame posed from `neutral` (e.g. the
@@ -297,7 +297,7 @@ impl Engine {
             return pose;
         }
         let mut pose = self.pose_at_delay(row, delay, targets);
-        if self.config.hands && matches!(&self.solver, Solver::Network(Models { hand: Some(_), .. })) {
+        if self.config.hands && matches!(&self.solver, Solver::Network(m) if m.hand.is_some()) {
             self.fingers.decode(&self.hand_output[row * HAND_OUTPUT_SIZE..(row + 1) * HAND_OUTPUT_SIZE], &mut pose);
         }
         let ik_started = Instant::now();

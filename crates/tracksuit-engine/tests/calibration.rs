@@ -36,9 +36,9 @@ fn capture(skeleton: &Skeleton, at: Vec3, yaw: f32, offsets: &[TrackerOffset; 6]
 fn worst_errors(found: &Calibration, truth: &[TrackerOffset; 6]) -> (f32, f32) {
     let mut pos = 0.0f32;
     let mut rot = 0.0f32;
-    for k in 0..6 {
-        pos = pos.max((found.offsets[k].pos_local - truth[k].pos_local).length());
-        rot = rot.max(geodesic_angle(found.offsets[k].rot_local, truth[k].rot_local));
+    for (found, truth) in found.offsets.iter().zip(truth) {
+        pos = pos.max((found.pos_local - truth.pos_local).length());
+        rot = rot.max(geodesic_angle(found.rot_local, truth.rot_local));
     }
     (pos, rot.to_degrees())
 }
