@@ -13,6 +13,7 @@ import torch
 
 from tracksuit_train.build import BinaryUnavailable, build_dataset, tracksuit_binary
 from tracksuit_train.config import REPO_DIR, TRAINING_DIR, load_config
+from tracksuit_train.data import load_split
 from tracksuit_train.export import export_model, fixture_inputs, onnx_max_diff
 from tracksuit_train.train import load_checkpoint, train
 
@@ -28,6 +29,7 @@ dataset = "{ds}"
 body = ["{bvh}"]
 hands = ["{bvh}"]
 val_fraction = 0.5
+mmap = {mmap}
 [model]
 encoder_hidden = 32
 latent = 8
@@ -40,6 +42,7 @@ batch_size = 32
 samples_per_epoch = 96
 max_steps = 5
 fk_weight = {fk}
+grad_clip = {clip}
 val_batch_size = 64
 [output]
 dir = "{out}"
@@ -68,7 +71,8 @@ def tiny_dataset(tmp_path_factory):
 
 def _config(root: Path, bvh: Path, kind: str, fk: float, root_output: bool = False) -> dict:
     name = f"tiny_{kind}" + ("_root" if root_output else "")
-    text = TINY.format(name=name, kind=kind, ds=root / "ds", bvh=bvh, out=root / name, fk=fk, root="true" if root_output else "false")
+    # the root-output run also reads the arrays memory-mapped and clips its gradient
+    text = TINY.format(name=name, kind=kind, ds=root / "ds", bvh=bvh, out=root / name, fk=fk, root="true" if root_output else "false", mmap="true" if root_output else "false", clip=1.0 if root_output else 0.0)
     path = root / f"{name}.toml"
     path.write_text(text)
     return load_config(path)
@@ -112,6 +116,17 @@ def test_build_train_export_body_and_hand(tiny_dataset):
         for r, e in zip(rust, expected):
             assert r.shape == e.shape
             assert np.abs(r - e).max() <= 1e-4
+
+
+def test_memory_mapped_split_equals_the_loaded_one(tiny_dataset):
+    root, bvh, binary = tiny_dataset
+    cfg = _config(root, bvh, "body", fk=0.0)
+    ds = build_dataset(cfg, binary=binary)
+    loaded = load_split(ds, "body", 0.5, 1234)
+    mapped = load_split(ds, "body", 0.5, 1234, mmap=True)
+    assert isinstance(mapped.inputs, np.memmap) and not isinstance(loaded.inputs, np.memmap)
+    for name in ("inputs", "targets", "roots", "clip", "train_idx", "val_idx"):
+        assert np.array_equal(getattr(loaded, name), getattr(mapped, name)), name
 
 
 def test_cli_entry_points_run(tiny_dataset):

@@ -38,6 +38,9 @@ DEFAULTS: dict[str, Any] = {
         # Extra datasets (folders) whose held-out clips are also scored after training,
         # e.g. the noise-augmented set for the paper baseline.
         "extra_val": [],
+        # read the arrays through the page cache instead of copying them into memory (large
+        # builds; runs on the same dataset then share one copy)
+        "mmap": False,
     },
     "model": {
         "window": 10,
@@ -69,7 +72,8 @@ DEFAULTS: dict[str, Any] = {
         "weight_decay": 0.0,
         "optimizer": "adamw",  # "adamw" | "adam"
         "fk_weight": 0.0,  # weight of the forward-kinematics position loss (metres^2 -> cm^2)
-        "root_weight": 1.0,  # weight of the root output's normalised MSE (model.root_output)
+        "root_weight": 1.0,
+        "grad_clip": 0.0,  # clip the gradient to this global L2 norm (0 = off)  # weight of the root output's normalised MSE (model.root_output)
         # warm start: a checkpoint (model.pt) whose weights are copied where the shapes allow
         # (an output layer that grew keeps the old rows; the new rows start as initialised)
         "init_from": "",

@@ -243,7 +243,7 @@ def train(cfg: dict, quiet: bool = False) -> dict:
     data = cfg["data"]
     t = cfg["train"]
     started = time.time()
-    split = load_split(data["dataset"], cfg["kind"], data["val_fraction"], data["val_seed"])
+    split = load_split(data["dataset"], cfg["kind"], data["val_fraction"], data["val_seed"], mmap=bool(data["mmap"]))
     load_secs = time.time() - started
     model = build_model(cfg, split.stats)
     init = warm_start(model, t["init_from"]) if t.get("init_from") else None
@@ -318,6 +318,8 @@ def train(cfg: dict, quiet: bool = False) -> dict:
             loss, parts = loss_fn(x, y, r, c)
             opt.zero_grad(set_to_none=True)
             loss.backward()
+            if t["grad_clip"] > 0:
+                torch.nn.utils.clip_grad_norm_(model.parameters(), float(t["grad_clip"]))
             opt.step()
             step += 1
             seen += len(idx)
