@@ -1,5 +1,6 @@
 """Shapes and sizes of the paper networks, and the 6D / FK helpers."""
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -8,9 +9,10 @@ import pytest
 import torch
 
 from tracksuit_train.config import DEFAULTS, TRAINING_DIR, load_config
-from tracksuit_train.data import choose_val_files
+from tracksuit_train.data import Split, choose_val_files
 from tracksuit_train.kinematics import BodyFK, rot6d_to_matrix
 from tracksuit_train.models import BodyAutoencoder, HandNet, build_model, count_parameters
+from tracksuit_train.train import epoch_order
 
 CONFIGS = TRAINING_DIR / "configs"
 
@@ -124,3 +126,29 @@ def test_val_split_is_by_file_and_stable():
     assert len(a) == 10
     assert a == choose_val_files(list(reversed(files)) + files, 0.05, 1234)
     assert choose_val_files(["only.bvh"], 0.05, 1) == set()
+
+
+def _split_with_exact(n_exact: int, n_aug: int) -> Split:
+    exact = np.array([True] * n_exact + [False] * n_aug)
+    n = len(exact)
+    return Split(inputs=np.zeros((n, 1)), targets=np.zeros((n, 1)), clip=np.zeros(n, dtype=np.int32), train_idx=np.arange(n), val_idx=np.zeros(0, dtype=np.int64), val_clip_files=[], stats={}, manifest={}, exact=exact)
+
+
+def test_epoch_order_draws_the_exact_share():
+    split = _split_with_exact(100, 900)
+    order = epoch_order(split, np.random.default_rng(0), 600, 0.5)
+    assert len(order) == 600 and split.exact[order].sum() == 300
+    assert len(np.unique(order[split.exact[order]])) == 100, "a small pool is used whole before repeating"
+    assert len(np.unique(order[~split.exact[order]])) == 300, "no repeats while the pool lasts"
+    plain = epoch_order(split, np.random.default_rng(0), 600, 0.0)
+    assert len(np.unique(plain)) == 600
+    assert np.array_equal(plain, np.random.default_rng(0).permutation(split.train_idx)[:600]), "share 0 keeps the old draw"
+
+
+def test_epoch_order_refuses_a_share_it_cannot_draw():
+    with pytest.raises(ValueError, match="exact_copy"):
+        epoch_order(dataclasses.replace(_split_with_exact(0, 10), exact=None), np.random.default_rng(0), 8, 0.3)
+    with pytest.raises(ValueError, match="both"):
+        epoch_order(_split_with_exact(0, 10), np.random.default_rng(0), 8, 0.3)
+    with pytest.raises(ValueError, match="share"):
+        epoch_order(_split_with_exact(5, 5), np.random.default_rng(0), 8, 1.0)

@@ -129,6 +129,19 @@ def test_memory_mapped_split_equals_the_loaded_one(tiny_dataset):
         assert np.array_equal(getattr(loaded, name), getattr(mapped, name)), name
 
 
+def test_exact_windows_of_an_augmented_build_are_the_exact_build(tiny_dataset):
+    root, bvh, binary = tiny_dataset
+    exact_cfg = _config(root, bvh, "body", fk=0.0)
+    exact = load_split(build_dataset(exact_cfg, binary=binary), "body", 0.5, 1234)
+    assert exact.exact.all(), "a build without augmentation is all exact"
+    mixed_cfg = _config(root, bvh, "body", fk=0.0)
+    mixed_cfg["data"].update(dataset=str(root / "ds_mixed"), copies=2, exact_copy=True, noise_mm=5.0, offset_mm=10.0)
+    mixed = load_split(build_dataset(mixed_cfg, binary=binary), "body", 0.5, 1234)
+    assert mixed.exact.sum() == len(exact.exact) and len(mixed.exact) == 3 * len(exact.exact)
+    assert np.array_equal(mixed.inputs[mixed.exact], exact.inputs)
+    assert not np.allclose(mixed.inputs[~mixed.exact][: len(exact.exact)], exact.inputs)
+
+
 def test_cli_entry_points_run(tiny_dataset):
     root, bvh, binary = tiny_dataset
     cfg = _config(root, bvh, "hand", fk=0.0)

@@ -27,6 +27,7 @@ class Split:
     manifest: dict
     clip_offsets: np.ndarray | None = None  # [C, J, 3] (body only)
     roots: np.ndarray | None = None  # [N, 10, 9] root targets (body, dataset format 2 and later)
+    exact: np.ndarray | None = None  # [N] bool: the window has exact trackers (body; None if unknown)
 
 
 def read_manifest(dataset: str | Path) -> dict:
@@ -65,6 +66,7 @@ def load_split(dataset: str | Path, kind: str, val_fraction: float, val_seed: in
         prefix = "body"
         offsets = np.load(ds / "body_clip_offsets.npy")
         roots = np.load(ds / "body_root_targets.npy", mmap_mode=mode) if (ds / "body_root_targets.npy").exists() else None
+        exact = exact_windows(ds, manifest, len(clip))
     elif kind == "hand":
         inputs = np.load(ds / "hand_inputs.npy", mmap_mode=mode)
         targets = np.load(ds / "hand_targets.npy", mmap_mode=mode)
@@ -73,6 +75,7 @@ def load_split(dataset: str | Path, kind: str, val_fraction: float, val_seed: in
         prefix = "hand"
         offsets = None
         roots = None
+        exact = None
     else:
         raise ValueError(f"unknown kind {kind!r}")
     if len(inputs) != len(targets) or len(inputs) != len(clip):
@@ -103,4 +106,24 @@ def load_split(dataset: str | Path, kind: str, val_fraction: float, val_seed: in
         manifest=manifest,
         clip_offsets=offsets,
         roots=roots,
+        exact=exact,
     )
+
+
+def exact_windows(ds: Path, manifest: dict, count: int) -> np.ndarray | None:
+    """Which body windows have exact trackers: every one of a build without augmentation, the
+    ``--exact-copy`` copy's of an augmented one (``body_window_copy.npy``), none without it;
+    None for older builds that lack the copy numbers."""
+    opts = manifest.get("options", {})
+    augmented = any(float(opts.get(k, 0.0)) > 0 for k in ("noise_pos_sigma_m", "noise_rot_sigma_rad", "offset_pos_sigma_m", "offset_rot_sigma_rad"))
+    if not augmented:
+        return np.ones(count, dtype=bool)
+    if not opts.get("exact_copy", False):
+        return np.zeros(count, dtype=bool)
+    path = ds / "body_window_copy.npy"
+    if not path.exists():
+        return None
+    copy = np.load(path)
+    if len(copy) != count:
+        raise ValueError(f"{ds}: body_window_copy.npy disagrees in length")
+    return copy == int(opts.get("copies", 1))

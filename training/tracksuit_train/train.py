@@ -56,6 +56,29 @@ def _batch(split: Split, idx: np.ndarray) -> tuple[torch.Tensor, torch.Tensor, t
     return x, y, r, c
 
 
+def epoch_order(split: Split, rng: np.random.Generator, count: int, exact_share: float) -> np.ndarray:
+    """``count`` training windows for one epoch, in random order: a random subset, or with
+    ``exact_share`` > 0 that share drawn from the exact-tracker windows and the rest from the
+    augmented ones (each without repeats while it lasts)."""
+    if exact_share <= 0:
+        return rng.permutation(split.train_idx)[:count]
+    if split.exact is None or not (0 < exact_share < 1):
+        raise ValueError("train.exact_share needs a share in (0, 1) and a dataset built with exact_copy (body_window_copy.npy)")
+    is_exact = split.exact[split.train_idx]
+    pools = (split.train_idx[is_exact], split.train_idx[~is_exact])
+    if min(len(p) for p in pools) == 0:
+        raise ValueError("train.exact_share needs both exact and augmented training windows")
+    n_exact = int(round(exact_share * count))
+    picks = [_draw(rng, pool, n) for pool, n in zip(pools, (n_exact, count - n_exact))]
+    return rng.permutation(np.concatenate(picks))
+
+
+def _draw(rng: np.random.Generator, pool: np.ndarray, n: int) -> np.ndarray:
+    """``n`` windows of ``pool``: whole permutations, then part of one."""
+    reps = [rng.permutation(pool) for _ in range(n // len(pool) + 1)]
+    return np.concatenate(reps)[:n]
+
+
 # The pelvis tracker's 6D rotation in its root frame: tracker 1 of 6, numbers 3..9 of its 15.
 PELVIS_ROT6D = slice(15 + 3, 15 + 9)
 
@@ -304,7 +327,7 @@ def train(cfg: dict, quiet: bool = False) -> dict:
     while step < total_steps:
         epoch += 1
         ep_start = time.time()
-        order = rng.permutation(split.train_idx)[: steps_per_epoch * bs] if per_epoch >= bs else rng.permutation(split.train_idx)
+        order = epoch_order(split, rng, steps_per_epoch * bs if per_epoch >= bs else len(split.train_idx), float(t["exact_share"]))
         sums: dict[str, float] = {}
         n_batches = 0
         for b in range(steps_per_epoch):

@@ -166,11 +166,12 @@ fn write_body(out: &Path, clips: &[(ClipRecord, Vec<BodyClipArrays>)], options: 
     let mut roots = NpyWriter::create(&out.join("body_root_targets.npy"), NpyType::F32, &[count, WINDOW_FRAMES, ROOT_POSE_LEN])?;
     let mut clip_of = NpyWriter::create(&out.join("body_window_clip.npy"), NpyType::I32, &[count])?;
     let mut start_of = NpyWriter::create(&out.join("body_window_start.npy"), NpyType::I32, &[count])?;
+    let mut copy_of = NpyWriter::create(&out.join("body_window_copy.npy"), NpyType::I32, &[count])?;
     let mut input_stats = ColumnStats::new(FRAME_FEATURES);
     let mut target_stats = ColumnStats::new(BODY_TARGET);
     let mut root_stats = ColumnStats::new(ROOT_POSE_LEN);
     for (clip_id, (_, copies)) in clips.iter().enumerate() {
-        for arrays in copies {
+        for (copy, arrays) in copies.iter().enumerate() {
             input_stats.add_rows(&arrays.features);
             target_stats.add_rows(&arrays.targets);
             root_stats.add_rows(&arrays.roots);
@@ -180,10 +181,11 @@ fn write_body(out: &Path, clips: &[(ClipRecord, Vec<BodyClipArrays>)], options: 
                 roots.write_f32(&arrays.roots[start * ROOT_POSE_LEN..(start + WINDOW_FRAMES) * ROOT_POSE_LEN])?;
                 clip_of.write_i32(&[clip_id as i32])?;
                 start_of.write_i32(&[start as i32])?;
+                copy_of.write_i32(&[copy as i32])?;
             }
         }
     }
-    for w in [inputs, targets, roots, clip_of, start_of] {
+    for w in [inputs, targets, roots, clip_of, start_of, copy_of] {
         w.finish()?;
     }
     write_stats(out, "body_input", &input_stats)?;
