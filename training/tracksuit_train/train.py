@@ -421,6 +421,10 @@ def score_extra(cfg: dict, checkpoint: str | Path, datasets: list[str] | None = 
     data = cfg["data"]
     results = {}
     for ds in datasets if datasets is not None else data["extra_val"]:
+        if datasets is None and not (Path(ds) / "manifest.json").exists():
+            print(f"extra_val: {ds} is not built, not scored", file=sys.stderr)
+            results[ds] = {"skipped": "not built"}
+            continue
         split = load_split(ds, cfg["kind"], data["val_fraction"], data["val_seed"], mmap=True)
         fk_cfg = dict(cfg, train=dict(cfg["train"], fk_weight=1.0)) if cfg["kind"] == "body" else cfg
         loss_fn = LossFn(fk_cfg, model, split, ds)
