@@ -72,11 +72,11 @@ DEFAULTS: dict[str, Any] = {
         "weight_decay": 0.0,
         "optimizer": "adamw",  # "adamw" | "adam"
         "fk_weight": 0.0,  # weight of the forward-kinematics position loss (metres^2 -> cm^2)
-        "root_weight": 1.0,
+        "root_weight": 1.0,  # weight of the root output's normalised MSE (model.root_output)
         "grad_clip": 0.0,  # clip the gradient to this global L2 norm (0 = off)
         # share of each epoch's windows drawn from the exact-tracker copy (dataset built with
         # exact_copy; 0 = every training window equally likely)
-        "exact_share": 0.0,  # weight of the root output's normalised MSE (model.root_output)
+        "exact_share": 0.0,
         # warm start: a checkpoint (model.pt) whose weights are copied where the shapes allow
         # (an output layer that grew keeps the old rows; the new rows start as initialised)
         "init_from": "",

@@ -64,10 +64,10 @@ pub struct DatasetSummary {
     pub seconds: f64,
 }
 
-/// One loaded clip: its record and its arrays.
 /// A file that could not be used, and why.
 type Failed = (PathBuf, String);
 
+/// One loaded clip: its record and its arrays.
 type Loaded<T> = Result<(ClipRecord, T), Failed>;
 
 /// Builds the dataset into `out_dir`, calling `on_file` after each file is processed.
