@@ -31,10 +31,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let (shape, values) = read_f32_array(&args.input)?;
     let batch = *shape.first().context("the input array has no batch axis")?;
     let mut model = OnnxModel::load(&args.model, &ModelOptions::default())?;
-    let sizes = model.output_row_sizes()?;
-    let mut buffers: Vec<Vec<f32>> = sizes.iter().map(|s| vec![0.0; batch.saturating_mul(*s)]).collect();
-    let mut outs: Vec<&mut [f32]> = buffers.iter_mut().map(Vec::as_mut_slice).collect();
-    model.run_f32_outputs_into(&values, batch, &mut outs)?;
+    let buffers = model.run_f32_outputs(&values, batch)?;
     for (k, (info, out)) in model.outputs().iter().zip(&buffers).enumerate() {
         let out_shape: Vec<usize> = std::iter::once(batch).chain(info.shape.iter().skip(1).map(|d| d.unwrap_or(1))).collect();
         let path = if k == 0 { args.output.clone() } else { beside(&args.output, &info.name) };

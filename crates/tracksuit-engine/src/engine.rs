@@ -53,7 +53,7 @@ pub struct Engine {
     /// largest batch seen, reused every frame).
     window_input: Vec<f32>,
     body_output: Vec<f32>,
-    /// The body model's root output per batch row, for models that have one.
+    /// The body model's root output per batch row; `None` for models without one.
     root_output: Option<Vec<f32>>,
     hand_input: Vec<f32>,
     hand_output: Vec<f32>,
@@ -96,6 +96,7 @@ impl Engine {
         let fingers = PoseEncoding::fingers(&skeleton).map_err(EngineError::Skeleton)?;
         let resampler = resampler_for(&config)?;
         let guard = TrackerGuard::new(rest_trackers_in_pelvis(&skeleton)?, config.max_jump_m, config.hold_secs);
+        let root_output = matches!(&solver, Solver::Network(m) if m.body.has_root()).then(|| vec![0.0; BODY_ROOT_OUTPUT_SIZE]);
         Ok(Self {
             solver,
             calibration,
@@ -115,7 +116,7 @@ impl Engine {
             stats: EngineStats::default(),
             window_input: vec![0.0; WINDOW_FEATURES],
             body_output: vec![0.0; BODY_OUTPUT_SIZE],
-            root_output: None,
+            root_output,
             hand_input: vec![0.0; HAND_INPUT_SIZE],
             hand_output: vec![0.0; HAND_OUTPUT_SIZE],
         })
@@ -247,12 +248,11 @@ impl Engine {
         let body_started = Instant::now();
         let body_output = grown(&mut self.body_output, batch * BODY_OUTPUT_SIZE);
         let input = &self.window_input[..batch * WINDOW_FEATURES];
-        if models.body.has_root() {
-            let root_output = grown(self.root_output.get_or_insert_with(Vec::new), batch * BODY_ROOT_OUTPUT_SIZE);
-            models.body.run_with_root_into(input, batch, body_output, root_output)?;
-        } else {
-            models.body.run_into(input, batch, body_output)?;
-        }
+        let root_output: &mut [f32] = match self.root_output.as_mut() {
+            Some(buffer) => grown(buffer, batch * BODY_ROOT_OUTPUT_SIZE),
+            None => &mut [],
+        };
+        models.body.run_with_root_into(input, batch, body_output, root_output)?;
         let body_us = micros(body_started) / batch as f32;
         let hands_started = Instant::now();
         if let (true, Some(hand)) = (self.config.hands, models.hand.as_mut()) {

@@ -42,16 +42,13 @@ pub fn model_windows(model: &mut BodyModel, trackers: &[TrackerFrame], fps: f32)
     }
     let windows = inputs.len() / WINDOW_FEATURES;
     let mut outputs = vec![0.0; windows * BODY_OUTPUT_SIZE];
-    let mut roots = vec![0.0; if model.has_root() { windows * BODY_ROOT_OUTPUT_SIZE } else { 0 }];
-    let root_chunks = roots.chunks_mut(BATCH * BODY_ROOT_OUTPUT_SIZE).map(Some).chain(std::iter::repeat_with(|| None));
-    for ((chunk, out), root) in inputs.chunks(BATCH * WINDOW_FEATURES).zip(outputs.chunks_mut(BATCH * BODY_OUTPUT_SIZE)).zip(root_chunks) {
-        let batch = chunk.len() / WINDOW_FEATURES;
-        match root {
-            Some(root) => {
-                model.run_with_root_into(chunk, batch, out, root)?;
-            }
-            None => model.run_into(chunk, batch, out)?,
-        }
+    let root_row = if model.has_root() { BODY_ROOT_OUTPUT_SIZE } else { 0 };
+    let mut roots = vec![0.0; windows * root_row];
+    for (start, chunk) in (0..).step_by(BATCH).zip(inputs.chunks(BATCH * WINDOW_FEATURES)) {
+        let rows = start..start + chunk.len() / WINDOW_FEATURES;
+        let out = &mut outputs[rows.start * BODY_OUTPUT_SIZE..rows.end * BODY_OUTPUT_SIZE];
+        let root = &mut roots[rows.start * root_row..rows.end * root_row];
+        model.run_with_root_into(chunk, rows.len(), out, root)?;
     }
     let roots = model.has_root().then_some(roots);
     Ok(ModelWindows { outputs, roots, windows })

@@ -33,14 +33,11 @@ pub fn fixture_check_output(
     let (input_shape, input) = npy_read(input_npy)?;
     let (_, expected) = npy_read(output_npy)?;
     let rows = input_shape.first().copied().unwrap_or(0);
-    let sizes = model.output_row_sizes()?;
-    if output >= sizes.len() {
-        return Err(InferError::ShapeMismatch { what: "fixture output index", expected: sizes.len(), got: output });
+    let outputs = model.output_row_sizes()?.len();
+    if output >= outputs {
+        return Err(InferError::ShapeMismatch { what: "fixture output index", expected: outputs, got: output });
     }
-    let mut buffers: Vec<Vec<f32>> = sizes[..=output].iter().map(|s| vec![0.0; rows.saturating_mul(*s)]).collect();
-    let mut outs: Vec<&mut [f32]> = buffers.iter_mut().map(Vec::as_mut_slice).collect();
-    model.run_f32_outputs_into(&input, rows, &mut outs)?;
-    let actual = &buffers[output];
+    let actual = model.run_f32_outputs(&input, rows)?.swap_remove(output);
     if actual.len() != expected.len() {
         return Err(InferError::ShapeMismatch {
             what: "fixture output",

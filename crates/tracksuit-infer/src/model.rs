@@ -121,6 +121,25 @@ impl OnnxModel {
         Ok(out)
     }
 
+    /// Runs `batch` rows of `input` and returns every output, in graph order (output `k` has
+    /// `batch * output_row_sizes()[k]` values).
+    pub fn run_f32_outputs(
+        &mut self,
+        input: &[f32],
+        batch: usize,
+    ) -> Result<Vec<Vec<f32>>, InferError> {
+        let (in_row, out_rows) = self.io_sizes()?;
+        // Check the input before allocating outputs sized from the caller's batch.
+        length_check("input", rows_len(batch, in_row), input.len())?;
+        let mut buffers: Vec<Vec<f32>> = out_rows
+            .iter()
+            .map(|row| vec![0.0; rows_len(batch, *row)])
+            .collect();
+        let mut outs: Vec<&mut [f32]> = buffers.iter_mut().map(Vec::as_mut_slice).collect();
+        self.run_f32_outputs_into(input, batch, &mut outs)?;
+        Ok(buffers)
+    }
+
     /// Like [`OnnxModel::run_f32`] but writes into `out` (`batch * output_row_size` values),
     /// so the Rust side allocates nothing per call. ONNX Runtime still allocates its output
     /// tensor internally; `ort` cannot bind a borrowed caller buffer as an output.
