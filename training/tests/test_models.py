@@ -152,3 +152,15 @@ def test_epoch_order_refuses_a_share_it_cannot_draw():
         epoch_order(_split_with_exact(0, 10), np.random.default_rng(0), 8, 0.3)
     with pytest.raises(ValueError, match="share"):
         epoch_order(_split_with_exact(5, 5), np.random.default_rng(0), 8, 1.0)
+
+
+def test_fixtures_write_the_root_output_and_drop_a_stale_one(tmp_path, monkeypatch):
+    import tracksuit_train.fixtures as fixtures
+
+    monkeypatch.setattr(fixtures, "FIXTURE_DIR", tmp_path)
+    x, pose, root = np.zeros((2, 3), np.float32), np.ones((2, 4), np.float32), np.full((2, 5), 2.0, np.float32)
+    written = fixtures.save_fixtures("m", x, [pose, root])
+    assert [p.name for p in written] == ["m_input.npy", "m_output.npy", "m_root_output.npy"]
+    assert np.array_equal(np.load(tmp_path / "m_root_output.npy"), root)
+    fixtures.save_fixtures("m", x, [pose])
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m_input.npy", "m_output.npy"]

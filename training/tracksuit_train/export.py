@@ -34,10 +34,9 @@ import onnx
 import torch
 from tqdm import tqdm
 
-from .config import REPO_DIR, load_config
+from .config import load_config
+from .fixtures import save_fixtures
 from .train import load_checkpoint
-
-FIXTURE_DIR = REPO_DIR / "models" / "fixtures"
 PARITY_TOL = 1e-5
 
 LAYOUT = {
@@ -158,17 +157,7 @@ def export_model(cfg: dict, checkpoint: str | Path | None = None, out: str | Pat
         raise RuntimeError(f"onnxruntime differs from PyTorch by {diff:.3g} > {PARITY_TOL}")
     name = cfg["export"]["fixture_name"]
     if fixtures and name:
-        FIXTURE_DIR.mkdir(parents=True, exist_ok=True)
-        paths = [FIXTURE_DIR / f"{name}_input.npy", FIXTURE_DIR / f"{name}_output.npy"]
-        np.save(paths[0], x)
-        np.save(paths[1], ys[0])
-        root_fixture = FIXTURE_DIR / f"{name}_root_output.npy"
-        if len(ys) > 1:
-            np.save(root_fixture, ys[1])
-            paths.append(root_fixture)
-        elif root_fixture.exists():
-            root_fixture.unlink()  # a model without the root output replaces one with it
-        report["fixtures"] = [str(p) for p in paths]
+        report["fixtures"] = [str(p) for p in save_fixtures(name, x, ys)]
     for extra in cfg["export"]["also"]:
         Path(extra).parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(out, extra)

@@ -21,7 +21,8 @@ import onnx
 import onnxruntime as ort
 from onnxruntime.quantization import QuantType, quantize_dynamic
 
-FIXTURE_DIR = Path(__file__).resolve().parents[2] / "models" / "fixtures"
+from .fixtures import FIXTURE_DIR, save_fixtures
+
 
 
 def output_layer_nodes(src: Path) -> list[str]:
@@ -77,13 +78,7 @@ def write_fixtures(src_name: str, dst: Path, name: str) -> float:
     fp32 = np.load(FIXTURE_DIR / f"{src_name}_output.npy")
     session = ort.InferenceSession(str(dst), providers=["CPUExecutionProvider"])
     ys = [y.astype(np.float32) for y in session.run(None, {session.get_inputs()[0].name: x})]
-    np.save(FIXTURE_DIR / f"{name}_input.npy", x)
-    np.save(FIXTURE_DIR / f"{name}_output.npy", ys[0])
-    root = FIXTURE_DIR / f"{name}_root_output.npy"
-    if len(ys) > 1:
-        np.save(root, ys[1])
-    elif root.exists():
-        root.unlink()
+    save_fixtures(name, x, ys)
     return float(np.abs(ys[0] - fp32).max())
 
 

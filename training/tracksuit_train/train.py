@@ -100,8 +100,9 @@ def root_metrics(fk: BodyFK, x, y_raw, pose_raw, root_true, root_pred, off) -> d
         return offset.unsqueeze(2) + (rot6d_to_matrix(root6d).unsqueeze(2) @ local.unsqueeze(-1)).squeeze(-1)
 
     truth = place(local_true, root_true[..., :6], root_true[..., 6:])
-    tracker6d = x.reshape(n, frames, -1)[..., PELVIS_ROT6D]
-    used = root_pred if root_pred is not None else torch.cat([tracker6d, torch.zeros(n, frames, 3)], dim=-1)
+    # the pelvis tracker as a root: its rotation, no offset
+    tracker_root = torch.cat([x.reshape(n, frames, -1)[..., PELVIS_ROT6D], torch.zeros(n, frames, 3)], dim=-1)
+    used = root_pred if root_pred is not None else tracker_root
 
     def mpjpe(root):
         return (place(local_pred, root[..., :6], root[..., 6:]) - truth).norm(dim=-1).mean(dim=2).sum(0) * 100
@@ -111,7 +112,7 @@ def root_metrics(fk: BodyFK, x, y_raw, pose_raw, root_true, root_pred, off) -> d
     joints = _geodesic_deg(rot6d_to_matrix(pose_raw.reshape(n, frames, -1, 6)), rot6d_to_matrix(y_raw.reshape(n, frames, -1, 6)))
     return {
         "mpjpe_root_cm": mpjpe(used),
-        "mpjpe_tracker_root_cm": mpjpe(torch.cat([tracker6d, torch.zeros(n, frames, 3)], dim=-1)),
+        "mpjpe_tracker_root_cm": mpjpe(tracker_root),
         "mpjpe_true_root_cm": mpjpe(root_true),
         "root_rot_deg": root_rot.sum(0),
         "root_pos_cm": (used[..., 6:] - root_true[..., 6:]).norm(dim=-1).sum(0) * 100,
@@ -273,10 +274,9 @@ def train(cfg: dict, quiet: bool = False) -> dict:
     trainable = restrict_to_root(model) if t.get("trainable", "all") == "root" else None
     n_params = count_parameters(model)
     loss_fn = LossFn(cfg, model, split, data["dataset"])
-    if t["optimizer"] == "adam":
-        opt = torch.optim.Adam([p for p in model.parameters() if p.requires_grad], lr=t["lr"], weight_decay=t["weight_decay"])
-    else:
-        opt = torch.optim.AdamW([p for p in model.parameters() if p.requires_grad], lr=t["lr"], weight_decay=t["weight_decay"])
+    learned = [p for p in model.parameters() if p.requires_grad]
+    optimizer = torch.optim.Adam if t["optimizer"] == "adam" else torch.optim.AdamW
+    opt = optimizer(learned, lr=t["lr"], weight_decay=t["weight_decay"])
     bs = int(t["batch_size"])
     per_epoch = int(t["samples_per_epoch"]) or len(split.train_idx)
     per_epoch = min(per_epoch, len(split.train_idx))
@@ -342,7 +342,7 @@ def train(cfg: dict, quiet: bool = False) -> dict:
             opt.zero_grad(set_to_none=True)
             loss.backward()
             if t["grad_clip"] > 0:
-                torch.nn.utils.clip_grad_norm_(model.parameters(), float(t["grad_clip"]))
+                torch.nn.utils.clip_grad_norm_(learned, float(t["grad_clip"]))
             opt.step()
             step += 1
             seen += len(idx)
