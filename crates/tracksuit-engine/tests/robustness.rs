@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{engine, root, run, sample_log};
+use common::{engine, run, sample_log, stand_in};
 use glam::Vec3;
 use tracksuit_engine::{Engine, EngineConfig, EngineFrame, Models, TrackerStatus};
 use tracksuit_infer::{BodyModel, ModelOptions, Runtime};
@@ -113,7 +113,6 @@ fn the_root_comes_from_the_model_when_it_has_a_root_output() {
     if Runtime::get().is_err() {
         return;
     }
-    let stand_in = |name: &str| root().join("crates/tracksuit-infer/tests/data").join(name);
     let options = ModelOptions::default();
     let config = EngineConfig { foot_ik: false, wrist_ik: false, ..EngineConfig::default() };
     let frames = |body: &str| {

@@ -3,22 +3,23 @@
 
 #![allow(dead_code)]
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use tracksuit_engine::{Engine, EngineConfig, EngineFrame, Models};
 use tracksuit_infer::{BodyModel, HandModel, ModelOptions, Runtime};
 use tracksuit_math::character;
+pub use tracksuit_testkit::repo_root as root;
 use tracksuit_trackers::{ReadMode, TrackerLogReader, TrackerSample};
 
-/// The workspace root.
-pub fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+/// tracksuit-infer's weightless stand-in model `name` (`crates/tracksuit-infer/tests/data`).
+pub fn stand_in(name: &str) -> PathBuf {
+    root().join("crates/tracksuit-infer/tests/data").join(name)
 }
 
 /// `models/NAME` when trained, else the stand-in of that shape.
-pub fn model_path(name: &str, stand_in: &str) -> PathBuf {
+pub fn model_path(name: &str, stand_in_name: &str) -> PathBuf {
     let trained = root().join("models").join(name);
-    if trained.is_file() { trained } else { root().join("crates/tracksuit-infer/tests/data").join(stand_in) }
+    if trained.is_file() { trained } else { stand_in(stand_in_name) }
 }
 
 /// An engine on the character with the body and hand models; `None` (with a message) when
