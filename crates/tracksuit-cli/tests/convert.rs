@@ -71,8 +71,8 @@ fn the_sample_converts_to_a_valid_glb_that_follows_the_trackers() {
         .collect();
     // The model places the root itself (near, not on, the pelvis tracker): compare the mean
     // distance at the frame's own time with the tracker shifted by a few frames either way.
+    let roots = animation.root_positions();
     let mean_distance_m = |lag_frames: i32| {
-        let roots = animation.root_positions();
         let total: f32 = roots
             .iter()
             .enumerate()
@@ -87,9 +87,9 @@ fn the_sample_converts_to_a_valid_glb_that_follows_the_trackers() {
     let at_zero = mean_distance_m(0);
     // measured 3.4 cm on this synthetic walk (unlike the training motion)
     assert!(at_zero < 0.06, "the root follows the pelvis tracker (mean {at_zero} m)");
-    let best_lag = (-6..=6).min_by(|a, b| mean_distance_m(*a).total_cmp(&mean_distance_m(*b))).unwrap();
+    let (best_lag, _) = (-6..=6).map(|lag| (lag, mean_distance_m(lag))).min_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
     assert!(best_lag.abs() <= 1, "the animation is aligned in time with the log (best lag {best_lag} frames)");
-    let moved_m = (glam::Vec3::from(animation.root_positions()[240]) - glam::Vec3::from(animation.root_positions()[0])).length();
+    let moved_m = (glam::Vec3::from(roots[240]) - glam::Vec3::from(roots[0])).length();
     assert!(moved_m > 0.3, "the character moves ({moved_m} m)");
     gltf_validator::assert_valid(&glb);
 }

@@ -3,7 +3,6 @@
 //! (shared data; skipped without it) the written motion follows the clip and passes the Khronos
 //! validator (where `npm ci --prefix tests/gltf` installed it). Skips without ONNX Runtime.
 
-
 use rand::rngs::StdRng;
 use rand::SeedableRng;
 use tracksuit_convert::Converter;
