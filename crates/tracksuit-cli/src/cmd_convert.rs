@@ -17,7 +17,7 @@ use tracksuit_infer::{BodyModel, HandModel, ModelOptions};
 use tracksuit_math::character;
 use tracksuit_trackers::ReadMode;
 
-use crate::convert_summary::{Outcome, Summary, Task};
+use crate::convert_summary::{Outcome, Skipped, Summary, Task};
 use crate::{error_message, interrupt};
 use crate::model_path::resolve;
 
@@ -119,9 +119,6 @@ fn validate(args: &Args) -> Result<()> {
     anyhow::ensure!(args.input.exists(), "{} does not exist", args.input.display());
     Ok(())
 }
-
-/// A task not run, and why.
-type Skipped = (Task, String);
 
 /// The tasks to run and those skipped because their output exists (with the reason).
 fn plan(args: &Args) -> Result<(Vec<Task>, Vec<Skipped>)> {

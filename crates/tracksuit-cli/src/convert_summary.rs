@@ -19,6 +19,9 @@ pub struct Task {
     pub bytes: u64,
 }
 
+/// A task not run (its output exists), and why.
+pub type Skipped = (Task, String);
+
 /// How a task ended.
 pub enum Outcome {
     /// Written; what it took.
@@ -53,7 +56,7 @@ pub struct Summary<'a> {
 }
 
 impl<'a> Summary<'a> {
-    pub fn of(tasks: &'a [Task], outcomes: &'a [Outcome], skipped: &'a [(Task, String)], wall_secs: f64, load_secs: f64) -> Self {
+    pub fn of(tasks: &'a [Task], outcomes: &'a [Outcome], skipped: &'a [Skipped], wall_secs: f64, load_secs: f64) -> Self {
         let skipped = skipped.iter().map(|(t, r)| (t, r.as_str())).collect();
         let mut summary = Summary { converted: Vec::new(), failed: Vec::new(), skipped, interrupted: 0, wall_secs, load_secs };
         for (task, outcome) in tasks.iter().zip(outcomes) {
