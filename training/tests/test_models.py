@@ -9,7 +9,7 @@ import pytest
 import torch
 
 from tracksuit_train.config import DEFAULTS, TRAINING_DIR, load_config
-from tracksuit_train.data import Split, choose_val_files
+from tracksuit_train.data import Split, choose_val_clips, choose_val_files
 from tracksuit_train.kinematics import BodyFK, rot6d_to_matrix
 from tracksuit_train.models import BodyAutoencoder, HandNet, build_model, count_parameters
 from tracksuit_train.train import epoch_order
@@ -126,6 +126,17 @@ def test_val_split_is_by_file_and_stable():
     assert len(a) == 10
     assert a == choose_val_files(list(reversed(files)) + files, 0.05, 1234)
     assert choose_val_files(["only.bvh"], 0.05, 1) == set()
+
+
+def test_adding_a_folder_keeps_the_other_folders_val_clips():
+    bandai = [{"file": f"b_{i:04d}.bvh", "path": f"/data/bandai/b_{i:04d}.bvh"} for i in range(200)]
+    mixamo = [{"file": f"m_{i:03d}.bvh", "path": f"/data/mixamo/m_{i:03d}.bvh"} for i in range(40)]
+    alone = choose_val_clips(bandai, 0.05, 1234)
+    both = choose_val_clips(mixamo + bandai, 0.05, 1234)
+    assert (both[len(mixamo):] == alone).all()
+    assert both[: len(mixamo)].sum() == 2 and alone.sum() == 10
+    picked = {c["file"] for c, v in zip(bandai, alone) if v}
+    assert picked == choose_val_files([c["file"] for c in bandai], 0.05, 1234)
 
 
 def _split_with_exact(n_exact: int, n_aug: int) -> Split:

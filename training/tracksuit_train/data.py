@@ -2,8 +2,9 @@
 
 The validation split holds out ~``val_fraction`` of the TRAIN clips, chosen by *file name*
 (seeded), so every copy of an augmented clip lands on the same side and two datasets built from
-the same folders (exact trackers vs. noise/offset copies) hold out the same clips. The test split
-is never read here.
+the same folders (exact trackers vs. noise/offset copies) hold out the same clips. The choice is
+made per source folder, so adding a folder (e.g. Mixamo bodies beside Bandai Namco) leaves the
+clips held out of the other folders as they were. The test split is never read here.
 """
 
 from __future__ import annotations
@@ -51,6 +52,15 @@ def choose_val_files(files: list[str], fraction: float, seed: int) -> set[str]:
     return {names[i] for i in picked}
 
 
+def choose_val_clips(clips: list[dict], fraction: float, seed: int) -> np.ndarray:
+    """Per-clip flags: ``choose_val_files`` applied to each source folder of the manifest's clips."""
+    by_folder: dict[str, list[str]] = {}
+    for c in clips:
+        by_folder.setdefault(str(Path(c.get("path", c["file"])).parent), []).append(c["file"])
+    picked = {(folder, f) for folder, files in by_folder.items() for f in choose_val_files(files, fraction, seed)}
+    return np.array([(str(Path(c.get("path", c["file"])).parent), c["file"]) in picked for c in clips], dtype=bool)
+
+
 def load_split(dataset: str | Path, kind: str, val_fraction: float, val_seed: int, mmap: bool = False) -> Split:
     """Load the ``kind`` ('body' or 'hand') arrays of a dataset and split them by clip file."""
     ds = Path(dataset)
@@ -80,9 +90,8 @@ def load_split(dataset: str | Path, kind: str, val_fraction: float, val_seed: in
         raise ValueError(f"unknown kind {kind!r}")
     if len(inputs) != len(targets) or len(inputs) != len(clip):
         raise ValueError(f"{ds}: {prefix} arrays disagree in length")
-    files = [c["file"] for c in clips]
-    val_files = choose_val_files(files, val_fraction, val_seed)
-    clip_is_val = np.array([f in val_files for f in files], dtype=bool)
+    clip_is_val = choose_val_clips(clips, val_fraction, val_seed)
+    val_files = {c["file"] for c, v in zip(clips, clip_is_val) if v}
     is_val = clip_is_val[clip] if len(clip) else np.zeros(0, dtype=bool)
     stats = {
         "input_mean": np.load(ds / f"{prefix}_input_mean.npy"),
