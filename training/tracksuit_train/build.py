@@ -59,6 +59,8 @@ def dataset_command(cfg: dict, out: str | Path, binary: str | Path) -> list[str]
     cmd += ["--offset-mm", str(d["offset_mm"]), "--offset-deg", str(d["offset_deg"]), "--seed", str(d["seed"])]
     if d.get("exact_copy", False):
         cmd += ["--exact-copy"]
+    if d["height_sigma"] > 0 or d["limb_sigma"] > 0:
+        cmd += ["--height-sigma", str(d["height_sigma"]), "--limb-sigma", str(d["limb_sigma"])]
     return cmd
 
 

@@ -32,6 +32,9 @@ DEFAULTS: dict[str, Any] = {
         "noise_deg": 0.0,
         "offset_mm": 0.0,
         "offset_deg": 0.0,
+        # Random body size / limb lengths per augmented copy (std of the log scale factors).
+        "height_sigma": 0.0,
+        "limb_sigma": 0.0,
         "seed": 0,
         "val_fraction": 0.05,
         "val_seed": 1234,

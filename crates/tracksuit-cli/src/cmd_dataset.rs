@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use tracksuit_dataset::{build_dataset, DatasetInputs, DatasetOptions, TrackerAugmentation};
+use tracksuit_dataset::{build_dataset, BodyProportions, DatasetInputs, DatasetOptions, TrackerAugmentation};
 
 use crate::noise_args::NoiseArgs;
 
@@ -36,6 +36,12 @@ pub struct Args {
     exact_copy: bool,
     #[command(flatten)]
     noise: NoiseArgs,
+    /// Random body size per augmented copy: standard deviation of the log scale (0.05: about 5 % of height)
+    #[arg(long, default_value_t = 0.0)]
+    height_sigma: f32,
+    /// Random extra length of the legs, the arms and the trunk per augmented copy: standard deviation of each log scale
+    #[arg(long, default_value_t = 0.0)]
+    limb_sigma: f32,
     /// Seed of every random draw.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -51,6 +57,7 @@ fn options(args: &Args) -> DatasetOptions {
             noise: args.noise.noise(),
             offset_sigma_m: args.noise.offset_sigmas().0,
             offset_sigma_rad: args.noise.offset_sigmas().1,
+            proportions: BodyProportions { height_sigma: args.height_sigma, limb_sigma: args.limb_sigma },
         },
         seed: args.seed,
     }

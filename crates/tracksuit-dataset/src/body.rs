@@ -22,7 +22,8 @@ pub struct BodyClipArrays {
     pub targets: Vec<f32>,
     /// `frames x 9` root targets: the true pelvis joint seen from the pelvis tracker ([`RootPose`]).
     pub roots: Vec<f32>,
-    /// The clip's skeleton offsets (joint order of the character), metres.
+    /// The clip's own skeleton offsets (joint order of the character; not those of a copy resized
+    /// by [`BodyProportions`](crate::BodyProportions)), metres.
     pub offsets: Vec<Vec3>,
 }
 
@@ -34,6 +35,9 @@ fn clip_rng(seed: u64, clip: usize, copy: usize) -> StdRng {
 pub fn body_clip_arrays(clip: &Clip, clip_id: usize, copy: usize, options: &DatasetOptions) -> Result<BodyClipArrays, DatasetError> {
     let mut rng = clip_rng(options.seed, clip_id, copy);
     let aug = &options.augmentation;
+    let resized = (!aug.proportions.is_none()).then(|| aug.proportions.resized(clip, &mut rng));
+    let source = clip;
+    let clip = resized.as_ref().unwrap_or(clip);
     let offsets = (aug.offset_sigma_m > 0.0 || aug.offset_sigma_rad > 0.0)
         .then(|| std::array::from_fn(|_| TrackerOffset::random(aug.offset_sigma_m, aug.offset_sigma_rad, &mut rng)));
     let noise = (aug.noise.pos_sigma_m > 0.0 || aug.noise.rot_sigma_rad > 0.0).then_some(aug.noise);
@@ -56,7 +60,7 @@ pub fn body_clip_arrays(clip: &Clip, clip_id: usize, copy: usize, options: &Data
         encoding.encode(&clip.poses[k], &mut targets[(k - 1) * encoding.len()..k * encoding.len()]);
         roots.extend_from_slice(&true_root(&clip.poses[k]).encode(&poses[k][pelvis]));
     }
-    Ok(BodyClipArrays { frames, features, targets, roots, offsets: clip.skeleton.offsets_in_parent().to_vec() })
+    Ok(BodyClipArrays { frames, features, targets, roots, offsets: source.skeleton.offsets_in_parent().to_vec() })
 }
 
 /// The pose's root joint (the pelvis, joint 0) in the world.

@@ -11,6 +11,7 @@ mod error;
 mod hands;
 mod manifest;
 mod options;
+mod proportions;
 mod stats;
 
 pub use body::{body_clip_arrays, BodyClipArrays};
@@ -18,3 +19,4 @@ pub use builder::{build_dataset, DatasetInputs, DatasetSummary};
 pub use error::DatasetError;
 pub use hands::{hand_clip_arrays, HandClipArrays, HAND_CONTEXT_FRAMES};
 pub use options::{DatasetOptions, TrackerAugmentation};
+pub use proportions::BodyProportions;

@@ -77,6 +77,7 @@ pub fn write_manifest(
             "fps": options.fps, "stride": options.stride, "copies": options.copies, "exact_copy": options.exact_copy, "seed": options.seed,
             "noise_pos_sigma_m": a.noise.pos_sigma_m, "noise_rot_sigma_rad": a.noise.rot_sigma_rad,
             "offset_pos_sigma_m": a.offset_sigma_m, "offset_rot_sigma_rad": a.offset_sigma_rad,
+            "height_sigma": a.proportions.height_sigma, "limb_sigma": a.proportions.limb_sigma,
         },
         "counts": {
             "body_clips": summary.body_clips, "body_windows": summary.body_windows,

@@ -3,9 +3,9 @@
 use tracksuit_features::WINDOW_FRAMES;
 use tracksuit_trackers::TrackerNoise;
 
-use crate::DatasetError;
+use crate::{BodyProportions, DatasetError};
 
-/// How virtual trackers are perturbed for augmentation.
+/// How an augmented copy of a body clip is perturbed: its virtual trackers and its body's proportions.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrackerAugmentation {
     /// White noise on every reading.
@@ -14,11 +14,13 @@ pub struct TrackerAugmentation {
     pub offset_sigma_m: f32,
     /// Standard deviation of the per-clip rotation offset, per axis (radians).
     pub offset_sigma_rad: f32,
+    /// Random body size and limb lengths per copy.
+    pub proportions: BodyProportions,
 }
 
 impl Default for TrackerAugmentation {
     fn default() -> Self {
-        Self { noise: TrackerNoise::NONE, offset_sigma_m: 0.0, offset_sigma_rad: 0.0 }
+        Self { noise: TrackerNoise::NONE, offset_sigma_m: 0.0, offset_sigma_rad: 0.0, proportions: BodyProportions::default() }
     }
 }
 
@@ -29,6 +31,7 @@ impl TrackerAugmentation {
             && self.noise.rot_sigma_rad == 0.0
             && self.offset_sigma_m == 0.0
             && self.offset_sigma_rad == 0.0
+            && self.proportions.is_none()
     }
 }
 
@@ -72,6 +75,10 @@ impl DatasetOptions {
         let values = [a.noise.pos_sigma_m, a.noise.rot_sigma_rad, a.offset_sigma_m, a.offset_sigma_rad];
         if values.iter().any(|v| !v.is_finite() || *v < 0.0) {
             return Err(DatasetError::Options("noise and offsets must be finite and non-negative".into()));
+        }
+        let p = &a.proportions;
+        if [p.height_sigma, p.limb_sigma].iter().any(|v| !v.is_finite() || !(0.0..=0.3).contains(v)) {
+            return Err(DatasetError::Options(format!("height and limb sigmas must be in [0, 0.3], got {} and {}", p.height_sigma, p.limb_sigma)));
         }
         Ok(())
     }

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use glam::{Quat, Vec3};
 use rand::SeedableRng;
-use tracksuit_dataset::{build_dataset, DatasetInputs, DatasetOptions, TrackerAugmentation};
+use tracksuit_dataset::{build_dataset, BodyProportions, DatasetInputs, DatasetOptions, TrackerAugmentation};
 use tracksuit_features::{frame_features, RootPose, FEATURES_PER_TRACKER, FRAME_FEATURES, ROOT_POSE_LEN, WINDOW_FRAMES};
 use tracksuit_math::rotation::quat_from_rot6d;
 use tracksuit_fs::npy::read_f32_array;
@@ -76,7 +76,7 @@ fn root_targets_undo_the_pelvis_tracker_offset() {
     let clip = load_clip(&sample()).unwrap();
     let dir = one_clip_dir(tmp.path(), "in", &clip);
     let options = DatasetOptions {
-        augmentation: TrackerAugmentation { noise: TrackerNoise::new(0.0, 0.0), offset_sigma_m: 0.02, offset_sigma_rad: 0.1 },
+        augmentation: TrackerAugmentation { noise: TrackerNoise::new(0.0, 0.0), offset_sigma_m: 0.02, offset_sigma_rad: 0.1, ..TrackerAugmentation::default() },
         ..DatasetOptions::default()
     };
     build(&dir, &tmp.path().join("ds"), &options);
@@ -134,6 +134,7 @@ fn augmentation_is_seeded_and_copies_multiply() {
             noise: TrackerNoise::new(0.005, 1f32.to_radians()),
             offset_sigma_m: 0.01,
             offset_sigma_rad: 3f32.to_radians(),
+            ..TrackerAugmentation::default()
         },
         seed: 7,
         ..DatasetOptions::default()
@@ -182,7 +183,7 @@ fn an_exact_copy_is_the_clean_build() {
     let options = DatasetOptions {
         copies: 2,
         exact_copy: true,
-        augmentation: TrackerAugmentation { noise: TrackerNoise::new(0.005, 0.02), offset_sigma_m: 0.01, offset_sigma_rad: 0.05 },
+        augmentation: TrackerAugmentation { noise: TrackerNoise::new(0.005, 0.02), offset_sigma_m: 0.01, offset_sigma_rad: 0.05, ..TrackerAugmentation::default() },
         ..DatasetOptions::default()
     };
     let exact = build(&dir, &tmp.path().join("exact"), &DatasetOptions::default());
@@ -191,4 +192,29 @@ fn an_exact_copy_is_the_clean_build() {
     let read = |d: &str| read_f32_array(&tmp.path().join(d).join("body_inputs.npy")).unwrap().1;
     let (e, m) = (read("exact"), read("mixed"));
     assert_eq!(&m[2 * e.len()..], &e[..], "the last copy has exact trackers");
+}
+
+#[test]
+fn resized_copies_keep_the_pose_and_move_the_trackers() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = one_clip_dir(tmp.path(), "in", &load_clip(&sample()).unwrap());
+    let proportions = BodyProportions { height_sigma: 0.1, limb_sigma: 0.1 };
+    let options = DatasetOptions {
+        copies: 2,
+        augmentation: TrackerAugmentation { proportions, ..TrackerAugmentation::default() },
+        ..DatasetOptions::default()
+    };
+    build(&dir, &tmp.path().join("exact"), &DatasetOptions::default());
+    build(&dir, &tmp.path().join("resized"), &options);
+    let read = |d: &str, f: &str| read_f32_array(&tmp.path().join(d).join(f)).unwrap().1;
+    let (exact, resized) = (read("exact", "body_targets.npy"), read("resized", "body_targets.npy"));
+    assert_eq!(&resized[..exact.len()], &exact[..], "the local pose is the target, whatever the body");
+    assert_eq!(&resized[exact.len()..], &exact[..]);
+    let (e, r) = (read("exact", "body_inputs.npy"), read("resized", "body_inputs.npy"));
+    let mean_abs = e.iter().zip(&r[..e.len()]).map(|(x, y)| (x - y).abs()).sum::<f32>() / e.len() as f32;
+    assert!(mean_abs > 1e-3, "another body puts the trackers elsewhere: {mean_abs}");
+    assert!(r[..e.len()] != r[e.len()..], "each copy draws its own body");
+    let bad = DatasetOptions { augmentation: TrackerAugmentation { proportions: BodyProportions { height_sigma: 1.0, limb_sigma: 0.0 }, ..TrackerAugmentation::default() }, ..DatasetOptions::default() };
+    let inputs = DatasetInputs { body_dirs: vec![dir.clone()], hand_dirs: vec![] };
+    assert!(build_dataset(&inputs, &tmp.path().join("bad"), &bad, &|_| {}).is_err(), "a 100 % spread is refused");
 }
