@@ -84,7 +84,9 @@ def test_build_train_export_body_and_hand(tiny_dataset):
     ds = build_dataset(body, binary=binary)
     manifest = json.loads((ds / "manifest.json").read_text())
     assert manifest["counts"]["body_windows"] > 0 and manifest["counts"]["hand_samples"] > 0
-    for cfg in (body, _config(root, bvh, "body", fk=0.0, root_output=True), _config(root, bvh, "hand", fk=0.0)):
+    rooted = _config(root, bvh, "body", fk=0.0, root_output=True)
+    rooted["train"]["keep"] = "last"
+    for cfg in (body, rooted, _config(root, bvh, "hand", fk=0.0)):
         summary = train(cfg, quiet=True)
         assert summary["info"]["total_steps"] == 5
         assert summary["info"]["val_samples"] > 0 and summary["info"]["train_samples"] > 0
@@ -92,6 +94,8 @@ def test_build_train_export_body_and_hand(tiny_dataset):
         out = Path(cfg["output"]["dir"])
         assert (out / "log.csv").read_text().count("\n") == 1 + summary["epochs"]
         assert json.loads((out / "log.json").read_text())["epochs"]
+        if cfg["train"]["keep"] == "last":
+            assert torch.load(out / "model.pt", weights_only=False)["epoch"] == summary["epochs"]
         report = export_model(cfg, fixtures=False)
         assert report["max_abs_diff_vs_torch"] <= 1e-5
         onnx_path = Path(report["onnx"])
@@ -135,9 +139,11 @@ def test_exact_windows_of_an_augmented_build_are_the_exact_build(tiny_dataset):
     exact = load_split(build_dataset(exact_cfg, binary=binary), "body", 0.5, 1234)
     assert exact.exact.all(), "a build without augmentation is all exact"
     mixed_cfg = _config(root, bvh, "body", fk=0.0)
-    mixed_cfg["data"].update(dataset=str(root / "ds_mixed"), copies=2, exact_copy=True, noise_mm=5.0, offset_mm=10.0)
+    # resized bodies too: the exact copy keeps the clip's own skeleton
+    mixed_cfg["data"].update(dataset=str(root / "ds_mixed"), copies=2, exact_copy=True, noise_mm=5.0, offset_mm=10.0, height_sigma=0.05, limb_sigma=0.05)
     mixed = load_split(build_dataset(mixed_cfg, binary=binary), "body", 0.5, 1234)
     assert mixed.exact.sum() == len(exact.exact) and len(mixed.exact) == 3 * len(exact.exact)
+    assert json.loads((root / "ds_mixed" / "manifest.json").read_text())["options"]["limb_sigma"] > 0
     assert np.array_equal(mixed.inputs[mixed.exact], exact.inputs)
     assert not np.allclose(mixed.inputs[~mixed.exact][: len(exact.exact)], exact.inputs)
 

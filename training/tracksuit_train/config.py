@@ -80,6 +80,9 @@ DEFAULTS: dict[str, Any] = {
         # share of each epoch's windows drawn from the exact-tracker copy (dataset built with
         # exact_copy; 0 = every training window equally likely)
         "exact_share": 0.0,
+        # which epoch model.pt keeps: "best" (lowest validation loss) or "last" (the end of the
+        # schedule; for validation sets whose loss is dominated by a few hard clips)
+        "keep": "best",
         # warm start: a checkpoint (model.pt) whose weights are copied where the shapes allow
         # (an output layer that grew keeps the old rows; the new rows start as initialised)
         "init_from": "",
@@ -133,6 +136,8 @@ def load_config(path: str | Path, overrides: dict | None = None) -> dict:
         cfg = _merge(cfg, overrides)
     if not cfg["name"]:
         cfg["name"] = path.stem
+    if cfg["train"]["keep"] not in ("best", "last"):
+        raise ValueError(f"{path}: train.keep must be 'best' or 'last', got {cfg['train']['keep']!r}")
     cfg["config_path"] = str(path.resolve())
     return resolve_paths(cfg)
 

@@ -383,8 +383,10 @@ def train(cfg: dict, quiet: bool = False) -> dict:
             tqdm.write(f"[{cfg['name']}] epoch {epoch}: train {row['train_loss']:.5f}  val {val_loss:.5f}  ({ep_secs:.0f} s, {row['samples_per_sec']:.0f}/s)", file=sys.stderr)
         ckpt = {"config": cfg, "state_dict": model.state_dict(), "info": info, "epoch": epoch, "val_loss": val_loss}
         torch.save(ckpt, out / "last.pt")
-        if not (val_loss >= best):  # also true for NaN when there is no validation split
+        improved = not (val_loss >= best)  # also true for NaN when there is no validation split
+        if improved:
             best = val_loss if not math.isnan(val_loss) else best
+        if improved or cfg["train"]["keep"] == "last":
             torch.save(ckpt, out / "model.pt")
     bar.close()
     train_secs = time.time() - train_started
@@ -395,6 +397,7 @@ def train(cfg: dict, quiet: bool = False) -> dict:
         "final_train_loss": log[-1]["train_loss"] if log else None,
         "final_val_loss": log[-1]["val_loss"] if log else None,
         "best_val_loss": None if math.isinf(best) else best,
+        "keep": cfg["train"]["keep"],
         "best_epoch": (min(log, key=lambda r: r["val_loss"] if not math.isnan(r["val_loss"]) else math.inf)["epoch"] if log else None),
         "finished": datetime.now(timezone.utc).isoformat(timespec="seconds"),
     }
