@@ -54,11 +54,12 @@ def choose_val_files(files: list[str], fraction: float, seed: int) -> set[str]:
 
 def choose_val_clips(clips: list[dict], fraction: float, seed: int) -> np.ndarray:
     """Per-clip flags: ``choose_val_files`` applied to each source folder of the manifest's clips."""
+    keys = [(str(Path(c.get("path", c["file"])).parent), c["file"]) for c in clips]
     by_folder: dict[str, list[str]] = {}
-    for c in clips:
-        by_folder.setdefault(str(Path(c.get("path", c["file"])).parent), []).append(c["file"])
+    for folder, file in keys:
+        by_folder.setdefault(folder, []).append(file)
     picked = {(folder, f) for folder, files in by_folder.items() for f in choose_val_files(files, fraction, seed)}
-    return np.array([(str(Path(c.get("path", c["file"])).parent), c["file"]) in picked for c in clips], dtype=bool)
+    return np.array([key in picked for key in keys], dtype=bool)
 
 
 def load_split(dataset: str | Path, kind: str, val_fraction: float, val_seed: int, mmap: bool = False) -> Split:

@@ -4,6 +4,7 @@
 use rand::Rng;
 use rand_distr::StandardNormal;
 
+use tracksuit_math::Pose;
 use tracksuit_mocap::Clip;
 
 /// Spread of the random body proportions of an augmented copy (log-normal scale factors).
@@ -11,8 +12,8 @@ use tracksuit_mocap::Clip;
 pub struct BodyProportions {
     /// Standard deviation of the log of the whole body's scale (0.05: about 5 % of height).
     pub height_sigma: f32,
-    /// Standard deviation of the log of each limb group's extra scale (legs, arms, spine and head;
-    /// left and right alike).
+    /// Standard deviation of the log of each limb group's extra scale (legs, arms, and the trunk:
+    /// spine, neck and head; left and right alike).
     pub limb_sigma: f32,
 }
 
@@ -51,7 +52,7 @@ impl BodyProportions {
         let offsets = skeleton.names().iter().zip(skeleton.offsets_in_parent()).map(|(name, o)| *o * factors[limb_of(name) as usize]).collect();
         let Ok(resized) = skeleton.with_offsets(offsets) else { return clip.clone() };
         let legs = factors[Limb::Legs as usize];
-        let poses = clip.poses.iter().map(|p| tracksuit_math::Pose { root_pos_world: p.root_pos_world * legs, ..p.clone() }).collect();
+        let poses = clip.poses.iter().map(|p| Pose { root_pos_world: p.root_pos_world * legs, ..p.clone() }).collect();
         Clip { skeleton: resized, fps: clip.fps, poses }
     }
 }
@@ -67,7 +68,7 @@ mod tests {
     use super::*;
     use glam::Vec3;
     use rand::SeedableRng;
-    use tracksuit_math::{Pose, Skeleton};
+    use tracksuit_math::Skeleton;
 
     #[test]
     fn bones_scale_by_limb_and_the_root_follows_the_legs() {
