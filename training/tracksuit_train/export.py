@@ -37,6 +37,7 @@ from tqdm import tqdm
 from .config import load_config
 from .fixtures import save_fixtures
 from .train import load_checkpoint
+
 PARITY_TOL = 1e-5
 
 LAYOUT = {

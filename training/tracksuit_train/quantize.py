@@ -24,7 +24,6 @@ from onnxruntime.quantization import QuantType, quantize_dynamic
 from .fixtures import FIXTURE_DIR, save_fixtures
 
 
-
 def output_layer_nodes(src: Path) -> list[str]:
     """Names of the MatMul/Gemm nodes whose result feeds a graph output without another
     MatMul/Gemm in between (the output layer), to keep them in fp32."""

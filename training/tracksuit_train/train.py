@@ -386,7 +386,7 @@ def train(cfg: dict, quiet: bool = False) -> dict:
         improved = not (val_loss >= best)  # also true for NaN when there is no validation split
         if improved:
             best = val_loss if not math.isnan(val_loss) else best
-        if improved or cfg["train"]["keep"] == "last":
+        if improved or t["keep"] == "last":
             torch.save(ckpt, out / "model.pt")
     bar.close()
     train_secs = time.time() - train_started
@@ -397,7 +397,7 @@ def train(cfg: dict, quiet: bool = False) -> dict:
         "final_train_loss": log[-1]["train_loss"] if log else None,
         "final_val_loss": log[-1]["val_loss"] if log else None,
         "best_val_loss": None if math.isinf(best) else best,
-        "keep": cfg["train"]["keep"],
+        "keep": t["keep"],
         "best_epoch": (min(log, key=lambda r: r["val_loss"] if not math.isnan(r["val_loss"]) else math.inf)["epoch"] if log else None),
         "finished": datetime.now(timezone.utc).isoformat(timespec="seconds"),
     }
