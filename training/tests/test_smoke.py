@@ -35,6 +35,7 @@ encoder_hidden = 32
 latent = 8
 decoder_hidden = 16
 root_output = {root}
+body_measurements = {root}
 hand_hidden = 16
 [train]
 epochs = 2
@@ -71,7 +72,7 @@ def tiny_dataset(tmp_path_factory):
 
 def _config(root: Path, bvh: Path, kind: str, fk: float, root_output: bool = False) -> dict:
     name = f"tiny_{kind}" + ("_root" if root_output else "")
-    # the root-output run also reads the arrays memory-mapped and clips its gradient
+    # the root-output run is also body-aware, reads the arrays memory-mapped and clips its gradient
     text = TINY.format(name=name, kind=kind, ds=root / "ds", bvh=bvh, out=root / name, fk=fk, root="true" if root_output else "false", mmap="true" if root_output else "false", clip=1.0 if root_output else 0.0)
     path = root / f"{name}.toml"
     path.write_text(text)
@@ -111,6 +112,10 @@ def test_build_train_export_body_and_hand(tiny_dataset):
             assert onnx_max_diff(onnx_path, x, e, k) <= 1e-5
         if len(expected) > 1:
             assert expected[1].shape == (5, 10, 9)
+            # body-aware: the window's 900 features, then the 10 body measurements, normalised
+            # by the dataset's own statistics
+            assert x.shape == (5, 910)
+            assert np.allclose(model.input_mean[900:].numpy(), np.load(ds / "body_measurement_mean.npy"))
             assert "root_mse" in summary["val_best"] and "mpjpe_root_cm" in summary["val_best"]
         # and through the Rust side (tracksuit-infer, the engine's path); further outputs go
         # beside the first as <stem>_<name>.npy
@@ -136,16 +141,20 @@ def test_memory_mapped_split_equals_the_loaded_one(tiny_dataset):
 def test_exact_windows_of_an_augmented_build_are_the_exact_build(tiny_dataset):
     root, bvh, binary = tiny_dataset
     exact_cfg = _config(root, bvh, "body", fk=0.0)
-    exact = load_split(build_dataset(exact_cfg, binary=binary), "body", 0.5, 1234)
+    exact = load_split(build_dataset(exact_cfg, binary=binary), "body", 0.5, 1234, measurements=True)
     assert exact.exact.all(), "a build without augmentation is all exact"
     mixed_cfg = _config(root, bvh, "body", fk=0.0)
     # resized bodies too: the exact copy keeps the clip's own skeleton
     mixed_cfg["data"].update(dataset=str(root / "ds_mixed"), copies=2, exact_copy=True, noise_mm=5.0, offset_mm=10.0, height_sigma=0.05, limb_sigma=0.05)
-    mixed = load_split(build_dataset(mixed_cfg, binary=binary), "body", 0.5, 1234)
+    mixed = load_split(build_dataset(mixed_cfg, binary=binary), "body", 0.5, 1234, measurements=True)
     assert mixed.exact.sum() == len(exact.exact) and len(mixed.exact) == 3 * len(exact.exact)
     assert json.loads((root / "ds_mixed" / "manifest.json").read_text())["options"]["limb_sigma"] > 0
     assert np.array_equal(mixed.inputs[mixed.exact], exact.inputs)
     assert not np.allclose(mixed.inputs[~mixed.exact][: len(exact.exact)], exact.inputs)
+    # the body measurements are those of each copy's skeleton: the clip's own for the exact copy
+    assert np.array_equal(mixed.measurements[mixed.exact], exact.measurements)
+    assert np.allclose(exact.measurements, exact.measurements[0])
+    assert not np.allclose(mixed.measurements[~mixed.exact], exact.measurements[0])
 
 
 def test_cli_entry_points_run(tiny_dataset):

@@ -58,6 +58,9 @@ DEFAULTS: dict[str, Any] = {
         # a second output: the root (pelvis joint) relative to the pelvis tracker, 9 per frame
         "root_output": False,
         "root_features": 9,
+        # body-aware: the 10 body measurements of the dataset (body_measurements.npy) follow the
+        # 900 window features in the input
+        "body_measurements": False,
         # hand model
         "context_frames": 3,
         "hand_layers": 4,

@@ -29,6 +29,7 @@ class Split:
     clip_offsets: np.ndarray | None = None  # [C, J, 3] (body only)
     roots: np.ndarray | None = None  # [N, 10, 9] root targets (body, dataset format 2 and later)
     exact: np.ndarray | None = None  # [N] bool: the window has exact trackers (body; None if unknown)
+    measurements: np.ndarray | None = None  # [N, 10] body measurements (body, when asked for)
 
 
 def read_manifest(dataset: str | Path) -> dict:
@@ -62,8 +63,9 @@ def choose_val_clips(clips: list[dict], fraction: float, seed: int) -> np.ndarra
     return np.array([key in picked for key in keys], dtype=bool)
 
 
-def load_split(dataset: str | Path, kind: str, val_fraction: float, val_seed: int, mmap: bool = False) -> Split:
-    """Load the ``kind`` ('body' or 'hand') arrays of a dataset and split them by clip file."""
+def load_split(dataset: str | Path, kind: str, val_fraction: float, val_seed: int, mmap: bool = False, measurements: bool = False) -> Split:
+    """Load the ``kind`` ('body' or 'hand') arrays of a dataset and split them by clip file;
+    with ``measurements`` also the body measurements (body only, dataset format 3 and later)."""
     ds = Path(dataset)
     if not (ds / "manifest.json").exists():
         raise FileNotFoundError(f"{ds} is not a tracksuit dataset (no manifest.json); run `python -m tracksuit_train.build`")
@@ -78,6 +80,7 @@ def load_split(dataset: str | Path, kind: str, val_fraction: float, val_seed: in
         offsets = np.load(ds / "body_clip_offsets.npy")
         roots = np.load(ds / "body_root_targets.npy", mmap_mode=mode) if (ds / "body_root_targets.npy").exists() else None
         exact = exact_windows(ds, manifest, len(clip))
+        body = load_measurements(ds, len(clip)) if measurements else None
     elif kind == "hand":
         inputs = np.load(ds / "hand_inputs.npy", mmap_mode=mode)
         targets = np.load(ds / "hand_targets.npy", mmap_mode=mode)
@@ -87,6 +90,7 @@ def load_split(dataset: str | Path, kind: str, val_fraction: float, val_seed: in
         offsets = None
         roots = None
         exact = None
+        body = None
     else:
         raise ValueError(f"unknown kind {kind!r}")
     if len(inputs) != len(targets) or len(inputs) != len(clip):
@@ -105,6 +109,9 @@ def load_split(dataset: str | Path, kind: str, val_fraction: float, val_seed: in
             raise ValueError(f"{ds}: body_root_targets.npy disagrees in length")
         stats["root_mean"] = np.load(ds / "body_root_target_mean.npy")
         stats["root_std"] = np.load(ds / "body_root_target_std.npy")
+    if body is not None:
+        stats["measurement_mean"] = np.load(ds / "body_measurement_mean.npy")
+        stats["measurement_std"] = np.load(ds / "body_measurement_std.npy")
     return Split(
         inputs=inputs,
         targets=targets,
@@ -117,7 +124,19 @@ def load_split(dataset: str | Path, kind: str, val_fraction: float, val_seed: in
         clip_offsets=offsets,
         roots=roots,
         exact=exact,
+        measurements=body,
     )
+
+
+def load_measurements(ds: Path, count: int) -> np.ndarray:
+    """``body_measurements.npy`` ``[N, 10]``, checked against the window count."""
+    path = ds / "body_measurements.npy"
+    if not path.exists():
+        raise FileNotFoundError(f"{ds} has no body_measurements.npy (dataset format 3): rebuild it with the current `tracksuit dataset`")
+    body = np.load(path)
+    if len(body) != count:
+        raise ValueError(f"{ds}: body_measurements.npy disagrees in length")
+    return body
 
 
 def exact_windows(ds: Path, manifest: dict, count: int) -> np.ndarray | None:

@@ -30,6 +30,11 @@ per frame the pelvis joint's rotation as 6D in the frame's root frame and its po
 pelvis tracker's, docs/dataset.md), returned as a second output ``root_pose [B, 10, 9]``; the
 pose output and its layout are unchanged.
 
+With ``body_measurements`` (a *body-aware* model) the input row is the 900 window features followed
+by the 10 body measurements of docs/dataset.md (the rest positions of the head, wrists and ankles
+relative to the pelvis joint, normalised by their own statistics like every other input), so
+``x`` is a 910-vector and every layer that sees the input sees the body too.
+
 That is 7,404,748 parameters (~29.6 MB in fp32), which matches the ~7.5 M / ~30 MB of the
 project notes; the other reading (4 hidden layers *plus* an output layer) would give ~9.8 M.
 ELU follows every hidden layer; the latent and the output are linear (the paper puts ELU "in the
@@ -60,8 +65,9 @@ def _as_buffer(values, size: int, repeat: int = 1) -> torch.Tensor:
 
 
 class BodyAutoencoder(nn.Module):
-    """Window autoencoder: raw tracker features ``[B, 900]`` -> raw 6D body pose ``[B, 10, 120]``
-    (and, with ``root_output``, the raw root ``[B, 10, 9]`` as a second output)."""
+    """Window autoencoder: raw tracker features ``[B, 900]`` (``[B, 910]`` with the body
+    measurements) -> raw 6D body pose ``[B, 10, 120]`` (and, with ``root_output``, the raw root
+    ``[B, 10, 9]`` as a second output)."""
 
     def __init__(
         self,
@@ -82,12 +88,16 @@ class BodyAutoencoder(nn.Module):
         root_features: int = 9,
         root_mean=None,
         root_std=None,
+        measurements: int = 0,
+        measurement_mean=None,
+        measurement_std=None,
     ):
         super().__init__()
         if encoder_layers < 2 or decoder_layers < 2:
             raise ValueError("encoder and decoder need at least 2 layers")
         self.window = window
-        self.in_size = window * frame_features
+        self.measurements = int(measurements)
+        self.in_size = window * frame_features + self.measurements
         self.out_frames = window
         self.pose_features = pose_features
         self.out_size = window * pose_features
@@ -107,8 +117,14 @@ class BodyAutoencoder(nn.Module):
         self.act = nn.ELU()
         self.drop = nn.Dropout(dropout) if dropout > 0 else nn.Identity()
         ones_in, ones_out = np.ones(frame_features), np.ones(pose_features)
-        self.register_buffer("input_mean", _as_buffer(input_mean if input_mean is not None else 0 * ones_in, frame_features, window))
-        self.register_buffer("input_std", _as_buffer(input_std if input_std is not None else ones_in, frame_features, window))
+        mean = _as_buffer(input_mean if input_mean is not None else 0 * ones_in, frame_features, window)
+        std = _as_buffer(input_std if input_std is not None else ones_in, frame_features, window)
+        if self.measurements:
+            ones_m = np.ones(self.measurements)
+            mean = torch.cat([mean, _as_buffer(measurement_mean if measurement_mean is not None else 0 * ones_m, self.measurements)])
+            std = torch.cat([std, _as_buffer(measurement_std if measurement_std is not None else ones_m, self.measurements)])
+        self.register_buffer("input_mean", mean)
+        self.register_buffer("input_std", std)
         self.register_buffer("target_mean", _as_buffer(target_mean if target_mean is not None else 0 * ones_out, pose_features, window))
         self.register_buffer("target_std", _as_buffer(target_std if target_std is not None else ones_out, pose_features, window))
         if self.root_output:
@@ -137,7 +153,7 @@ class BodyAutoencoder(nn.Module):
         return (r_raw.reshape(r_raw.shape[0], -1) - self.root_mean) / self.root_std
 
     def forward_both(self, x_raw: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
-        """Raw ``[B, 900]`` -> normalised ``([B, 1200] pose, [B, 90] root or None)``."""
+        """Raw ``[B, in_size]`` -> normalised ``([B, 1200] pose, [B, 90] root or None)``."""
         x = (x_raw.reshape(x_raw.shape[0], -1) - self.input_mean) / self.input_std
         y = self.decode(self.encode(x))
         if not self.root_output:
@@ -221,6 +237,8 @@ def build_model(cfg: dict, stats: dict | None = None) -> nn.Module:
             target_mean=stats.get("target_mean"), target_std=stats.get("target_std"),
             root_output=m.get("root_output", False), root_features=m.get("root_features", 9),
             root_mean=stats.get("root_mean"), root_std=stats.get("root_std"),
+            measurements=10 if m.get("body_measurements", False) else 0,
+            measurement_mean=stats.get("measurement_mean"), measurement_std=stats.get("measurement_std"),
         )
     if cfg["kind"] == "hand":
         return HandNet(

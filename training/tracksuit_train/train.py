@@ -50,6 +50,8 @@ def _batch(split: Split, idx: np.ndarray) -> tuple[torch.Tensor, torch.Tensor, t
     """Inputs, pose targets, root targets (None when the dataset has none) and clip indices."""
     idx = np.sort(idx)
     x = as_tensor(split.inputs[idx])
+    if split.measurements is not None:
+        x = torch.cat([x.reshape(len(idx), -1), as_tensor(split.measurements[idx])], dim=1)
     y = as_tensor(split.targets[idx])
     r = as_tensor(split.roots[idx]) if split.roots is not None else None
     c = torch.from_numpy(split.clip[idx].astype(np.int64))
@@ -267,7 +269,10 @@ def train(cfg: dict, quiet: bool = False) -> dict:
     data = cfg["data"]
     t = cfg["train"]
     started = time.time()
-    split = load_split(data["dataset"], cfg["kind"], data["val_fraction"], data["val_seed"], mmap=bool(data["mmap"]))
+    split = load_split(
+        data["dataset"], cfg["kind"], data["val_fraction"], data["val_seed"], mmap=bool(data["mmap"]),
+        measurements=bool(cfg["model"].get("body_measurements", False)),
+    )
     load_secs = time.time() - started
     model = build_model(cfg, split.stats)
     init = warm_start(model, t["init_from"]) if t.get("init_from") else None
@@ -428,7 +433,10 @@ def score_extra(cfg: dict, checkpoint: str | Path, datasets: list[str] | None = 
             print(f"extra_val: {ds} is not built, not scored", file=sys.stderr)
             results[ds] = {"skipped": "not built"}
             continue
-        split = load_split(ds, cfg["kind"], data["val_fraction"], data["val_seed"], mmap=True)
+        split = load_split(
+            ds, cfg["kind"], data["val_fraction"], data["val_seed"], mmap=True,
+            measurements=bool(cfg["model"].get("body_measurements", False)),
+        )
         fk_cfg = dict(cfg, train=dict(cfg["train"], fk_weight=1.0)) if cfg["kind"] == "body" else cfg
         loss_fn = LossFn(fk_cfg, model, split, ds)
         idx = _val_subset(split.val_idx, int(cfg["train"]["max_val_samples"]), int(cfg["seed"]))

@@ -4,7 +4,7 @@ use glam::Vec3;
 use rand::rngs::StdRng;
 use rand::SeedableRng;
 
-use tracksuit_features::{frame_features, PoseEncoding, RootPose, FRAME_FEATURES, ROOT_POSE_LEN};
+use tracksuit_features::{frame_features, BodyMeasurements, PoseEncoding, RootPose, FRAME_FEATURES, ROOT_POSE_LEN};
 use tracksuit_mocap::virtual_trackers::{tracker_frames, VirtualTrackerOptions};
 use tracksuit_mocap::Clip;
 use tracksuit_trackers::{TrackerOffset, TrackerPose, TrackerRole};
@@ -25,6 +25,8 @@ pub struct BodyClipArrays {
     /// The clip's own skeleton offsets (joint order of the character; not those of a copy resized
     /// by [`BodyProportions`](crate::BodyProportions)), metres.
     pub offsets: Vec<Vec3>,
+    /// The body the trackers were worn on (this copy's skeleton, resized or not).
+    pub measurements: BodyMeasurements,
 }
 
 fn clip_rng(seed: u64, clip: usize, copy: usize) -> StdRng {
@@ -44,6 +46,8 @@ pub fn body_clip_arrays(clip: &Clip, clip_id: usize, copy: usize, options: &Data
     let vt = VirtualTrackerOptions { offsets, noise };
     let trackers = tracker_frames(clip, options.fps, &vt, &mut rng)
         .map_err(|joint| DatasetError::Options(format!("the clip skeleton lacks the tracked joint {joint}")))?;
+    let measurements = BodyMeasurements::of_skeleton(&clip.skeleton)
+        .map_err(|joint| DatasetError::Options(format!("the clip skeleton lacks the tracked joint {joint}")))?;
     let encoding = PoseEncoding::body(&clip.skeleton).map_err(|j| DatasetError::Options(format!("no body joint {j}")))?;
     let poses: Vec<[TrackerPose; TrackerRole::COUNT]> = trackers
         .iter()
@@ -60,7 +64,7 @@ pub fn body_clip_arrays(clip: &Clip, clip_id: usize, copy: usize, options: &Data
         encoding.encode(&clip.poses[k], &mut targets[(k - 1) * encoding.len()..k * encoding.len()]);
         roots.extend_from_slice(&true_root(&clip.poses[k]).encode(&poses[k][pelvis]));
     }
-    Ok(BodyClipArrays { frames, features, targets, roots, offsets: source.skeleton.offsets_in_parent().to_vec() })
+    Ok(BodyClipArrays { frames, features, targets, roots, offsets: source.skeleton.offsets_in_parent().to_vec(), measurements })
 }
 
 /// The pose's root joint (the pelvis, joint 0) in the world.

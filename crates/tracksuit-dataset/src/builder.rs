@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use tracksuit_features::{FRAME_FEATURES, ROOT_POSE_LEN, WINDOW_FRAMES};
+use tracksuit_features::{BODY_MEASUREMENTS, FRAME_FEATURES, ROOT_POSE_LEN, WINDOW_FRAMES};
 use tracksuit_mocap::{bvh_files, load_clip};
 
 use crate::body::{body_clip_arrays, BodyClipArrays};
@@ -167,9 +167,11 @@ fn write_body(out: &Path, clips: &[(ClipRecord, Vec<BodyClipArrays>)], options: 
     let mut clip_of = NpyWriter::create(&out.join("body_window_clip.npy"), NpyType::I32, &[count])?;
     let mut start_of = NpyWriter::create(&out.join("body_window_start.npy"), NpyType::I32, &[count])?;
     let mut copy_of = NpyWriter::create(&out.join("body_window_copy.npy"), NpyType::I32, &[count])?;
+    let mut measurements = NpyWriter::create(&out.join("body_measurements.npy"), NpyType::F32, &[count, BODY_MEASUREMENTS])?;
     let mut input_stats = ColumnStats::new(FRAME_FEATURES);
     let mut target_stats = ColumnStats::new(BODY_TARGET);
     let mut root_stats = ColumnStats::new(ROOT_POSE_LEN);
+    let mut measurement_stats = ColumnStats::new(BODY_MEASUREMENTS);
     for (clip_id, (_, copies)) in clips.iter().enumerate() {
         for (copy, arrays) in copies.iter().enumerate() {
             input_stats.add_rows(&arrays.features);
@@ -182,15 +184,18 @@ fn write_body(out: &Path, clips: &[(ClipRecord, Vec<BodyClipArrays>)], options: 
                 clip_of.write_i32(&[clip_id as i32])?;
                 start_of.write_i32(&[start as i32])?;
                 copy_of.write_i32(&[copy as i32])?;
+                measurements.write_f32(arrays.measurements.values())?;
+                measurement_stats.add_rows(arrays.measurements.values());
             }
         }
     }
-    for w in [inputs, targets, roots, clip_of, start_of, copy_of] {
+    for w in [inputs, targets, roots, clip_of, start_of, copy_of, measurements] {
         w.finish()?;
     }
     write_stats(out, "body_input", &input_stats)?;
     write_stats(out, "body_target", &target_stats)?;
     write_stats(out, "body_root_target", &root_stats)?;
+    write_stats(out, "body_measurement", &measurement_stats)?;
     let joints = tracksuit_math::character::JOINT_COUNT;
     let offsets: Vec<f32> = clips.iter().flat_map(|(_, c)| c[0].offsets.iter().flat_map(|v| v.to_array())).collect();
     write_f32_array(&out.join("body_clip_offsets.npy"), &[clips.len(), joints, 3], &offsets)?;

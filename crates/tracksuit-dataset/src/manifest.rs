@@ -12,7 +12,7 @@ use tracksuit_trackers::TrackerRole;
 use crate::{DatasetError, DatasetOptions, DatasetSummary};
 
 /// Format version of the dataset folder; bump on any change of meaning.
-pub const DATASET_VERSION: u32 = 2;
+pub const DATASET_VERSION: u32 = 3;
 
 /// One clip used.
 #[derive(Debug, Clone)]

@@ -1,6 +1,6 @@
 //! [`Engine`]: tracker samples in, a posed character out, one frame per model frame.
 
-use tracksuit_features::{frame_features, FeatureWindow, PoseEncoding, RootPose, WINDOW_FEATURES, WINDOW_FRAMES};
+use tracksuit_features::{frame_features, BodyMeasurements, FeatureWindow, PoseEncoding, RootPose, WINDOW_FEATURES, WINDOW_FRAMES};
 use tracksuit_infer::{BodyModel, HandModel, BODY_OUTPUT_SIZE, BODY_POSE_6D, BODY_ROOT_OUTPUT_SIZE, BODY_ROOT_POSE, HAND_OUTPUT_SIZE};
 use tracksuit_math::character::tracked_rest_positions;
 use tracksuit_math::{forward_kinematics, Pose, Skeleton};
@@ -88,9 +88,13 @@ impl Engine {
         Self::build(Solver::IkOnly(Box::new(ik)), base, calibration, config)
     }
 
-    fn build(solver: Solver, base: &Skeleton, calibration: Calibration, config: EngineConfig) -> Result<Self, EngineError> {
+    fn build(mut solver: Solver, base: &Skeleton, calibration: Calibration, config: EngineConfig) -> Result<Self, EngineError> {
         config.validate()?;
         let skeleton = calibration.skeleton(base);
+        if let Solver::Network(models) = &mut solver {
+            let measurements = BodyMeasurements::of_skeleton(&skeleton).map_err(EngineError::Skeleton)?;
+            models.body.set_body_measurements(measurements.values());
+        }
         let limbs = Limbs::of(&skeleton)?;
         let body = PoseEncoding::body(&skeleton).map_err(EngineError::Skeleton)?;
         let fingers = PoseEncoding::fingers(&skeleton).map_err(EngineError::Skeleton)?;

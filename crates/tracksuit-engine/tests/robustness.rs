@@ -7,7 +7,7 @@ mod common;
 
 use common::{engine, run, sample_log, stand_in};
 use glam::Vec3;
-use tracksuit_engine::{Engine, EngineConfig, EngineFrame, Models, TrackerStatus};
+use tracksuit_engine::{Calibration, Engine, EngineConfig, EngineFrame, Models, TrackerStatus};
 use tracksuit_infer::{BodyModel, ModelOptions, Runtime};
 use tracksuit_math::character;
 use tracksuit_trackers::{TrackerRole, TrackerSample};
@@ -135,4 +135,26 @@ fn the_root_comes_from_the_model_when_it_has_a_root_output() {
     // The rest of the pose is the same network output.
     let (a, b) = (&tracker_root[100].pose, &model_root[100].pose);
     assert!(a.rot_local[1..].iter().zip(&b.rot_local[1..]).all(|(x, y)| x.dot(*y).abs() > 1.0 - 1e-6));
+}
+
+#[test]
+fn a_body_aware_model_reads_the_calibrated_body() {
+    if Runtime::get().is_err() {
+        return;
+    }
+    // The stand-in copies its input to its output: at delay 3 the decoded frame holds the body
+    // measurements (input columns 900..910) in two joints' 6D slots, so a taller calibrated body
+    // must show in the pose.
+    let config = EngineConfig { delay: 3, foot_ik: false, wrist_ik: false, ..EngineConfig::default() };
+    let frames = |scale: f32| {
+        let body = BodyModel::load(&stand_in("body_aware_like.onnx"), &ModelOptions::default()).expect("stand-in loads");
+        let calibration = Calibration { scale, ..Calibration::default() };
+        let mut e = Engine::with_calibration(Models { body, hand: None }, &character::skeleton(), calibration, config.clone()).expect("engine starts");
+        run(&mut e, &sample_log(), |_, _| {})
+    };
+    let (short, tall) = (frames(1.0), frames(1.2));
+    assert_eq!(short.len(), tall.len());
+    assert!(!short.is_empty());
+    let differ = short.iter().zip(&tall).filter(|(a, b)| a.pose.rot_local.iter().zip(&b.pose.rot_local).any(|(x, y)| x.dot(*y).abs() < 1.0 - 1e-4)).count();
+    assert!(differ > short.len() / 2, "the pose changed with the body on {differ} of {} frames", short.len());
 }

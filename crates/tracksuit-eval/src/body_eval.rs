@@ -8,7 +8,7 @@ use rand::SeedableRng;
 use serde::Serialize;
 
 use tracksuit_engine::{limb_targets, EngineConfig, FootLock, Limbs};
-use tracksuit_features::{PoseEncoding, WINDOW_FRAMES};
+use tracksuit_features::{BodyMeasurements, PoseEncoding, WINDOW_FRAMES};
 use tracksuit_ik::IkOnly;
 use tracksuit_infer::BodyModel;
 use tracksuit_math::{character, forward_kinematics, JointTransform, Pose};
@@ -236,6 +236,8 @@ fn evaluate_clip(
     let scored = prepare(clip, trackers, first, last, options.fps)?;
     let n = last - first;
     data.add(&data_metrics(&scored), n);
+    let measurements = BodyMeasurements::of_skeleton(&clip.skeleton).map_err(|j| EvalError::Input(format!("no tracked joint {j}")))?;
+    model.set_body_measurements(measurements.values());
     let windows = model_windows(model, &scored.trackers, options.fps)?;
     let body = PoseEncoding::body(&clip.skeleton).map_err(|j| EvalError::Input(format!("no body joint {j}")))?;
     let limbs = Limbs::of(&clip.skeleton).map_err(|e| EvalError::Input(e.to_string()))?;

@@ -7,13 +7,17 @@
 //!   (every body joint but the root) and the hand model's (every finger joint).
 //! - [`RootPose`]: the root joint relative to the pelvis tracker, [`ROOT_POSE_LEN`] = 9
 //!   numbers a frame, the body model's optional second output.
+//! - [`BodyMeasurements`]: the body's size, [`BODY_MEASUREMENTS`] = 10 numbers, the extra input
+//!   of a body-aware body model.
 
 mod encoding;
 mod frame;
+mod measurements;
 mod root;
 mod window;
 
 pub use encoding::PoseEncoding;
 pub use frame::{frame_features, FEATURES_PER_TRACKER, FRAME_FEATURES};
+pub use measurements::{BodyMeasurements, BODY_MEASUREMENTS};
 pub use root::{RootPose, ROOT_POSE_LEN};
 pub use window::{FeatureWindow, WINDOW_FEATURES, WINDOW_FRAMES};

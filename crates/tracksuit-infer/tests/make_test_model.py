@@ -1,8 +1,8 @@
 """Writes tests/data/tiny.onnx (MatMul + Add + Elu, [batch, 4] -> [batch, 3], opset 17)
 and its fixtures tiny_input.npy / tiny_output.npy, computed here in numpy; also two
 weightless stand-ins with the body and hand model signatures (body_like.onnx,
-hand_like.onnx, and body_root_like.onnx with the body model's optional root output) for
-testing the typed wrappers.
+hand_like.onnx, body_root_like.onnx with the body model's optional root output, and
+body_aware_like.onnx with the body-aware model's 910-wide input) for testing the typed wrappers.
 
 Run from anywhere: `.venv/bin/python crates/tracksuit-infer/tests/make_test_model.py`.
 """
@@ -103,6 +103,38 @@ def make_body_root_like() -> onnx.ModelProto:
     return finish(graph)
 
 
+def make_body_aware_like() -> onnx.ModelProto:
+    """features[batch, 910] (window, then 10 body measurements) -> body_pose_6d[batch, 10, 120]:
+    concat(x, x[:, :290]) reshaped, and root_pose[batch, 10, 9]: the last 90 columns reshaped."""
+    consts = [
+        numpy_helper.from_array(np.array([0], np.int64), "starts"),
+        numpy_helper.from_array(np.array([290], np.int64), "ends"),
+        numpy_helper.from_array(np.array([820], np.int64), "root_starts"),
+        numpy_helper.from_array(np.array([910], np.int64), "root_ends"),
+        numpy_helper.from_array(np.array([1], np.int64), "axes"),
+        numpy_helper.from_array(np.array([-1, 10, 120], np.int64), "shape"),
+        numpy_helper.from_array(np.array([-1, 10, 9], np.int64), "root_shape"),
+    ]
+    nodes = [
+        helper.make_node("Slice", ["features", "starts", "ends", "axes"], ["head"]),
+        helper.make_node("Concat", ["features", "head"], ["wide"], axis=1),
+        helper.make_node("Reshape", ["wide", "shape"], ["body_pose_6d"]),
+        helper.make_node("Slice", ["features", "root_starts", "root_ends", "axes"], ["root_flat"]),
+        helper.make_node("Reshape", ["root_flat", "root_shape"], ["root_pose"]),
+    ]
+    graph = helper.make_graph(
+        nodes,
+        "body_aware_like",
+        inputs=[helper.make_tensor_value_info("features", TensorProto.FLOAT, ["batch", 910])],
+        outputs=[
+            helper.make_tensor_value_info("body_pose_6d", TensorProto.FLOAT, ["batch", 10, 120]),
+            helper.make_tensor_value_info("root_pose", TensorProto.FLOAT, ["batch", 10, 9]),
+        ],
+        initializer=consts,
+    )
+    return finish(graph)
+
+
 def make_hand_like() -> onnx.ModelProto:
     """body_pose_6d_context[batch, 360] -> finger_pose_6d[batch, 180]: the first 180 columns."""
     consts = [
@@ -144,6 +176,7 @@ def main() -> None:
     onnx.save(make_body_like(), OUT_DIR / "body_like.onnx")
     onnx.save(make_hand_like(), OUT_DIR / "hand_like.onnx")
     onnx.save(make_body_root_like(), OUT_DIR / "body_root_like.onnx")
+    onnx.save(make_body_aware_like(), OUT_DIR / "body_aware_like.onnx")
     print(f"wrote {OUT_DIR}/tiny.onnx, input {x.shape}, output {y.shape}")
 
 
