@@ -59,6 +59,23 @@ def test_body_root_output_is_a_second_output_and_leaves_the_pose_alone():
     assert count_parameters(m) == PAPER_BODY_PARAMS + 812 * 90 + 90
 
 
+def test_body_aware_model_reads_the_measurements_after_the_window():
+    mean, std = np.linspace(0.1, 1.0, 10), np.linspace(0.5, 2.0, 10)
+    m = BodyAutoencoder(measurements=10, measurement_mean=mean, measurement_std=std).eval()
+    assert m.in_size == 910
+    assert [l.in_features for l in m.encoder] == [910, 1934, 1934, 1934]
+    np.testing.assert_allclose(m.input_mean[900:].numpy(), mean, rtol=1e-6)
+    np.testing.assert_allclose(m.input_std[900:].numpy(), std, rtol=1e-6)
+    x = torch.randn(2, 910)
+    other = x.clone()
+    other[:, 900:] += 0.1
+    assert not torch.allclose(m(x), m(other)), "the body measurements reach the output"
+    with pytest.raises(RuntimeError):
+        m(torch.randn(2, 900))
+    cfg = load_config(CONFIGS / "body_aware.toml")
+    assert build_model(cfg).in_size == 910
+
+
 def test_warm_start_copies_weights_and_grows_the_output_layer(tmp_path):
     from tracksuit_train.train import warm_start
 

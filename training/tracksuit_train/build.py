@@ -2,8 +2,10 @@
 
     python -m tracksuit_train.build --config configs/body_noisy.toml [--out DIR]
 
-The binary is ``$TRACKSUIT_BIN``, else ``target/release/tracksuit`` of the repository, else it is
-built with ``cargo build --release -p tracksuit-cli``.
+The binary is ``$TRACKSUIT_BIN``, else ``target/release/tracksuit`` of the repository (or of
+``$CARGO_TARGET_DIR``), brought up to date with ``cargo build --release -p tracksuit-cli`` first
+(seconds when nothing changed) so a binary older than the sources is never used; without cargo,
+the binary found there as it is.
 """
 
 from __future__ import annotations
@@ -25,7 +27,8 @@ class BinaryUnavailable(RuntimeError):
 
 
 def tracksuit_binary(build: bool = True) -> Path:
-    """Path of the tracksuit CLI, building it with cargo when it is missing."""
+    """Path of the tracksuit CLI: ``$TRACKSUIT_BIN``, else the release binary, built or brought up
+    to date with cargo when ``build`` and cargo is installed."""
     env = os.environ.get("TRACKSUIT_BIN")
     if env:
         if not Path(env).is_file():
@@ -33,12 +36,12 @@ def tracksuit_binary(build: bool = True) -> Path:
         return Path(env)
     target = Path(os.environ.get("CARGO_TARGET_DIR", REPO_DIR / "target"))
     default = target / "release" / "tracksuit"
-    if default.is_file():
-        return default
     cargo = shutil.which("cargo")
     if not build or cargo is None:
+        if default.is_file():
+            return default
         raise BinaryUnavailable(f"no tracksuit binary at {default}, TRACKSUIT_BIN unset, and cargo is not available")
-    print(f"building {default} with cargo (this takes a few minutes)", file=sys.stderr)
+    print(f"cargo build --release -p tracksuit-cli ({default}; minutes the first time)", file=sys.stderr)
     subprocess.run([cargo, "build", "--release", "-p", "tracksuit-cli"], cwd=REPO_DIR, check=True)
     if not default.is_file():
         raise BinaryUnavailable(f"cargo build finished but {default} is missing")

@@ -6,6 +6,8 @@ The normalisation travels inside the graph:
 
 - body: ``features`` f32 ``[batch, 900]`` (10 frames x 90 raw tracker features, oldest first)
   -> ``body_pose_6d`` f32 ``[batch, 10, 120]`` (raw 6D local rotations of the 20 body joints)
+- body with ``model.body_measurements`` (body-aware): ``features`` f32 ``[batch, 910]``, the 900
+  window features followed by the 10 body measurements of docs/dataset.md
 - body with ``model.root_output``: a second output ``root_pose`` f32 ``[batch, 10, 9]`` (per frame
   the pelvis joint's rotation as 6D in the frame's root frame, then its position minus the pelvis
   tracker's in that frame, metres; docs/dataset.md)
@@ -49,6 +51,9 @@ LAYOUT = {
         "lin_vel_in_root 3 m/s, ang_vel_in_root 3 rad/s); docs/dataset.md",
         "output": "body_pose_6d f32 [batch, 10, 120]: per frame (oldest first) the 6D local rotations "
         "[m00, m10, m20, m01, m11, m21] of the 20 body_target_joints (not normalised)",
+        "measurements": "; then (body-aware, features f32 [batch, 910]) 10 body measurements: the T-pose positions (x, y; "
+        "metres) of the head, left_wrist, right_wrist, left_ankle and right_ankle joints relative to the pelvis joint "
+        "(tracksuit_features::BodyMeasurements)",
         "root_name": "root_pose",
         "root": "root_pose f32 [batch, 10, 9]: per frame (oldest first) the pelvis joint's world rotation as 6D in the "
         "frame's root frame (pelvis tracker on the floor, turned by its heading), then the pelvis joint's position minus "
@@ -86,7 +91,7 @@ def _metadata(cfg: dict, ckpt: dict) -> dict[str, str]:
         "tracksuit.training": json.dumps(
             dict(info, epoch=ckpt.get("epoch"), val_loss=ckpt.get("val_loss"), dataset=None), sort_keys=True
         ),
-        "tracksuit.input": layout["input"],
+        "tracksuit.input": layout["input"] + (layout["measurements"] if cfg["model"].get("body_measurements") and cfg["kind"] == "body" else ""),
         "tracksuit.output": layout["output"] + (f"; {layout['root']}" if cfg["model"].get("root_output") and cfg["kind"] == "body" else ""),
         "tracksuit.normalisation": "inside the graph: raw input in, raw 6D out",
         "tracksuit.window_frames": str(cfg["model"]["window"]),
