@@ -263,7 +263,7 @@ fn body_aware_model_appends_the_measurements_to_every_window() {
     let features: Vec<f32> = (0..2 * BODY_FEATURES).map(|i| i as f32).collect();
     let mut pose = vec![0.0; 2 * BODY_OUTPUT_SIZE];
     let mut root = vec![0.0; 2 * BODY_ROOT_OUTPUT_SIZE];
-    let error = body.run_with_root_into(&features, 2, &mut pose, &mut root).err().expect("no measurements yet");
+    let error = body.run_with_root_into(&features, 2, &mut pose, &mut root).expect_err("no measurements yet");
     assert!(error.to_string().contains("body measurements"), "{error}");
 
     let measurements: [f32; BODY_MEASUREMENTS] = std::array::from_fn(|k| -1.0 - k as f32);
