@@ -11,7 +11,8 @@ MODELS = REPO_DIR / "models"
 FIXTURES = MODELS / "fixtures"
 SHIPPED = [
     # file, fixture name, input name, input width, output name, output shape after batch
-    ("body.onnx", "body", "features", 900, "body_pose_6d", (10, 120)),
+    # (the shipped body model is body-aware: 900 window features, then 10 body measurements)
+    ("body.onnx", "body", "features", 910, "body_pose_6d", (10, 120)),
     ("body_paper.onnx", "body_paper", "features", 900, "body_pose_6d", (10, 120)),
     ("hand.onnx", "hand", "body_pose_6d_context", 360, "finger_pose_6d", (180,)),
     ("hand_paper.onnx", "hand_paper", "body_pose_6d_context", 360, "finger_pose_6d", (180,)),

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use tracksuit_engine::{Engine, EngineConfig, Limbs, Models};
+use tracksuit_features::BodyMeasurements;
 use tracksuit_infer::{BodyModel, HandModel, ModelOptions, Runtime};
 use tracksuit_math::{character, forward_kinematics, Pose};
 use tracksuit_trackers::{resample, ReadMode, TrackerFrame, TrackerLogReader, TrackerPose};
@@ -35,6 +36,9 @@ fn bench_stages(c: &mut Criterion) {
         eprintln!("skipping: models do not load");
         return;
     };
+    if let Ok(measurements) = BodyMeasurements::of_skeleton(&character::skeleton()) {
+        body.set_body_measurements(measurements.values());
+    }
     let window = vec![0.1f32; 900];
     let mut body_out = vec![0.0; 1200];
     c.bench_function("stage/body_model", |b| b.iter(|| body.run_into(black_box(&window), 1, &mut body_out)));

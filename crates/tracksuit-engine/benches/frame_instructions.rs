@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 
 use gungraun::{library_benchmark, library_benchmark_group, main, Callgrind, LibraryBenchmarkConfig};
 use tracksuit_engine::{Engine, EngineConfig, EngineFrame, Limbs, Models};
-use tracksuit_features::{frame_features, FeatureWindow, PoseEncoding, WINDOW_FEATURES, WINDOW_FRAMES};
+use tracksuit_features::{frame_features, BodyMeasurements, FeatureWindow, PoseEncoding, WINDOW_FEATURES, WINDOW_FRAMES};
 use tracksuit_infer::{BodyModel, HandModel, ModelOptions, BODY_OUTPUT_SIZE, BODY_POSE_6D, HAND_CONTEXT, HAND_OUTPUT_SIZE};
 use tracksuit_math::character::tracked_joint_indices;
 use tracksuit_math::{character, forward_kinematics, Pose, Skeleton};
@@ -97,9 +97,13 @@ fn walk_trackers(clip: &Clip) -> Vec<Trackers> {
     clip.poses.iter().map(|pose| trackers_at_joints(&forward_kinematics(&clip.skeleton, pose), &tracked)).collect()
 }
 
+/// The body model, told the character's body (a body-aware model reads it after every window).
 fn load_body(name: &str) -> BodyModel {
     let path = root().join("models").join(name);
-    BodyModel::load(&path, &ModelOptions::default()).unwrap_or_else(|e| fail(&format!("loading {}", path.display()), e))
+    let mut body = BodyModel::load(&path, &ModelOptions::default()).unwrap_or_else(|e| fail(&format!("loading {}", path.display()), e));
+    let measurements = BodyMeasurements::of_skeleton(&character::skeleton()).unwrap_or_else(|e| fail("body measurements", e));
+    body.set_body_measurements(measurements.values());
+    body
 }
 
 fn load_hand() -> HandModel {
