@@ -78,6 +78,8 @@ impl BodyModel {
 
     /// Runs `batch` windows of `BODY_FEATURES` values; returns `batch * BODY_OUTPUT_SIZE` values.
     pub fn run(&mut self, features: &[f32], batch: usize) -> Result<Vec<f32>, InferError> {
+        // Check the input before allocating an output sized from the caller's batch.
+        windows_check(features, batch)?;
         let mut out = vec![0.0; batch.saturating_mul(BODY_OUTPUT_SIZE)];
         self.run_into(features, batch, &mut out)?;
         Ok(out)
@@ -121,9 +123,7 @@ impl BodyModel {
             path: self.model.path().to_path_buf(),
             reason: "the model reads the body measurements, and none were given (BodyModel::set_body_measurements)".into(),
         })?;
-        if features.len() != batch.saturating_mul(BODY_FEATURES) {
-            return Err(InferError::ShapeMismatch { what: "input", expected: batch.saturating_mul(BODY_FEATURES), got: features.len() });
-        }
+        windows_check(features, batch)?;
         self.rows.clear();
         for window in features.chunks_exact(BODY_FEATURES) {
             self.rows.extend_from_slice(window);
@@ -140,5 +140,15 @@ impl BodyModel {
     /// The underlying model.
     pub fn model(&mut self) -> &mut OnnxModel {
         &mut self.model
+    }
+}
+
+/// `features` holds `batch` windows of [`BODY_FEATURES`] values.
+fn windows_check(features: &[f32], batch: usize) -> Result<(), InferError> {
+    let expected = batch.saturating_mul(BODY_FEATURES);
+    if features.len() == expected {
+        Ok(())
+    } else {
+        Err(InferError::ShapeMismatch { what: "input", expected, got: features.len() })
     }
 }
