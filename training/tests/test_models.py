@@ -12,7 +12,7 @@ from tracksuit_train.config import DEFAULTS, TRAINING_DIR, load_config
 from tracksuit_train.data import Split, choose_val_clips, choose_val_files
 from tracksuit_train.kinematics import BodyFK, rot6d_to_matrix
 from tracksuit_train.models import BodyAutoencoder, HandNet, build_model, count_parameters
-from tracksuit_train.train import epoch_order
+from tracksuit_train.train import epoch_order, root_metrics
 
 CONFIGS = TRAINING_DIR / "configs"
 
@@ -135,6 +135,26 @@ def test_fk_identity_pose_adds_offsets():
     offsets = torch.tensor([[[0, 1.0, 0], [0, 0.1, 0], [0, 0.2, 0], [0.1, -0.1, 0]]])
     pos = fk.positions(pose, offsets)
     torch.testing.assert_close(pos[0, 1], torch.tensor([[0, 0.1, 0], [0, 0.3, 0], [0.1, -0.1, 0]]))
+
+
+def test_root_metrics_read_the_pelvis_tracker_of_a_body_aware_input_too():
+    skeleton = {
+        "joints": ["pelvis", "spine", "head", "leg"],
+        "parents": [-1, 0, 1, 0],
+        "body_joints": ["pelvis", "spine", "head", "leg"],
+        "body_target_joints": ["spine", "head", "leg"],
+    }
+    fk = BodyFK(skeleton)
+    torch.manual_seed(0)
+    n, frames = 2, 10
+    pose = torch.tensor([1.0, 0, 0, 0, 1, 0]).repeat(n, frames, 3)
+    root = torch.cat([torch.tensor([1.0, 0, 0, 0, 1, 0]).repeat(n, frames, 1), torch.zeros(n, frames, 3)], dim=-1)
+    offsets = torch.tensor([[[0, 1.0, 0], [0, 0.1, 0], [0, 0.2, 0], [0.1, -0.1, 0]]]).repeat(n, 1, 1)
+    window = torch.randn(n, frames, 90)
+    plain = root_metrics(fk, window, pose, pose, root, root, offsets)
+    aware = root_metrics(fk, torch.cat([window.reshape(n, -1), torch.randn(n, 10)], dim=1), pose, pose, root, root, offsets)
+    for key, value in plain.items():
+        torch.testing.assert_close(aware[key], value, msg=key)
 
 
 def test_val_split_is_by_file_and_stable():

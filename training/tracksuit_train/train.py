@@ -83,6 +83,7 @@ def _draw(rng: np.random.Generator, pool: np.ndarray, n: int) -> np.ndarray:
 
 # The pelvis tracker's 6D rotation in its root frame: tracker 1 of 6, numbers 3..9 of its 15.
 PELVIS_ROT6D = slice(15 + 3, 15 + 9)
+FRAME_FEATURES = 90  # per window frame; a body-aware input has the body measurements after them
 
 
 def _geodesic_deg(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
@@ -103,7 +104,8 @@ def root_metrics(fk: BodyFK, x, y_raw, pose_raw, root_true, root_pred, off) -> d
 
     truth = place(local_true, root_true[..., :6], root_true[..., 6:])
     # the pelvis tracker as a root: its rotation, no offset
-    tracker_root = torch.cat([x.reshape(n, frames, -1)[..., PELVIS_ROT6D], torch.zeros(n, frames, 3)], dim=-1)
+    window = x.reshape(n, -1)[:, : frames * FRAME_FEATURES].reshape(n, frames, FRAME_FEATURES)
+    tracker_root = torch.cat([window[..., PELVIS_ROT6D], torch.zeros(n, frames, 3)], dim=-1)
     used = root_pred if root_pred is not None else tracker_root
 
     def mpjpe(root):
