@@ -12,12 +12,14 @@
 
 use tracksuit_math::character::tracked_rest_positions;
 use tracksuit_math::Skeleton;
+use tracksuit_trackers::TrackerRole;
 
 /// Numbers of [`BodyMeasurements`].
 pub const BODY_MEASUREMENTS: usize = 10;
 
-/// The tracker roles measured (head, wrists, ankles; the pelvis is the origin).
-const MEASURED_ROLES: [usize; 5] = [0, 2, 3, 4, 5];
+/// The tracker roles measured, in order (the pelvis is the origin).
+const MEASURED_ROLES: [TrackerRole; 5] =
+    [TrackerRole::Head, TrackerRole::LeftWrist, TrackerRole::RightWrist, TrackerRole::LeftAnkle, TrackerRole::RightAnkle];
 
 /// Rest positions (x, y) of the tracked joints but the pelvis, relative to the pelvis joint (metres).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -29,10 +31,10 @@ impl BodyMeasurements {
     /// The measurements of `skeleton`, or the tracked joint it lacks.
     pub fn of_skeleton(skeleton: &Skeleton) -> Result<Self, String> {
         let rest = tracked_rest_positions(skeleton)?;
-        let pelvis = rest[1];
+        let pelvis = rest[TrackerRole::Pelvis.index()];
         let mut values = [0.0; BODY_MEASUREMENTS];
         for (slot, role) in values.chunks_exact_mut(2).zip(MEASURED_ROLES) {
-            slot.copy_from_slice(&(rest[role] - pelvis).truncate().to_array());
+            slot.copy_from_slice(&(rest[role.index()] - pelvis).truncate().to_array());
         }
         Ok(Self { values })
     }
