@@ -73,44 +73,15 @@ def make_body_like() -> onnx.ModelProto:
     return finish(graph)
 
 
-def make_body_root_like() -> onnx.ModelProto:
-    """body_like plus the second output root_pose[batch, 10, 9]: the first 90 features reshaped."""
+def make_body_root_like(width: int = 900, root_start: int = 0, name: str = "body_root_like") -> onnx.ModelProto:
+    """features[batch, width] -> body_pose_6d[batch, 10, 120]: concat(x, x[:, :1200 - width])
+    reshaped, and root_pose[batch, 10, 9]: columns root_start..root_start + 90 reshaped. With the
+    defaults, body_like plus the root (the first 90 features)."""
     consts = [
         numpy_helper.from_array(np.array([0], np.int64), "starts"),
-        numpy_helper.from_array(np.array([300], np.int64), "ends"),
-        numpy_helper.from_array(np.array([90], np.int64), "root_ends"),
-        numpy_helper.from_array(np.array([1], np.int64), "axes"),
-        numpy_helper.from_array(np.array([-1, 10, 120], np.int64), "shape"),
-        numpy_helper.from_array(np.array([-1, 10, 9], np.int64), "root_shape"),
-    ]
-    nodes = [
-        helper.make_node("Slice", ["features", "starts", "ends", "axes"], ["head"]),
-        helper.make_node("Concat", ["features", "head"], ["wide"], axis=1),
-        helper.make_node("Reshape", ["wide", "shape"], ["body_pose_6d"]),
-        helper.make_node("Slice", ["features", "starts", "root_ends", "axes"], ["root_flat"]),
-        helper.make_node("Reshape", ["root_flat", "root_shape"], ["root_pose"]),
-    ]
-    graph = helper.make_graph(
-        nodes,
-        "body_root_like",
-        inputs=[helper.make_tensor_value_info("features", TensorProto.FLOAT, ["batch", 900])],
-        outputs=[
-            helper.make_tensor_value_info("body_pose_6d", TensorProto.FLOAT, ["batch", 10, 120]),
-            helper.make_tensor_value_info("root_pose", TensorProto.FLOAT, ["batch", 10, 9]),
-        ],
-        initializer=consts,
-    )
-    return finish(graph)
-
-
-def make_body_aware_like() -> onnx.ModelProto:
-    """features[batch, 910] (window, then 10 body measurements) -> body_pose_6d[batch, 10, 120]:
-    concat(x, x[:, :290]) reshaped, and root_pose[batch, 10, 9]: the last 90 columns reshaped."""
-    consts = [
-        numpy_helper.from_array(np.array([0], np.int64), "starts"),
-        numpy_helper.from_array(np.array([290], np.int64), "ends"),
-        numpy_helper.from_array(np.array([820], np.int64), "root_starts"),
-        numpy_helper.from_array(np.array([910], np.int64), "root_ends"),
+        numpy_helper.from_array(np.array([1200 - width], np.int64), "ends"),
+        numpy_helper.from_array(np.array([root_start], np.int64), "root_starts"),
+        numpy_helper.from_array(np.array([root_start + 90], np.int64), "root_ends"),
         numpy_helper.from_array(np.array([1], np.int64), "axes"),
         numpy_helper.from_array(np.array([-1, 10, 120], np.int64), "shape"),
         numpy_helper.from_array(np.array([-1, 10, 9], np.int64), "root_shape"),
@@ -124,8 +95,8 @@ def make_body_aware_like() -> onnx.ModelProto:
     ]
     graph = helper.make_graph(
         nodes,
-        "body_aware_like",
-        inputs=[helper.make_tensor_value_info("features", TensorProto.FLOAT, ["batch", 910])],
+        name,
+        inputs=[helper.make_tensor_value_info("features", TensorProto.FLOAT, ["batch", width])],
         outputs=[
             helper.make_tensor_value_info("body_pose_6d", TensorProto.FLOAT, ["batch", 10, 120]),
             helper.make_tensor_value_info("root_pose", TensorProto.FLOAT, ["batch", 10, 9]),
@@ -133,6 +104,12 @@ def make_body_aware_like() -> onnx.ModelProto:
         initializer=consts,
     )
     return finish(graph)
+
+
+def make_body_aware_like() -> onnx.ModelProto:
+    """features[batch, 910] (window, then 10 body measurements): the pose concat(x, x[:, :290]),
+    the root the last 90 columns (so both outputs carry the measurements)."""
+    return make_body_root_like(width=910, root_start=820, name="body_aware_like")
 
 
 def make_hand_like() -> onnx.ModelProto:
