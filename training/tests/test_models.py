@@ -123,33 +123,31 @@ def test_rot6d_identity_and_orthonormal():
     assert torch.allclose(torch.linalg.det(r), torch.ones(50), atol=1e-5)
 
 
+# pelvis -> spine -> head, pelvis -> leg
+TINY_SKELETON = {
+    "joints": ["pelvis", "spine", "head", "leg"],
+    "parents": [-1, 0, 1, 0],
+    "body_joints": ["pelvis", "spine", "head", "leg"],
+    "body_target_joints": ["spine", "head", "leg"],
+}
+TINY_OFFSETS = [[0, 1.0, 0], [0, 0.1, 0], [0, 0.2, 0], [0.1, -0.1, 0]]
+
+
 def test_fk_identity_pose_adds_offsets():
-    skeleton = {
-        "joints": ["pelvis", "spine", "head", "leg"],
-        "parents": [-1, 0, 1, 0],
-        "body_joints": ["pelvis", "spine", "head", "leg"],
-        "body_target_joints": ["spine", "head", "leg"],
-    }
-    fk = BodyFK(skeleton)
+    fk = BodyFK(TINY_SKELETON)
     pose = torch.tensor([1.0, 0, 0, 0, 1, 0]).repeat(1, 2, 3)  # [1, 2 frames, 18]
-    offsets = torch.tensor([[[0, 1.0, 0], [0, 0.1, 0], [0, 0.2, 0], [0.1, -0.1, 0]]])
+    offsets = torch.tensor([TINY_OFFSETS])
     pos = fk.positions(pose, offsets)
     torch.testing.assert_close(pos[0, 1], torch.tensor([[0, 0.1, 0], [0, 0.3, 0], [0.1, -0.1, 0]]))
 
 
 def test_root_metrics_read_the_pelvis_tracker_of_a_body_aware_input_too():
-    skeleton = {
-        "joints": ["pelvis", "spine", "head", "leg"],
-        "parents": [-1, 0, 1, 0],
-        "body_joints": ["pelvis", "spine", "head", "leg"],
-        "body_target_joints": ["spine", "head", "leg"],
-    }
-    fk = BodyFK(skeleton)
+    fk = BodyFK(TINY_SKELETON)
     torch.manual_seed(0)
     n, frames = 2, 10
     pose = torch.tensor([1.0, 0, 0, 0, 1, 0]).repeat(n, frames, 3)
     root = torch.cat([torch.tensor([1.0, 0, 0, 0, 1, 0]).repeat(n, frames, 1), torch.zeros(n, frames, 3)], dim=-1)
-    offsets = torch.tensor([[[0, 1.0, 0], [0, 0.1, 0], [0, 0.2, 0], [0.1, -0.1, 0]]]).repeat(n, 1, 1)
+    offsets = torch.tensor([TINY_OFFSETS]).repeat(n, 1, 1)
     window = torch.randn(n, frames, 90)
     plain = root_metrics(fk, window, pose, pose, root, root, offsets)
     aware = root_metrics(fk, torch.cat([window.reshape(n, -1), torch.randn(n, 10)], dim=1), pose, pose, root, root, offsets)
