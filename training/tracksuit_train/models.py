@@ -57,6 +57,10 @@ import torch
 from torch import nn
 
 
+# numbers of tracksuit_features::BodyMeasurements, after the window in a body-aware input
+BODY_MEASUREMENTS = 10
+
+
 def _as_buffer(values, size: int, repeat: int = 1) -> torch.Tensor:
     t = torch.as_tensor(np.asarray(values, dtype=np.float32)).reshape(-1)
     if t.numel() != size:
@@ -237,7 +241,7 @@ def build_model(cfg: dict, stats: dict | None = None) -> nn.Module:
             target_mean=stats.get("target_mean"), target_std=stats.get("target_std"),
             root_output=m.get("root_output", False), root_features=m.get("root_features", 9),
             root_mean=stats.get("root_mean"), root_std=stats.get("root_std"),
-            measurements=10 if m.get("body_measurements", False) else 0,
+            measurements=BODY_MEASUREMENTS if m.get("body_measurements", False) else 0,
             measurement_mean=stats.get("measurement_mean"), measurement_std=stats.get("measurement_std"),
         )
     if cfg["kind"] == "hand":
