@@ -1,4 +1,4 @@
-//! Files: [`npy`] arrays, and atomic writes: everything tracksuit writes goes to a temporary file in the target's
+//! Files: [`npy`] arrays, [`escape`] for quoting input in messages, and atomic writes: everything tracksuit writes goes to a temporary file in the target's
 //! folder, is flushed to disk, and is renamed over the target only when complete, so an
 //! interrupted run never leaves a half-written file (and an existing one stays intact).
 
@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use tempfile::NamedTempFile;
 
+pub mod escape;
 pub mod npy;
 
 /// Buffer size of [`AtomicFile`].
