@@ -1,35 +1,108 @@
 #!/usr/bin/env python3
-"""Checks that every crate is listed in ARCHITECTURE.md and depends (dev-dependencies too) only on
-lower layers, and that the test-support crate is a dev-dependency only."""
+"""Checks the workspace's layering against ARCHITECTURE.md and every crate's Cargo.toml:
+
+- every crate is listed, and its tracksuit dependencies (dev-dependencies too) are in lower layers;
+- the test-support crate (tracksuit-testkit) is a dev-dependency only, depends only on layer-0
+  crates, and so may be a dev-dependency of any crate above layer 0;
+- the outside crates that carry a concern stay in the crate of that concern: ONNX Runtime only in
+  the inference crate, the GUI stack only in the viewer, OSC and HID only in live I/O;
+- the crates table lists the crates in layer order."""
 import pathlib
 import re
 import sys
 import tomllib
 
-root = pathlib.Path(__file__).resolve().parent.parent
-layers = {}
-for line in (root / "ARCHITECTURE.md").read_text().splitlines():
-    m = re.match(r"\|\s*`(tracksuit-[a-z-]+)`\s*\|\s*(\d+)\s*\|", line)
-    if m:
-        layers[m.group(1)] = int(m.group(2))
+TESTKIT = "tracksuit-testkit"
+# outside crate -> the only crate that may depend on it (any kind of dependency)
+CONFINED = {
+    "ort": "tracksuit-infer",
+    "egui": "tracksuit-viewer",
+    "eframe": "tracksuit-viewer",
+    "egui-wgpu": "tracksuit-viewer",
+    "egui_plot": "tracksuit-viewer",
+    "egui_kittest": "tracksuit-viewer",
+    "wgpu": "tracksuit-viewer",
+    "winit": "tracksuit-viewer",
+    "rosc": "tracksuit-live",
+    "hidapi": "tracksuit-live",
+}
+DEP_TABLES = ("dependencies", "dev-dependencies", "build-dependencies")
 
-problems = []
-for manifest in sorted(root.glob("crates/*/Cargo.toml")):
-    package = tomllib.loads(manifest.read_text())
-    name = package["package"]["name"]
-    if name not in layers:
-        problems.append(f"{name} is not listed in ARCHITECTURE.md")
-        continue
-    if "tracksuit-testkit" in package.get("dependencies", {}):
-        problems.append(f"{name} depends on tracksuit-testkit: test support is a dev-dependency only")
-    for dep in [*package.get("dependencies", {}), *package.get("dev-dependencies", {})]:
-        if dep.startswith("tracksuit-"):
-            if dep not in layers:
-                problems.append(f"{name} depends on unlisted {dep}")
-            elif layers[dep] >= layers[name]:
-                problems.append(f"{name} (layer {layers[name]}) depends on {dep} (layer {layers[dep]}): not a lower layer")
+ROOT = pathlib.Path(__file__).resolve().parent.parent
 
-if problems:
-    print("architecture check failed:\n  " + "\n  ".join(problems))
-    sys.exit(1)
-print(f"architecture check: {len(layers)} crates, dependencies point down")
+
+def read_layers(root: pathlib.Path) -> list[tuple[str, int]]:
+    """The (crate, layer) rows of ARCHITECTURE.md's crates table, in the order written."""
+    rows = []
+    for line in (root / "ARCHITECTURE.md").read_text().splitlines():
+        m = re.match(r"\|\s*`(tracksuit-[a-z-]+)`\s*\|\s*(\d+)\s*\|", line)
+        if m:
+            rows.append((m.group(1), int(m.group(2))))
+    return rows
+
+
+def all_deps(package: dict) -> dict[str, str]:
+    """Every dependency name (target-specific tables included) -> the table it is in."""
+    found = {}
+    tables = [package] + list(package.get("target", {}).values())
+    for table in tables:
+        for kind in DEP_TABLES:
+            for dep in table.get(kind, {}):
+                found.setdefault(dep, kind)
+    return found
+
+
+def check_crate(name: str, package: dict, layers: dict[str, int]) -> list[str]:
+    problems = []
+    deps = all_deps(package)
+    for dep, kind in deps.items():
+        owner = CONFINED.get(dep)
+        if owner is not None and owner != name:
+            problems.append(f"{name} depends on {dep}: only {owner} may")
+        if not dep.startswith("tracksuit-"):
+            continue
+        if dep not in layers:
+            problems.append(f"{name} depends on unlisted {dep}")
+        elif dep == TESTKIT:
+            if kind != "dev-dependencies":
+                problems.append(f"{name} depends on {TESTKIT}: test support is a dev-dependency only")
+            elif layers[name] == 0:
+                problems.append(f"{name} (layer 0) dev-depends on {TESTKIT}, which sits on layer 0")
+        elif layers[dep] >= layers[name]:
+            problems.append(f"{name} (layer {layers[name]}) depends on {dep} (layer {layers[dep]}): not a lower layer")
+    if name == TESTKIT:
+        for dep in deps:
+            if dep.startswith("tracksuit-") and layers.get(dep, 0) != 0:
+                problems.append(f"{TESTKIT} depends on {dep}: test support may use layer-0 crates only")
+    return problems
+
+
+def check(root: pathlib.Path) -> list[str]:
+    """Every problem found in the workspace at ``root``."""
+    rows = read_layers(root)
+    layers = dict(rows)
+    problems = []
+    order = [layer for _, layer in rows]
+    if order != sorted(order):
+        problems.append("ARCHITECTURE.md lists the crates out of layer order")
+    for manifest in sorted(root.glob("crates/*/Cargo.toml")):
+        package = tomllib.loads(manifest.read_text())
+        name = package["package"]["name"]
+        if name not in layers:
+            problems.append(f"{name} is not listed in ARCHITECTURE.md")
+            continue
+        problems += check_crate(name, package, layers)
+    return problems
+
+
+def main() -> int:
+    problems = check(ROOT)
+    if problems:
+        print("architecture check failed:\n  " + "\n  ".join(problems))
+        return 1
+    print(f"architecture check: {len(read_layers(ROOT))} crates, dependencies point down, outside crates where they belong")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
