@@ -31,10 +31,12 @@ def tracksuit_binary(build: bool = True) -> Path:
     to date with cargo when ``build`` and cargo is installed."""
     env = os.environ.get("TRACKSUIT_BIN")
     if env:
-        if not Path(env).is_file():
-            raise BinaryUnavailable(f"TRACKSUIT_BIN={env} does not exist")
-        return Path(env)
-    target = Path(os.environ.get("CARGO_TARGET_DIR", REPO_DIR / "target"))
+        binary = Path(env).absolute()  # a relative path is taken from the current folder
+        if not binary.is_file():
+            raise BinaryUnavailable(f"TRACKSUIT_BIN={env} does not exist (looked for {binary})")
+        return binary
+    # cargo runs in REPO_DIR below, and resolves a relative CARGO_TARGET_DIR from there
+    target = REPO_DIR / os.environ.get("CARGO_TARGET_DIR", "target")
     default = target / "release" / "tracksuit"
     cargo = shutil.which("cargo")
     if not build or cargo is None:
