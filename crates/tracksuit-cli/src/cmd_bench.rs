@@ -10,13 +10,15 @@ use tracksuit_engine::{Engine, EngineConfig, Models, StageTimes};
 use tracksuit_infer::{BodyModel, HandModel, ModelOptions};
 use tracksuit_math::character;
 use tracksuit_trackers::{resample, ReadMode, TrackerLogReader, TrackerSample};
+use crate::arg_bounds::{self, capped_threads};
 use crate::model_path::resolve;
+use crate::output::shown;
 
 /// Arguments of `tracksuit bench`.
 #[derive(clap::Args)]
 pub struct Args {
     /// Frames to time (the tracker log is looped, shifted in time).
-    #[arg(long, default_value_t = 3000)]
+    #[arg(long, default_value_t = 3000, value_parser = arg_bounds::bench_frames)]
     frames: usize,
     /// Body model (the default is the int8 fast path of models/body.onnx).
     #[arg(long, default_value = "models/body_int8.onnx")]
@@ -27,8 +29,8 @@ pub struct Args {
     /// Tracker log to replay.
     #[arg(long, default_value = "assets/samples/procedural_walk_trackers.csv")]
     log: PathBuf,
-    /// ONNX Runtime intra-op threads.
-    #[arg(long, default_value_t = 1)]
+    /// ONNX Runtime intra-op threads (capped at twice the cores).
+    #[arg(long, default_value_t = 1, value_parser = arg_bounds::thread_count)]
     threads: usize,
     /// Leave the hands where the network put them (no wrist IK).
     #[arg(long)]
@@ -43,14 +45,14 @@ fn percentiles(mut values: Vec<f32>) -> serde_json::Value {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<ExitCode> {
-    anyhow::ensure!(args.frames > 0, "--frames must be positive");
-    let options = ModelOptions { intra_threads: args.threads };
+    let threads = capped_threads("threads", args.threads);
+    let options = ModelOptions { intra_threads: threads };
     let models = Models { body: BodyModel::load(&resolve(&args.model), &options)?, hand: Some(HandModel::load(&resolve(&args.hand_model), &options)?) };
     let config = EngineConfig { wrist_ik: !args.no_wrist_ik, ..EngineConfig::default() };
     let mut engine = Engine::new(models, character::skeleton(), config)?;
     let samples: Vec<TrackerSample> = TrackerLogReader::open(&args.log, ReadMode::Strict)?.collect::<Result<_, _>>()?;
     let frames = resample(samples, 30.0)?;
-    anyhow::ensure!(!frames.is_empty(), "{} has no frames", args.log.display());
+    anyhow::ensure!(!frames.is_empty(), "{} has no frames", shown(&args.log));
     let span = frames.last().map_or(0.0, |f| f.time_secs) + 1.0 / 30.0;
     let mut times: Vec<StageTimes> = Vec::with_capacity(args.frames);
     for k in 0..args.frames + 30 {
@@ -72,7 +74,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         },
         "frame": stage(|t| t.frame_us),
         "frames": times.len(),
-        "threads": args.threads,
+        "threads": threads,
         "model": args.model.display().to_string(),
     });
     println!("{}", serde_json::to_string_pretty(&report)?);

@@ -13,13 +13,16 @@ use rayon::prelude::*;
 use tracksuit_convert::{ConvertError, Converter};
 use tracksuit_engine::{Calibration, Engine, EngineConfig, Models};
 use tracksuit_export::OutputFormat;
+use tracksuit_fs::check_output_target;
 use tracksuit_infer::{BodyModel, HandModel, ModelOptions};
 use tracksuit_math::character;
 use tracksuit_trackers::ReadMode;
 
+use crate::arg_bounds::{self, capped_threads, cores};
 use crate::convert_summary::{Outcome, Skipped, Summary, Task};
-use crate::{error_message, interrupt};
 use crate::model_path::resolve;
+use crate::output::shown;
+use crate::{error_message, interrupt};
 
 /// Arguments of `tracksuit convert`.
 #[derive(clap::Args)]
@@ -32,10 +35,11 @@ pub struct Args {
     output: PathBuf,
     /// Output delay in frames, 1..=10. Offline, latency costs nothing: 5 sees four frames
     /// ahead and was the most accurate (models/README.md).
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 5, value_parser = arg_bounds::delay_frames)]
     delay: usize,
-    /// Output frame rate (the engine runs the models at 30 fps; other rates are interpolated).
-    #[arg(long, default_value_t = 30.0)]
+    /// Output frame rate, 1..=1000 (the engine runs the models at 30 fps; other rates are
+    /// interpolated).
+    #[arg(long, default_value_t = 30.0, value_parser = arg_bounds::fps)]
     fps: f64,
     /// Leave the limbs as the network put them (no foot or wrist IK).
     #[arg(long)]
@@ -58,11 +62,12 @@ pub struct Args {
     /// Skip malformed rows (reported) instead of failing the file at the first one.
     #[arg(long)]
     lenient: bool,
-    /// Files converted at once (default: one per core).
-    #[arg(long)]
+    /// Files converted at once (default: one per core; capped at twice the cores).
+    #[arg(long, value_parser = arg_bounds::thread_count)]
     jobs: Option<usize>,
-    /// ONNX Runtime threads per file (default: the cores left over by --jobs).
-    #[arg(long)]
+    /// ONNX Runtime threads per file (default: the cores left over by --jobs; capped at twice
+    /// the cores).
+    #[arg(long, value_parser = arg_bounds::thread_count)]
     threads: Option<usize>,
     /// Body model.
     #[arg(long, default_value = "models/body_int8.onnx")]
@@ -95,38 +100,48 @@ impl FormatArg {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<ExitCode> {
-    validate(&args)?;
+    anyhow::ensure!(args.input.exists(), "{} does not exist", shown(&args.input));
     interrupt::install();
     let (tasks, skipped) = plan(&args)?;
     let single = !args.input.is_dir();
     if single && let Some((task, _)) = skipped.first() {
-        bail!("{} exists; pass --force to replace it", task.output.display());
+        bail!("{} exists; pass --force to replace it", shown(&task.output));
     }
+    let workers = Workers::for_tasks(&args, tasks.len());
     let started = Instant::now();
-    let (outcomes, load_secs) = if tasks.is_empty() { (Vec::new(), 0.0) } else { convert_all(&args, &tasks)? };
+    let (outcomes, load_secs) = if tasks.is_empty() { (Vec::new(), 0.0) } else { convert_all(&args, &tasks, workers)? };
     let summary = Summary::of(&tasks, &outcomes, &skipped, started.elapsed().as_secs_f64(), load_secs);
-    summary.print(single);
+    summary.print(single, args.fps, args.delay);
     if args.stats {
-        println!("{}", serde_json::to_string(&summary.stats_json(jobs_for(&args, tasks.len()), threads_for(&args, tasks.len())))?);
+        println!("{}", serde_json::to_string(&summary.stats_json(workers.jobs, workers.threads))?);
     }
     Ok(summary.exit_code())
 }
 
-fn validate(args: &Args) -> Result<()> {
-    anyhow::ensure!((1..=10).contains(&args.delay), "--delay must be 1..=10, got {}", args.delay);
-    anyhow::ensure!(args.fps.is_finite() && args.fps > 0.0 && args.fps <= 1000.0, "--fps must be in (0, 1000], got {}", args.fps);
-    anyhow::ensure!(args.jobs != Some(0) && args.threads != Some(0), "--jobs and --threads must be at least 1");
-    anyhow::ensure!(args.input.exists(), "{} does not exist", args.input.display());
-    Ok(())
+/// Files converted at once, and ONNX Runtime threads for each.
+#[derive(Debug, Clone, Copy)]
+struct Workers {
+    jobs: usize,
+    threads: usize,
+}
+
+impl Workers {
+    /// From `--jobs` and `--threads` (capped, with a message) for `tasks` files.
+    fn for_tasks(args: &Args, tasks: usize) -> Self {
+        let jobs = args.jobs.map_or_else(cores, |n| capped_threads("jobs", n)).min(tasks).max(1);
+        let threads = args.threads.map_or_else(|| (cores() / jobs).max(1), |n| capped_threads("threads", n));
+        Self { jobs, threads }
+    }
 }
 
 /// The tasks to run and those skipped because their output exists (with the reason).
 fn plan(args: &Args) -> Result<(Vec<Task>, Vec<Skipped>)> {
     let pairs = if args.input.is_dir() {
         let format = args.format.format();
-        anyhow::ensure!(!args.output.is_file(), "{} is a file; a folder of logs needs an output folder", args.output.display());
+        let output_is_folder = args.output.is_dir() || std::fs::symlink_metadata(&args.output).is_err();
+        anyhow::ensure!(output_is_folder, "{} is not a folder; a folder of logs needs an output folder", shown(&args.output));
         let logs = log_files(&args.input)?;
-        anyhow::ensure!(!logs.is_empty(), "no tracker logs (*.csv) in {} or below", args.input.display());
+        anyhow::ensure!(!logs.is_empty(), "no tracker logs (*.csv) in {} or below", shown(&args.input));
         logs.into_iter()
             .map(|input| {
                 let relative = input.strip_prefix(&args.input).unwrap_or(&input).with_extension(format.extension());
@@ -139,15 +154,23 @@ fn plan(args: &Args) -> Result<(Vec<Task>, Vec<Skipped>)> {
         vec![(args.input.clone(), args.output.join(name), format)]
     } else {
         let format = OutputFormat::from_path(&args.output)
-            .with_context(|| format!("{}: the output must end in .glb, .gltf or .bvh", args.output.display()))?;
+            .with_context(|| format!("{}: the output must end in .glb, .gltf or .bvh", shown(&args.output)))?;
         vec![(args.input.clone(), args.output.clone(), format)]
     };
+    let single = !args.input.is_dir();
     let mut tasks = Vec::new();
     let mut skipped = Vec::new();
     for (input, output, format) in pairs {
         let bytes = std::fs::metadata(&input).map(|m| m.len()).unwrap_or(0);
+        // A device, pipe or folder in the way fails the file (here at once for a single file,
+        // else in run_task); AtomicFile checks again when it starts and when it commits.
+        let exists = match check_output_target(&output) {
+            Ok(target) => target.exists(),
+            Err(e) if single => return Err(e.into()),
+            Err(_) => false,
+        };
         let task = Task { input, output, format, bytes };
-        if task.output.exists() && !args.force {
+        if exists && !args.force {
             skipped.push((task, "the output exists (--force replaces it)".to_string()));
         } else {
             tasks.push(task);
@@ -156,34 +179,34 @@ fn plan(args: &Args) -> Result<(Vec<Task>, Vec<Skipped>)> {
     Ok((tasks, skipped))
 }
 
-/// Every `.csv` file in `dir` and below, sorted.
-fn log_files(dir: &Path) -> Result<Vec<PathBuf>> {
+/// Every `.csv` regular file in `dir` and below (a link to one included), sorted. Links to
+/// folders are not followed, as `find` does not, so a link loop cannot be walked; they are
+/// counted in a note.
+pub fn log_files(dir: &Path) -> Result<Vec<PathBuf>> {
     let mut files = Vec::new();
     let mut folders = vec![dir.to_path_buf()];
+    let mut linked_folders = 0usize;
     while let Some(folder) = folders.pop() {
-        for entry in std::fs::read_dir(&folder).with_context(|| format!("cannot list {}", folder.display()))? {
-            let path = entry.with_context(|| format!("cannot list {}", folder.display()))?.path();
-            if path.is_dir() {
+        let listing_error = || format!("cannot list {}", shown(&folder));
+        for entry in std::fs::read_dir(&folder).with_context(listing_error)? {
+            let entry = entry.with_context(listing_error)?;
+            let path = entry.path();
+            let kind = entry.file_type().with_context(listing_error)?;
+            let is_csv = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv"));
+            if kind.is_dir() {
                 folders.push(path);
-            } else if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv")) {
+            } else if kind.is_symlink() && path.is_dir() {
+                linked_folders += 1;
+            } else if is_csv && path.is_file() {
                 files.push(path);
             }
         }
     }
+    if linked_folders > 0 {
+        eprintln!("note: {linked_folders} symbolic link(s) to folders not followed under {}", shown(dir));
+    }
     files.sort();
     Ok(files)
-}
-
-fn cores() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get())
-}
-
-fn jobs_for(args: &Args, tasks: usize) -> usize {
-    args.jobs.unwrap_or_else(cores).min(tasks).max(1)
-}
-
-fn threads_for(args: &Args, tasks: usize) -> usize {
-    args.threads.unwrap_or_else(|| (cores() / jobs_for(args, tasks)).max(1))
 }
 
 /// One converter per worker: its own engine and model sessions.
@@ -209,10 +232,9 @@ fn converter(args: &Args, threads: usize) -> Result<Converter> {
 }
 
 /// Every task's outcome, and the seconds spent loading the models.
-fn convert_all(args: &Args, tasks: &[Task]) -> Result<(Vec<Outcome>, f64)> {
+fn convert_all(args: &Args, tasks: &[Task], workers: Workers) -> Result<(Vec<Outcome>, f64)> {
     let loading = Instant::now();
-    let jobs = jobs_for(args, tasks.len());
-    let threads = threads_for(args, tasks.len());
+    let Workers { jobs, threads } = workers;
     let converters: Vec<Mutex<Converter>> = (0..jobs).map(|_| converter(args, threads).map(Mutex::new)).collect::<Result<_>>()?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build().context("cannot start the worker threads")?;
     let load_secs = loading.elapsed().as_secs_f64();
@@ -246,10 +268,13 @@ fn run_task(converter: &mut Converter, task: &Task, progress: &ProgressBar) -> O
     if interrupt::requested() {
         return Outcome::Interrupted;
     }
+    if let Err(e) = check_output_target(&task.output) {
+        return Outcome::Failed(error_message(&e.into()));
+    }
     if let Some(dir) = task.output.parent().filter(|d| !d.as_os_str().is_empty())
         && let Err(e) = std::fs::create_dir_all(dir)
     {
-        return Outcome::Failed(format!("cannot create {}: {e}", dir.display()));
+        return Outcome::Failed(format!("cannot create {}: {e}", shown(dir)));
     }
     match converter.convert(&task.input, &task.output, task.format, &|bytes| progress.inc(bytes), &interrupt::requested) {
         Ok(report) => Outcome::Converted(report),

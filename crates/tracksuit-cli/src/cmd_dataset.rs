@@ -8,7 +8,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use tracksuit_dataset::{build_dataset, BodyProportions, DatasetInputs, DatasetOptions, TrackerAugmentation};
 
+use crate::arg_bounds;
 use crate::noise_args::NoiseArgs;
+use crate::output::shown;
 
 /// Arguments of `tracksuit dataset`.
 #[derive(clap::Args)]
@@ -23,24 +25,24 @@ pub struct Args {
     #[arg(short, long)]
     output: PathBuf,
     /// Model frame rate.
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = 30.0, value_parser = arg_bounds::fps_f32)]
     fps: f32,
-    /// Frames between consecutive windows.
-    #[arg(long, default_value_t = 1)]
+    /// Frames between consecutive windows, 1..=100.
+    #[arg(long, default_value_t = 1, value_parser = arg_bounds::stride_frames)]
     stride: usize,
-    /// Augmented copies of every body clip (each with fresh offsets and noise).
-    #[arg(long, default_value_t = 1)]
+    /// Augmented copies of every body clip (each with fresh offsets and noise), 1..=100.
+    #[arg(long, default_value_t = 1, value_parser = arg_bounds::copies)]
     copies: usize,
     /// Also write one copy of every body clip with exact trackers (no noise or offsets).
     #[arg(long)]
     exact_copy: bool,
     #[command(flatten)]
     noise: NoiseArgs,
-    /// Random body size per augmented copy: standard deviation of the log scale (0.05: about 5 % of height)
-    #[arg(long, default_value_t = 0.0)]
+    /// Random body size per augmented copy: standard deviation of the log scale (0.05: about 5 % of height; 0..=0.3)
+    #[arg(long, default_value_t = 0.0, value_parser = arg_bounds::log_scale_sigma)]
     height_sigma: f32,
-    /// Random extra length of the legs, the arms and the trunk per augmented copy: standard deviation of each log scale
-    #[arg(long, default_value_t = 0.0)]
+    /// Random extra length of the legs, the arms and the trunk per augmented copy: standard deviation of each log scale (0..=0.3)
+    #[arg(long, default_value_t = 0.0, value_parser = arg_bounds::log_scale_sigma)]
     limb_sigma: f32,
     /// Seed of every random draw.
     #[arg(long, default_value_t = 0)]
@@ -66,7 +68,6 @@ fn options(args: &Args) -> DatasetOptions {
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<ExitCode> {
     anyhow::ensure!(!args.body.is_empty() || !args.hands.is_empty(), "give at least one --body or --hands folder");
-    args.noise.validate()?;
     let inputs = DatasetInputs { body_dirs: args.body.clone(), hand_dirs: args.hands.clone() };
     let (body, hands) = inputs.files()?;
     let bar = ProgressBar::new((body.len() + hands.len()) as u64);
@@ -78,7 +79,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     bar.finish_and_clear();
     println!(
         "{}: {} body clips -> {} windows, {} hand clips -> {} samples, in {:.1} s",
-        args.output.display(),
+        shown(&args.output),
         summary.body_clips,
         summary.body_windows,
         summary.hand_clips,
@@ -90,7 +91,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     }
     eprintln!("{} files could not be used (listed in manifest.json):", summary.failed.len());
     for (path, error) in summary.failed.iter().take(20) {
-        eprintln!("  {}: {error}", path.display());
+        eprintln!("  {}: {}", shown(path), tracksuit_fs::escape::escaped(&error.to_string()));
     }
     Ok(ExitCode::from(2))
 }

@@ -6,7 +6,9 @@ use std::process::ExitCode;
 use anyhow::Result;
 
 use tracksuit_infer::{describe, runtime_search_paths, ModelOptions, OnnxModel, Runtime};
+
 use crate::model_path::resolve;
+use crate::output::shown;
 
 /// Arguments of `tracksuit doctor`.
 #[derive(clap::Args)]
@@ -16,11 +18,19 @@ pub struct Args {
     models: PathBuf,
 }
 
-const MODELS: [&str; 3] = ["body.onnx", "hand.onnx", "body_paper.onnx"];
+/// The models tracksuit needs: the default body model (int8), its fp32 original and the hand model.
+const REQUIRED_MODELS: [&str; 3] = ["body_int8.onnx", "body.onnx", "hand.onnx"];
+/// Models checked when present: the paper baseline, not shipped, rebuilt by training/scripts/train_shipped.sh.
+const OPTIONAL_MODELS: [&str; 1] = ["body_paper.onnx"];
 
-fn report_model(path: &Path) -> bool {
+/// Prints one model's line; true when it loads.
+fn report_model(path: &Path, required: bool) -> bool {
+    if !path.is_file() && !required {
+        println!("  {:<18} optional, not installed (the paper baseline: training/scripts/train_shipped.sh rebuilds it)", file_name(path));
+        return true;
+    }
     if !path.is_file() {
-        println!("  {:<18} missing ({})", file_name(path), path.display());
+        println!("  {:<18} missing ({})", file_name(path), shown(path));
         return false;
     }
     match OnnxModel::load(path, &ModelOptions::default()) {
@@ -33,14 +43,14 @@ fn report_model(path: &Path) -> bool {
             true
         }
         Err(e) => {
-            println!("  {:<18} unusable: {e}", file_name(path));
+            println!("  {:<18} unusable: {}", file_name(path), crate::error_message(&e.into()));
             false
         }
     }
 }
 
 fn file_name(path: &Path) -> String {
-    path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
+    path.file_name().map(|n| tracksuit_fs::escape::escaped(&n.to_string_lossy())).unwrap_or_default()
 }
 
 /// Runs the subcommand.
@@ -51,10 +61,16 @@ pub fn run(args: Args) -> Result<ExitCode> {
     if !runtime_ok {
         println!("  searched: {}", runtime_search_paths().iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "));
     }
-    println!("models in {}:", args.models.display());
-    let models_ok = runtime_ok && MODELS.iter().take(2).map(|m| report_model(&resolve(&args.models).join(m))).fold(true, |a, b| a & b);
-    if runtime_ok {
-        report_model(&resolve(&args.models).join(MODELS[2]));
+    let folder = resolve(&args.models);
+    let folder_shown = std::fs::canonicalize(&folder).or_else(|_| std::path::absolute(&folder)).unwrap_or_else(|_| folder.clone());
+    println!("models in {}:", shown(&folder_shown));
+    if !runtime_ok {
+        println!("  not checked: the models need ONNX Runtime");
+        return Ok(ExitCode::FAILURE);
     }
-    Ok(if runtime_ok && models_ok { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+    let required_ok = REQUIRED_MODELS.iter().map(|m| report_model(&folder.join(m), true)).fold(true, |a, b| a & b);
+    for model in OPTIONAL_MODELS {
+        report_model(&folder.join(model), false);
+    }
+    Ok(if required_ok { ExitCode::SUCCESS } else { ExitCode::FAILURE })
 }

@@ -15,8 +15,10 @@ use tracksuit_infer::{BodyModel, ModelOptions};
 use tracksuit_mocap::bvh_files;
 use tracksuit_trackers::{OneEuroParams, TrackerFilter, POSITION_FILTER, ROTATION_FILTER};
 
-use crate::report_svg::{line_chart, Series};
+use crate::arg_bounds::{self, capped_threads};
 use crate::model_path::resolve;
+use crate::output::shown;
+use crate::report_svg::{line_chart, Series};
 
 /// Arguments of `tracksuit eval`.
 #[derive(clap::Args)]
@@ -50,29 +52,29 @@ pub struct Args {
     /// Feed the trackers unfiltered (the engine smooths them with its One Euro filter by default).
     #[arg(long)]
     no_filter: bool,
-    /// One Euro cutoff at rest, Hz (positions and rotations).
-    #[arg(long, default_value_t = POSITION_FILTER.min_cutoff_hz)]
+    /// One Euro cutoff at rest, Hz (positions and rotations; 0.001..=1000).
+    #[arg(long, default_value_t = POSITION_FILTER.min_cutoff_hz, value_parser = arg_bounds::cutoff_hz)]
     filter_cutoff_hz: f32,
-    /// One Euro speed coefficient of positions, per m/s (rotations: the default ratio).
-    #[arg(long, default_value_t = POSITION_FILTER.beta)]
+    /// One Euro speed coefficient of positions, per m/s (rotations: the default ratio; 0..=1000).
+    #[arg(long, default_value_t = POSITION_FILTER.beta, value_parser = arg_bounds::filter_beta)]
     filter_beta: f32,
     /// Knee damping of the foot IK: `straightening` (default), `integral` (eq. 4 both ways) or `off`.
     #[arg(long, default_value = "straightening")]
     knee_damping: String,
-    /// ONNX Runtime intra-op threads.
-    #[arg(long, default_value_t = 2)]
+    /// ONNX Runtime intra-op threads (capped at twice the cores).
+    #[arg(long, default_value_t = 2, value_parser = arg_bounds::thread_count)]
     threads: usize,
     /// Folder for metrics.json, report.md and figure5.svg (default: print only).
     #[arg(long)]
     out: Option<PathBuf>,
 }
 
-/// `1,5` or `1..10` as a list of delays.
+/// `1,5` or `1..10` as a list of delays, each 1..=10.
 pub fn parse_delays(text: &str) -> Result<Vec<usize>> {
-    let parse = |s: &str| s.trim().parse::<usize>().with_context(|| format!("bad delay {s:?} in {text:?}"));
+    let parse = |s: &str| arg_bounds::delay_frames(s).map_err(|e| anyhow::anyhow!("bad delay in --delays {}: {e}", tracksuit_fs::escape::escaped(text)));
     if let Some((a, b)) = text.split_once("..") {
         let (a, b) = (parse(a)?, parse(b.trim_start_matches('='))?);
-        anyhow::ensure!(a <= b, "empty delay range {text:?}");
+        anyhow::ensure!(a <= b, "empty delay range {}", tracksuit_fs::escape::escaped(text));
         return Ok((a..=b).collect());
     }
     text.split(',').map(parse).collect()
@@ -108,13 +110,13 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let condition = TrackerCondition::from_name(&args.trackers)
         .with_context(|| format!("--trackers must be exact or noisy, got {:?}", args.trackers))?;
     let files = bvh_files(&args.data);
-    anyhow::ensure!(!files.is_empty(), "no .bvh files in {}", args.data.display());
+    anyhow::ensure!(!files.is_empty(), "no .bvh files in {}", shown(&args.data));
     let neutral_dir = neutral_folder(&args);
     let neutral = match &neutral_dir {
         Some(dir) => {
             let train = bvh_files(dir);
-            anyhow::ensure!(!train.is_empty(), "no .bvh files in {} (--neutral-from)", dir.display());
-            eprintln!("IK-only neutral pose: the mean pose of {} ({} files)", dir.display(), train.len());
+            anyhow::ensure!(!train.is_empty(), "no .bvh files in {} (--neutral-from)", shown(dir));
+            eprintln!("IK-only neutral pose: the mean pose of {} ({} files)", shown(dir), train.len());
             Some(mean_pose(&train, 30.0)?)
         }
         None => {
@@ -132,7 +134,8 @@ pub fn run(args: Args) -> Result<ExitCode> {
     anyhow::ensure!(position.min_cutoff_hz > 0.0 && position.beta >= 0.0, "--filter-cutoff-hz must be positive and --filter-beta non-negative");
     let filter = (!args.no_filter).then(|| TrackerFilter::new(position, rotation));
     let options = BodyEvalOptions { delays: parse_delays(&args.delays)?, condition, seed: args.seed, fps: 30.0, ik, neutral, filter };
-    let mut model = BodyModel::load(&resolve(&args.model), &ModelOptions { intra_threads: args.threads })?;
+    let threads = capped_threads("threads", args.threads);
+    let mut model = BodyModel::load(&resolve(&args.model), &ModelOptions { intra_threads: threads })?;
     let progress = bar(files.len());
     let report = evaluate_body(&mut model, &files, &options, &mut || progress.inc(1))?;
     progress.finish_and_clear();
@@ -147,8 +150,8 @@ pub fn run(args: Args) -> Result<ExitCode> {
 fn markdown(report: &BodyReport, args: &Args, neutral: Option<&Path>) -> String {
     let mut text = format!(
         "# Evaluation\n\nmodel `{}`, data `{}`, trackers `{}` (seed {}), {} clips, {} frames per delay at {} fps; IK-only neutral pose: {}; model_ik: foot IK ({} knee damping){}; trackers {}.\n\n",
-        args.model.display(),
-        args.data.display(),
+        shown(&args.model),
+        shown(&args.data),
         report.trackers,
         args.seed,
         report.clips,
@@ -193,7 +196,7 @@ fn figure5(report: &BodyReport) -> String {
 }
 
 fn write_outputs(out: &Path, report: &BodyReport, markdown: &str, args: &Args) -> Result<()> {
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", shown(out)))?;
     let json = serde_json::json!({
         "model": args.model.display().to_string(),
         "data": args.data.display().to_string(),
@@ -226,5 +229,6 @@ mod tests {
         assert_eq!(parse_delays("1..4").unwrap(), vec![1, 2, 3, 4]);
         assert!(parse_delays("x").is_err());
         assert!(parse_delays("5..1").is_err());
+        assert!(parse_delays("0,5").is_err() && parse_delays("1..11").is_err(), "delays are 1..=10");
     }
 }

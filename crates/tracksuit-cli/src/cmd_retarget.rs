@@ -7,7 +7,8 @@ use anyhow::Result;
 
 use tracksuit_mocap::{load_clip, save_clip};
 
-use crate::output::prepare_output;
+use crate::arg_bounds;
+use crate::output::{prepare_output, shown};
 
 /// Arguments of `tracksuit retarget`.
 #[derive(clap::Args)]
@@ -17,8 +18,8 @@ pub struct Args {
     /// BVH to write on the tracksuit character skeleton (centimetres).
     #[arg(short, long)]
     output: PathBuf,
-    /// Resample to this frame rate (default: keep the input's).
-    #[arg(long)]
+    /// Resample to this frame rate, 1..=1000 (default: keep the input's).
+    #[arg(long, value_parser = arg_bounds::fps_f32)]
     fps: Option<f32>,
     /// Replace OUTPUT if it exists.
     #[arg(long)]
@@ -27,9 +28,6 @@ pub struct Args {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<ExitCode> {
-    if let Some(fps) = args.fps {
-        anyhow::ensure!(fps.is_finite() && fps > 0.0 && fps <= 1000.0, "--fps must be in (0, 1000]");
-    }
     prepare_output(&args.output, args.force)?;
     let clip = load_clip(&args.input)?;
     let clip = match args.fps {
@@ -37,6 +35,6 @@ pub fn run(args: Args) -> Result<ExitCode> {
         None => clip,
     };
     save_clip(&clip, &args.output)?;
-    println!("{}: {} frames at {:.2} fps -> {}", args.input.display(), clip.len(), clip.fps, args.output.display());
+    println!("{}: {} frames at {:.2} fps -> {}", shown(&args.input), clip.len(), clip.fps, shown(&args.output));
     Ok(ExitCode::SUCCESS)
 }

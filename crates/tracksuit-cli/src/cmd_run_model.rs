@@ -11,6 +11,8 @@ use anyhow::{Context, Result};
 use tracksuit_fs::npy::{read_f32_array, write_f32_array};
 use tracksuit_infer::{ModelOptions, OnnxModel};
 
+use crate::output::shown;
+
 /// Arguments of `tracksuit run-model`.
 #[derive(clap::Args)]
 pub struct Args {
@@ -36,7 +38,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         let out_shape: Vec<usize> = std::iter::once(batch).chain(info.shape.iter().skip(1).map(|d| d.unwrap_or(1))).collect();
         let path = if k == 0 { args.output.clone() } else { beside(&args.output, &info.name) };
         write_f32_array(&path, &out_shape, out)?;
-        println!("{}: {} rows -> {} ({})", args.model.display(), batch, path.display(), info.name);
+        println!("{}: {} rows -> {} ({})", shown(&args.model), batch, shown(&path), tracksuit_fs::escape::escaped(&info.name));
     }
     Ok(ExitCode::SUCCESS)
 }

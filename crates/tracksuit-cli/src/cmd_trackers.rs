@@ -11,8 +11,9 @@ use tracksuit_mocap::virtual_trackers::{frames_to_samples, tracker_frames, Virtu
 use tracksuit_mocap::load_clip;
 use tracksuit_trackers::{TrackerLogWriter, TrackerOffset};
 
+use crate::arg_bounds;
 use crate::noise_args::NoiseArgs;
-use crate::output::prepare_output;
+use crate::output::{prepare_output, seconds, shown};
 
 /// Arguments of `tracksuit trackers`.
 #[derive(clap::Args)]
@@ -22,8 +23,8 @@ pub struct Args {
     /// Tracker log to write (CSV, docs/tracker-log.md).
     #[arg(short, long)]
     output: PathBuf,
-    /// Tracker rate in Hz (Vive trackers report at about 90).
-    #[arg(long, default_value_t = 90.0)]
+    /// Tracker rate in Hz, 1..=2000 (Vive trackers report at about 90).
+    #[arg(long, default_value_t = 90.0, value_parser = arg_bounds::tracker_rate_hz)]
     rate: f32,
     #[command(flatten)]
     noise: NoiseArgs,
@@ -37,8 +38,6 @@ pub struct Args {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<ExitCode> {
-    anyhow::ensure!(args.rate.is_finite() && args.rate > 0.0 && args.rate <= 2000.0, "--rate must be in (0, 2000] Hz");
-    args.noise.validate()?;
     prepare_output(&args.output, args.force)?;
     let clip = load_clip(&args.motion)?;
     let mut rng = StdRng::seed_from_u64(args.seed);
@@ -53,14 +52,14 @@ pub fn run(args: Args) -> Result<ExitCode> {
         writer.write_sample(&sample)?;
     }
     let rows = writer.rows_written();
-    writer.finish().with_context(|| format!("writing {}", args.output.display()))?;
+    writer.finish().with_context(|| format!("writing {}", shown(&args.output)))?;
     println!(
-        "{}: {} frames at {} Hz ({:.1} s), {rows} readings -> {}",
-        args.motion.display(),
+        "{}: {} frames at {} Hz ({}), {rows} readings -> {}",
+        shown(&args.motion),
         frames.len(),
         args.rate,
-        clip.duration_secs(),
-        args.output.display()
+        seconds(f64::from(clip.duration_secs())),
+        shown(&args.output)
     );
     Ok(ExitCode::SUCCESS)
 }

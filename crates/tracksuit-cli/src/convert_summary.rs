@@ -4,8 +4,10 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use tracksuit_convert::FileReport;
+use tracksuit_convert::{FileReport, GAP_NOTE_SECS};
 use tracksuit_export::OutputFormat;
+
+use crate::output::{seconds, shown};
 
 /// One log to convert.
 pub struct Task {
@@ -42,8 +44,19 @@ fn notes(report: &FileReport) -> String {
         (r.missing_readings, "missing readings held"),
         (r.rejected_jumps, "tracker jumps rejected"),
     ];
-    counts.iter().filter(|(n, _)| *n > 0).map(|(n, what)| format!(", {n} {what}")).collect()
+    let mut text: String = counts.iter().filter(|(n, _)| *n > 0).map(|(n, what)| format!(", {n} {what}")).collect();
+    let gaps = &report.gaps;
+    if gaps.count > 0 {
+        text += &format!(
+            ", {} gap(s) of {GAP_NOTE_SECS} s or more in the readings (longest {}, {} in all: the last poses were held through them)",
+            gaps.count,
+            seconds(gaps.longest_secs),
+            seconds(gaps.total_secs)
+        );
+    }
+    text
 }
+
 
 /// What the run did, for the summary and `--stats`.
 pub struct Summary<'a> {
@@ -73,27 +86,46 @@ impl<'a> Summary<'a> {
         self.converted.iter().map(|(_, r)| r.model_frames).sum()
     }
 
-    pub fn print(&self, single: bool) {
+    /// Prints a line per file (all of them for a single file, else those with notes) and the
+    /// totals, for output at `fps` and a model delay of `delay` frames.
+    pub fn print(&self, single: bool, fps: f64, delay: usize) {
         for (task, report) in &self.converted {
             let notes = notes(report);
             if single || !notes.is_empty() {
-                println!("{} -> {}: {} frames, {:.1} s{notes}", task.input.display(), task.output.display(), report.output_frames, report.duration_secs);
+                let (input, output) = (shown(&task.input), shown(&task.output));
+                println!("{input} -> {output}: {} frames at {fps} fps ({}){notes}", report.output_frames, seconds(report.duration_secs));
             }
         }
-        let frames = self.model_frames();
-        let rate = frames as f64 / self.wall_secs.max(1e-9);
-        println!("converted {} file(s), {frames} model frames in {:.1} s ({rate:.0} frames/s)", self.converted.len(), self.wall_secs);
+        println!("{}", self.totals_line(delay));
         if !self.skipped.is_empty() {
             println!("skipped {}:", self.skipped.len());
-            self.skipped.iter().for_each(|(t, why)| println!("  {}: {why}", t.output.display()));
+            self.skipped.iter().for_each(|(t, why)| println!("  {}: {why}", shown(&t.output)));
         }
         if !self.failed.is_empty() {
             eprintln!("failed {}:", self.failed.len());
-            self.failed.iter().for_each(|(t, why)| eprintln!("  {}: {why}", t.input.display()));
+            self.failed.iter().for_each(|(t, why)| eprintln!("  {}: {why}", shown(&t.input)));
         }
         if self.interrupted > 0 {
             eprintln!("interrupted: {} file(s) not converted, no partial output left", self.interrupted);
         }
+    }
+
+    /// `converted N file(s) in S s: ...`, with the model frames explained: the engine runs at
+    /// its own rate, plus `delay - 1` frames of held readings after each log's end.
+    fn totals_line(&self, delay: usize) -> String {
+        let frames = self.model_frames();
+        let tail: u64 = self.converted.iter().map(|(_, r)| r.tail_frames).sum();
+        let output: usize = self.converted.iter().map(|(_, r)| r.output_frames).sum();
+        let rate_hz = self.converted.first().map_or(30.0, |(_, r)| r.model_rate_hz);
+        let speed = frames as f64 / self.wall_secs.max(1e-9);
+        let mut line = format!("converted {} file(s) in {:.1} s: {output} output frames", self.converted.len(), self.wall_secs);
+        if frames > 0 {
+            line += &format!("; the engine ran {frames} model frames at {rate_hz} Hz ({speed:.0} frames/s)");
+        }
+        if tail > 0 {
+            line += &format!(", {tail} of them after the end of the log(s), the last readings held so that the {delay}-frame delay reaches the last moment");
+        }
+        line
     }
 
     pub fn stats_json(&self, jobs: usize, threads: usize) -> serde_json::Value {

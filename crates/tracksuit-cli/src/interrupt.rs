@@ -1,28 +1,27 @@
-//! Ctrl-C for long jobs: the first one asks the work to stop cleanly (no half-written files,
-//! a summary); a second one ends the process at once.
+//! Ctrl-C for long jobs: the first Ctrl-C (or SIGTERM, or a console close on Windows) asks
+//! the work to stop cleanly (no half-written files, a summary); a second one ends the process
+//! at once with status 130. Through the `ctrlc` crate, so it works the same on Windows.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
 static REQUESTED: AtomicBool = AtomicBool::new(false);
 
-/// Installs the handler (SIGINT and SIGTERM): after the first signal the default action is
-/// restored, so a second one kills as usual.
+/// Exit status of a process ended by the second Ctrl-C (128 + SIGINT, as shells report it).
+const EXIT_INTERRUPTED: i32 = 130;
+
+/// Installs the handler. It runs on a thread of its own (not in a signal context), so it may
+/// end the process; a failure to install (a handler already set) is logged and ignored: the
+/// default action then ends the process, and atomic writes still leave no half-written file.
 pub fn install() {
-    #[cfg(unix)]
-    {
-        extern "C" fn on_signal(signal: libc::c_int) {
-            REQUESTED.store(true, Ordering::SeqCst);
-            // SAFETY: signal() is async-signal-safe; restoring the default disposition.
-            unsafe {
-                libc::signal(signal, libc::SIG_DFL);
-            }
+    let installed = ctrlc::set_handler(|| {
+        if REQUESTED.swap(true, Ordering::SeqCst) {
+            eprintln!("interrupted again: stopping now");
+            std::process::exit(EXIT_INTERRUPTED);
         }
-        let handler = on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
-        // SAFETY: the handler only stores to an atomic and calls signal(), both async-signal-safe.
-        unsafe {
-            libc::signal(libc::SIGINT, handler);
-            libc::signal(libc::SIGTERM, handler);
-        }
+        eprintln!("interrupted: finishing cleanly (Ctrl-C again to stop at once)");
+    });
+    if let Err(error) = installed {
+        tracing::warn!("cannot catch Ctrl-C: {error}");
     }
 }
 

@@ -1,6 +1,7 @@
 //! `tracksuit`: full-body motion from six trackers. This binary is a thin layer over the
 //! library crates; each subcommand lives in its own module.
 
+mod arg_bounds;
 mod cmd_bench;
 mod cmd_convert;
 mod convert_summary;
@@ -92,11 +93,15 @@ fn main() -> ExitCode {
     }
 }
 
-/// The error and its causes, leaving out causes the message already quotes.
+/// The error and its causes, leaving out causes the message already quotes, with every
+/// control character escaped (a cause may quote a hostile file; escaping twice changes
+/// nothing, so causes that escaped their own quotes are fine). Line breaks between lines of a
+/// message are kept.
 pub(crate) fn error_message(error: &anyhow::Error) -> String {
     let mut message = String::new();
     for cause in error.chain() {
-        let text = cause.to_string();
+        let text: Vec<String> = cause.to_string().lines().map(tracksuit_fs::escape::escaped).collect();
+        let text = text.join("\n");
         if !message.contains(&text) {
             if !message.is_empty() {
                 message.push_str(": ");

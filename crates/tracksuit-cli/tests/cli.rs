@@ -100,3 +100,184 @@ fn info_summarises_a_tracker_log() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("left_ankle") && text.contains("90.0 Hz"), "{text}");
 }
+
+fn log_header() -> &'static str {
+    "# tracksuit tracker log v1\n# units: time=s position=m rotation=quaternion(xyzw) frame=+Y-up right-handed, metres\ntime_s,role,px,py,pz,qx,qy,qz,qw\n"
+}
+
+#[cfg(unix)]
+fn is_char_device(path: &str) -> bool {
+    use std::os::unix::fs::FileTypeExt;
+    std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_char_device())
+}
+
+/// Issue 12, hostile input 2: `--force` never turns a device, a pipe or a folder into a file.
+#[cfg(unix)]
+#[test]
+fn outputs_that_are_not_regular_files_are_refused_even_with_force() {
+    let tmp = tempfile::tempdir().unwrap();
+    let link = tmp.path().join("null.csv");
+    std::os::unix::fs::symlink("/dev/null", &link).unwrap();
+    let link_glb = tmp.path().join("null.glb");
+    std::os::unix::fs::symlink("/dev/null", &link_glb).unwrap();
+    let folder = tmp.path().join("folder.csv");
+    std::fs::create_dir(&folder).unwrap();
+    let bvh = path_str(&sample()).to_string();
+    let log = path_str(&log_sample()).to_string();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["retarget", &bvh, "-o", "/dev/null", "--force"], "/dev/null is a character device, not a regular file"),
+        (vec!["trackers", &bvh, "-o", "/dev/full", "--force"], "/dev/full is a character device, not a regular file"),
+        (vec!["trackers", &bvh, "-o", path_str(&link), "--force"], "is a symbolic link to a character device"),
+        (vec!["convert", &log, "-o", path_str(&link_glb), "--force"], "is a symbolic link to a character device"),
+        (vec!["trackers", &bvh, "-o", path_str(&folder), "--force"], "is a folder, not a regular file"),
+    ];
+    for (args, want) in cases {
+        let out = tracksuit(&args);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {}", stderr(&out));
+        assert!(stderr(&out).contains(want), "{args:?}: {}", stderr(&out));
+    }
+    assert!(is_char_device("/dev/null") && is_char_device("/dev/full"), "the devices are still devices");
+    assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+    assert!(folder.is_dir() && std::fs::read_dir(&folder).unwrap().count() == 0);
+    let fifo = tmp.path().join("fifo.csv");
+    if Command::new("mkfifo").arg(&fifo).status().is_ok_and(|s| s.success()) {
+        let out = tracksuit(&["trackers", &bvh, "-o", path_str(&fifo), "--force"]);
+        assert!(!out.status.success() && stderr(&out).contains("is a named pipe (FIFO)"), "{}", stderr(&out));
+    }
+}
+
+/// A link to a regular file is replaced itself, as `mv` does; the file it pointed to is kept.
+#[cfg(unix)]
+#[test]
+fn a_link_to_a_file_is_replaced_not_followed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let original = tmp.path().join("original.csv");
+    std::fs::write(&original, "precious").unwrap();
+    let link = tmp.path().join("link.csv");
+    std::os::unix::fs::symlink(&original, &link).unwrap();
+    let refused = tracksuit(&["trackers", path_str(&sample()), "-o", path_str(&link)]);
+    assert!(!refused.status.success() && stderr(&refused).contains("--force"), "a link counts as existing: {}", stderr(&refused));
+    let out = tracksuit(&["trackers", path_str(&sample()), "-o", path_str(&link), "--force"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(std::fs::symlink_metadata(&link).unwrap().is_file());
+    assert_eq!(std::fs::read_to_string(&original).unwrap(), "precious");
+}
+
+/// Issue 12, hostile input 6: numbers out of their plausible range are usage errors (status 2)
+/// naming the argument, and nothing is written or created.
+#[test]
+fn numeric_arguments_are_bounded() {
+    let tmp = tempfile::tempdir().unwrap();
+    let bvh = path_str(&sample()).to_string();
+    let log = path_str(&log_sample()).to_string();
+    let new_dir = tmp.path().join("new");
+    let glb = new_dir.join("x.glb");
+    let csv = new_dir.join("x.csv");
+    let (glb, csv) = (path_str(&glb).to_string(), path_str(&csv).to_string());
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["trackers", &bvh, "-o", &csv, "--noise-mm", "1e30"], "--noise-mm"),
+        (vec!["trackers", &bvh, "-o", &csv, "--offset-mm", "1001"], "--offset-mm"),
+        (vec!["trackers", &bvh, "-o", &csv, "--offset-deg", "400"], "--offset-deg"),
+        (vec!["trackers", &bvh, "-o", &csv, "--noise-deg", "NaN"], "--noise-deg"),
+        (vec!["trackers", &bvh, "-o", &csv, "--rate", "1e-300"], "--rate"),
+        (vec!["convert", &log, "-o", &glb, "--fps", "1e-300"], "--fps"),
+        (vec!["convert", &log, "-o", &glb, "--delay", "0"], "--delay"),
+        (vec!["convert", &log, "-o", &glb, "--threads", "0"], "--threads"),
+        (vec!["convert", &log, "-o", &glb, "--jobs=0"], "--jobs"),
+        (vec!["retarget", &bvh, "-o", &csv, "--fps", "inf"], "--fps"),
+        (vec!["dataset", "--body", &bvh, "-o", &csv, "--copies", "0"], "--copies"),
+        (vec!["dataset", "--body", &bvh, "-o", &csv, "--height-sigma", "5"], "--height-sigma"),
+        (vec!["bench", "--frames", "0"], "--frames"),
+        (vec!["eval", "--data", &bvh, "--filter-cutoff-hz", "0"], "--filter-cutoff-hz"),
+    ];
+    for (args, flag) in cases {
+        let out = tracksuit(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
+        assert!(stderr(&out).contains(flag) && stderr(&out).contains("must be from"), "{args:?}: {}", stderr(&out));
+    }
+    assert!(!new_dir.exists(), "nothing created");
+}
+
+fn log_sample() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/samples/procedural_walk_trackers.csv")
+}
+
+/// Issue 12, hostile input 6: a log with no valid rows is an error, not `inf .. -inf`.
+#[test]
+fn info_on_a_log_without_readings_fails() {
+    let tmp = tempfile::tempdir().unwrap();
+    let empty = tmp.path().join("empty.csv");
+    std::fs::write(&empty, log_header()).unwrap();
+    let bad_rows = tmp.path().join("bad_rows.csv");
+    std::fs::write(&bad_rows, format!("{}0.0,head,x,0,0,0,0,0,1\n", log_header())).unwrap();
+    for args in [vec!["info", path_str(&empty)], vec!["info", path_str(&bad_rows), "--lenient"]] {
+        let out = tracksuit(&args);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {}", String::from_utf8_lossy(&out.stdout));
+        assert!(stderr(&out).contains("no valid tracker readings"), "{}", stderr(&out));
+        assert!(!String::from_utf8_lossy(&out.stdout).contains("inf"));
+    }
+}
+
+/// Issue 12, hostile input 4: a file name with terminal escapes is quoted escaped.
+#[cfg(unix)]
+#[test]
+fn file_names_with_control_characters_are_escaped() {
+    let tmp = tempfile::tempdir().unwrap();
+    let hostile = tmp.path().join("x\x1b]0;PWNED\x07\x1b[2J.csv");
+    std::fs::write(&hostile, log_header()).unwrap();
+    let out = tracksuit(&["info", path_str(&hostile)]);
+    assert!(!out.status.success());
+    let err = stderr(&out);
+    assert!(!err.contains('\x1b') && !err.contains('\x07'), "no raw escape reaches the terminal: {err:?}");
+    assert!(err.contains("x\\x1b]0;PWNED\\x07\\x1b[2J.csv"), "{err}");
+}
+
+/// Issue 12, hostile input 5: a temporary left by a killed run is removed by the next run
+/// writing into that folder; other files are left alone.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_stale_partial_of_a_dead_run_is_cleaned_by_the_next_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut child = Command::new("true").spawn().unwrap();
+    let dead_pid = child.id();
+    child.wait().unwrap();
+    let stale = tmp.path().join(format!(".tracksuit-{dead_pid}-aB3xZ9.partial"));
+    std::fs::write(&stale, vec![0u8; 1 << 20]).unwrap();
+    let old = std::time::SystemTime::now() - std::time::Duration::from_secs(60);
+    std::fs::File::options().write(true).open(&stale).unwrap().set_modified(old).unwrap();
+    let not_ours = tmp.path().join(".tracksuit-notes.partial.txt");
+    std::fs::write(&not_ours, "mine").unwrap();
+    let out = tracksuit(&["trackers", path_str(&sample()), "-o", path_str(&tmp.path().join("log.csv"))]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(!stale.exists(), "the dead run's partial was removed");
+    assert!(not_ours.exists());
+    let names: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+}
+
+/// Issue 12, hostile input 6: a symlink loop in a folder is not walked.
+#[cfg(unix)]
+#[test]
+fn folder_walks_do_not_follow_links_into_loops() {
+    let tmp = tempfile::tempdir().unwrap();
+    let logs = tmp.path().join("logs");
+    std::fs::create_dir_all(logs.join("sub")).unwrap();
+    std::os::unix::fs::symlink(&logs, logs.join("sub/loop")).unwrap();
+    std::fs::write(logs.join("sub/notes.txt"), "not a log").unwrap();
+    let started = std::time::Instant::now();
+    let out = tracksuit(&["convert", path_str(&logs), "-o", path_str(&tmp.path().join("out"))]);
+    assert!(started.elapsed() < std::time::Duration::from_secs(20));
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("1 symbolic link(s) to folders not followed"), "{}", stderr(&out));
+    assert!(stderr(&out).contains("no tracker logs"), "{}", stderr(&out));
+}
+
+/// Issue 12, finding 3 of the fresh machine: doctor names the folder it resolved.
+#[test]
+fn doctor_prints_the_resolved_models_folder() {
+    let out = tracksuit(&["doctor"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let line = stdout.lines().find(|l| l.starts_with("models in ")).expect("a models line");
+    let folder = line.trim_start_matches("models in ").trim_end_matches(':');
+    assert!(Path::new(folder).is_absolute() && Path::new(folder).join("body_int8.onnx").is_file(), "{line}");
+}

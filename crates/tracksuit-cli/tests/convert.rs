@@ -27,6 +27,12 @@ fn path_str(p: &Path) -> &str {
     p.to_str().expect("utf-8 temp path")
 }
 
+/// Sends `SIG{name}` to our own child `pid` (with `kill`, so the tests need no libc).
+fn send_signal(name: &str, pid: u32) {
+    let sent = Command::new("kill").args([format!("-{name}"), pid.to_string()]).status().expect("kill runs");
+    assert!(sent.success(), "kill -{name} {pid}");
+}
+
 fn runtime_missing() -> bool {
     match tracksuit_infer::Runtime::get() {
         Ok(_) => false,
@@ -60,7 +66,9 @@ fn the_sample_converts_to_a_valid_glb_that_follows_the_trackers() {
     let glb = tmp.path().join("walk.glb");
     let out = tracksuit(&["convert", path_str(&sample_log()), "-o", path_str(&glb)]);
     assert!(out.status.success(), "{}", text(&out.stderr));
-    assert!(text(&out.stdout).contains("241 frames"), "{}", text(&out.stdout));
+    let stdout = text(&out.stdout);
+    assert!(stdout.contains("241 frames at 30 fps (8.0 s)"), "{stdout}");
+    assert!(stdout.contains("245 model frames at 30 Hz") && stdout.contains("4 of them after the end of the log(s)"), "the frame counts are explained: {stdout}");
     let animation = read_animation_file(&glb).expect("the glb reads back");
     assert_eq!(animation.len(), 241, "8 s at 30 fps");
     assert_eq!(animation.skeleton().len(), 64, "body and fingers");
@@ -219,8 +227,7 @@ fn ctrl_c_stops_cleanly_and_leaves_no_partial_file() {
     while !out_dir.join("take00.glb").exists() && started.elapsed() < Duration::from_secs(60) {
         std::thread::sleep(Duration::from_millis(20));
     }
-    // SAFETY: sending SIGINT to our own child process.
-    unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
+    send_signal("INT", child.id());
     let out = child.wait_with_output().expect("the binary ends");
     assert_eq!(out.status.code(), Some(130), "{}", text(&out.stderr));
     assert!(text(&out.stderr).contains("interrupted"), "{}", text(&out.stderr));
@@ -265,4 +272,135 @@ fn a_calibration_scales_the_character_and_a_bad_one_is_refused() {
     assert!(!out.status.success());
     assert!(text(&out.stderr).contains("me.json"), "{}", text(&out.stderr));
     assert!(!tmp.path().join("bad.glb").exists());
+}
+
+/// Issue 12, hostile input 7: a conversion that would run on and on (a wild timestamp) ends
+/// on SIGTERM, or fails at once where the reader refuses the row; never hangs, writes nothing.
+#[test]
+fn a_wild_timestamp_never_hangs_the_conversion() {
+    if runtime_missing() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let wild = tmp.path().join("wild.csv");
+    let mut log_text = std::fs::read_to_string(sample_log()).unwrap();
+    log_text.push_str("1e300,head,1.5,1.5,0.0,0,0,0,1\n");
+    std::fs::write(&wild, log_text).unwrap();
+    let glb = tmp.path().join("wild.glb");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_tracksuit"))
+        .current_dir(root())
+        .args(["convert", path_str(&wild), "-o", path_str(&glb)])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary starts");
+    let started = Instant::now();
+    let mut signalled = false;
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if !signalled && started.elapsed() > Duration::from_secs(5) {
+            send_signal("TERM", child.id());
+            signalled = true;
+        }
+        if started.elapsed() > Duration::from_secs(60) {
+            child.kill().unwrap();
+            panic!("still running 55 s after SIGTERM");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let out = child.wait_with_output().unwrap();
+    let stderr = text(&out.stderr);
+    if signalled {
+        assert_eq!(status.code(), Some(130), "{stderr}");
+        assert!(stderr.contains("interrupted"), "{stderr}");
+    } else {
+        assert_eq!(status.code(), Some(1), "refused by the reader: {stderr}");
+        assert!(stderr.contains("wild.csv:"), "names the line: {stderr}");
+    }
+    assert!(!glb.exists() && partial_files(tmp.path()).is_empty(), "nothing written");
+}
+
+#[test]
+fn a_gap_in_the_readings_is_noted_in_the_summary() {
+    if runtime_missing() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let gap = tmp.path().join("gap.csv");
+    let lines: Vec<String> = std::fs::read_to_string(sample_log())
+        .unwrap()
+        .lines()
+        .map(|line| match line.split_once(',') {
+            Some((t, rest)) if t.parse::<f64>().is_ok_and(|t| t > 4.0) => format!("{:.6},{rest}", t.parse::<f64>().unwrap() + 3.0),
+            _ => line.to_string(),
+        })
+        .collect();
+    std::fs::write(&gap, lines.join("\n") + "\n").unwrap();
+    let out = tracksuit(&["convert", path_str(&gap), "-o", path_str(&tmp.path().join("gap.bvh"))]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(stdout.contains("1 gap(s) of 1 s or more in the readings (longest 3.0 s"), "{stdout}");
+}
+
+#[test]
+fn a_bvh_given_to_convert_points_to_tracksuit_trackers() {
+    if runtime_missing() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let bvh = root().join("assets/samples/procedural_walk.bvh");
+    let out = tracksuit(&["convert", path_str(&bvh), "-o", path_str(&tmp.path().join("x.glb"))]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = text(&out.stderr);
+    assert!(stderr.contains("is a BVH motion, not a tracker log") && stderr.contains("tracksuit trackers"), "{stderr}");
+}
+
+/// Issue 12, hostile input 6: `--threads` and `--jobs` are capped, with a message.
+#[test]
+fn thread_counts_are_capped_with_a_message() {
+    if runtime_missing() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tracksuit(&["convert", path_str(&sample_log()), "-o", path_str(&tmp.path().join("w.bvh")), "--threads", "100000", "--jobs", "100000", "--stats"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stderr = text(&out.stderr);
+    assert!(stderr.contains("--threads 100000 capped to") && stderr.contains("--jobs 100000 capped to"), "{stderr}");
+    let stats: serde_json::Value = serde_json::from_str(text(&out.stdout).lines().last().unwrap()).unwrap();
+    let threads = stats["threads_per_job"].as_u64().unwrap();
+    assert!((1..=256).contains(&threads), "{threads}");
+}
+
+/// Issue 12, hostile input 6: a link loop beside a log: the log is converted once.
+#[cfg(unix)]
+#[test]
+fn a_folder_with_a_link_loop_converts_its_log_once() {
+    if runtime_missing() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let logs = tmp.path().join("logs");
+    std::fs::create_dir_all(&logs).unwrap();
+    std::fs::copy(sample_log(), logs.join("walk.csv")).unwrap();
+    std::os::unix::fs::symlink(&logs, logs.join("loop")).unwrap();
+    let out = tracksuit(&["convert", path_str(&logs), "-o", path_str(&tmp.path().join("out")), "--format", "bvh"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("converted 1 file(s)"), "{}", text(&out.stdout));
+}
+
+#[test]
+fn doctor_checks_the_default_model_and_calls_the_paper_baseline_optional() {
+    if runtime_missing() {
+        return;
+    }
+    let out = tracksuit(&["doctor"]);
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{stdout}");
+    let line = |name: &str| stdout.lines().find(|l| l.trim_start().starts_with(name)).unwrap_or_else(|| panic!("{name}: {stdout}")).to_string();
+    assert!(line("body_int8.onnx").contains("ok:"), "{stdout}");
+    let paper = line("body_paper.onnx");
+    assert!(paper.contains("optional, not installed") || paper.contains("ok:"), "{stdout}");
+    assert!(!stdout.contains("missing"), "{stdout}");
 }

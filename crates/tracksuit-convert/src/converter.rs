@@ -1,14 +1,14 @@
 //! [`Converter`]: one tracker log through the engine into an animation file, streaming.
 
 use std::fs::File;
-use std::io::{BufReader, Read};
+use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 
 use tracksuit_engine::{Engine, EngineStats};
 use tracksuit_export::{mannequin, write_animation_with_mesh, Animation, ExportError, OutputFormat, SkinnedMesh};
 use tracksuit_trackers::{ReadMode, TrackerLogReader, TrackerRole, TrackerSample};
 
-use crate::{ConvertError, PoseResampler};
+use crate::{ConvertError, GapReport, PoseResampler};
 
 /// Tracker readings read before the engine runs the frames they completed.
 const SAMPLES_PER_CHUNK: usize = 4096;
@@ -16,12 +16,20 @@ const SAMPLES_PER_CHUNK: usize = 4096;
 const FRAMES_PER_BATCH: usize = 512;
 /// Input bytes per read (also how often progress is reported).
 const READ_BUFFER_BYTES: usize = 1 << 16;
+/// Most frames of one animation (about 2 GB in memory; 18.5 hours at 30 fps): a safety net
+/// behind the readers' bounds on a log's time span, so a wild timestamp cannot fill memory.
+pub const MAX_OUTPUT_FRAMES: usize = 2_000_000;
 
 /// What one conversion did.
 #[derive(Debug, Clone, Default)]
 pub struct FileReport {
-    /// Engine (model) frames computed.
+    /// Engine (model) frames computed, [`FileReport::tail_frames`] included.
     pub model_frames: u64,
+    /// Of those, the frames after the log's end: its last readings held for `delay - 1`
+    /// frames, so the delayed output reaches the log's last moment.
+    pub tail_frames: u64,
+    /// The engine's (model's) frame rate, Hz.
+    pub model_rate_hz: f64,
     /// Frames in the written animation.
     pub output_frames: usize,
     /// Length of the animation, seconds.
@@ -30,6 +38,8 @@ pub struct FileReport {
     pub skipped_rows: u64,
     /// What the engine repaired (dropouts, jumps, NaN...).
     pub repairs: EngineStats,
+    /// Gaps in the readings long enough to note: the engine held the last poses through them.
+    pub gaps: GapReport,
 }
 
 /// An engine, the output settings and the character mesh, reused for log after log.
@@ -49,7 +59,8 @@ impl Converter {
 
     /// Converts the log at `input` into `output` in `format` (written whole or not at all).
     /// `on_bytes` hears how many input bytes each read consumed (for a progress bar);
-    /// `cancelled` is asked between chunks, and a `true` abandons the file.
+    /// `cancelled` is asked between chunks of readings and between network batches, and a
+    /// `true` abandons the file ([`ConvertError::Interrupted`]).
     pub fn convert(
         &mut self,
         input: &Path,
@@ -71,10 +82,14 @@ impl Converter {
 
     fn animate(&mut self, input: &Path, on_bytes: &(dyn Fn(u64) + Sync), cancelled: &(dyn Fn() -> bool + Sync)) -> Result<Animated, ConvertError> {
         self.engine.reset()?;
-        let file = File::open(input).map_err(|source| ConvertError::Open { path: input.to_path_buf(), source })?;
-        let counted = BufReader::with_capacity(READ_BUFFER_BYTES, CountingReader { inner: file, on_bytes });
+        let open_error = |source| ConvertError::Open { path: input.to_path_buf(), source };
+        let file = File::open(input).map_err(open_error)?;
+        let mut counted = BufReader::with_capacity(READ_BUFFER_BYTES, CountingReader { inner: file, on_bytes });
+        if looks_like_bvh(counted.fill_buf().map_err(open_error)?) {
+            return Err(ConvertError::MotionNotLog(input.to_path_buf()));
+        }
         let mut reader = TrackerLogReader::from_reader(counted, input.display().to_string(), self.mode)?;
-        let mut job = Job::new(&self.engine, self.fps).map_err(ConvertError::Animation)?;
+        let mut job = Job::new(&self.engine, self.fps, cancelled).map_err(ConvertError::Animation)?;
         let mut chunk = Vec::with_capacity(SAMPLES_PER_CHUNK);
         loop {
             chunk.clear();
@@ -93,7 +108,15 @@ impl Converter {
         if job.animation.is_empty() {
             return Err(ConvertError::Empty(input.to_path_buf()));
         }
-        let report = FileReport { model_frames: job.model_frames, skipped_rows: reader.skipped_rows(), repairs: self.engine.stats(), ..FileReport::default() };
+        let report = FileReport {
+            model_frames: job.model_frames,
+            tail_frames: job.tail_frames,
+            model_rate_hz: job.model_rate_hz,
+            skipped_rows: reader.skipped_rows(),
+            repairs: self.engine.stats(),
+            gaps: job.gaps,
+            ..FileReport::default()
+        };
         Ok(Animated { animation: job.animation, report })
     }
 }
@@ -104,23 +127,38 @@ struct Animated {
     report: FileReport,
 }
 
+/// Whether a file starting with `head` is a BVH motion (`HIERARCHY` first, after a BOM or
+/// blank lines) rather than a tracker log.
+fn looks_like_bvh(head: &[u8]) -> bool {
+    let text = head.strip_prefix(b"\xef\xbb\xbf").unwrap_or(head);
+    text.trim_ascii_start().get(..9).is_some_and(|word| word.eq_ignore_ascii_case(b"HIERARCHY"))
+}
+
 /// The state of one conversion: the animation so far and what the tail needs.
-struct Job {
+struct Job<'c> {
     animation: Animation,
+    cancelled: &'c (dyn Fn() -> bool + Sync),
+    gaps: GapReport,
+    last_time_secs: Option<f64>,
     resampler: PoseResampler,
     last_samples: [Option<TrackerSample>; TrackerRole::COUNT],
     model_frames: u64,
+    tail_frames: u64,
     model_rate_hz: f64,
     delay: usize,
 }
 
-impl Job {
-    fn new(engine: &Engine, fps: f64) -> Result<Self, ExportError> {
+impl<'c> Job<'c> {
+    fn new(engine: &Engine, fps: f64, cancelled: &'c (dyn Fn() -> bool + Sync)) -> Result<Self, ExportError> {
         Ok(Self {
             animation: Animation::new(engine.skeleton().clone(), fps as f32)?,
+            cancelled,
+            gaps: GapReport::default(),
+            last_time_secs: None,
             resampler: PoseResampler::new(fps),
             last_samples: [None; TrackerRole::COUNT],
             model_frames: 0,
+            tail_frames: 0,
             model_rate_hz: engine.config().model_rate_hz,
             delay: engine.delay(),
         })
@@ -128,20 +166,33 @@ impl Job {
 
     fn push(&mut self, engine: &mut Engine, samples: &[TrackerSample]) -> Result<(), ConvertError> {
         for sample in samples {
+            if let Some(last_secs) = self.last_time_secs {
+                self.gaps.note(sample.time_secs - last_secs);
+            }
+            self.last_time_secs = Some(self.last_time_secs.map_or(sample.time_secs, |t| t.max(sample.time_secs)));
             engine.push(sample);
             self.last_samples[sample.role.index()] = Some(*sample);
         }
         self.drain(engine)
     }
 
-    /// Runs the frames the resampler has finished, in batches, into the animation.
+    /// Runs the frames the resampler has finished, in batches, into the animation; asks
+    /// `cancelled` before every batch and stops at [`MAX_OUTPUT_FRAMES`].
     fn drain(&mut self, engine: &mut Engine) -> Result<(), ConvertError> {
         loop {
+            if (self.cancelled)() {
+                return Err(ConvertError::Interrupted);
+            }
+            if self.animation.len() > MAX_OUTPUT_FRAMES {
+                return Err(ConvertError::TooLong { frames: MAX_OUTPUT_FRAMES });
+            }
             let frames = engine.poll_batch(FRAMES_PER_BATCH)?;
             if frames.is_empty() {
                 return Ok(());
             }
             self.model_frames += frames.len() as u64;
+            let log_end_secs = self.last_time_secs.unwrap_or(f64::INFINITY) + 1e-9;
+            self.tail_frames += frames.iter().filter(|f| f.time_secs > log_end_secs).count() as u64;
             for frame in frames {
                 let animation = &mut self.animation;
                 self.resampler

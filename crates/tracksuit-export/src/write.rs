@@ -12,8 +12,13 @@ use crate::{bvh_string, mannequin, Animation, ExportError, GltfWriter, OutputFor
 ///
 /// The file is written to a temporary name in the same folder and renamed over `path` only when
 /// complete (`tracksuit-fs`), so a failure or an interruption never leaves a half-written file
-/// and an existing file stays intact until then. The folder must exist. An existing file is
-/// replaced: refusing to overwrite (`--force`) is the caller's decision.
+/// and an existing file stays intact until then. The folder must exist. An existing regular
+/// file (or a symbolic link, which is replaced itself, not followed) is replaced: refusing to
+/// overwrite (`--force`) is the caller's decision. A path naming anything else (a device such
+/// as `/dev/null`, a named pipe, a folder, or a link to one) is refused with
+/// [`ExportError::Io`] carrying [`tracksuit_fs::NotRegularFile`], before anything is written and
+/// again just before the rename. A temporary left by a killed run is removed by the next write
+/// into the folder.
 pub fn write_animation(path: &Path, animation: &Animation, format: OutputFormat) -> Result<(), ExportError> {
     match format {
         OutputFormat::Bvh => {
