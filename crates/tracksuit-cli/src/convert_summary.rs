@@ -89,6 +89,10 @@ impl<'a> Summary<'a> {
     /// Prints a line per file (all of them for a single file, else those with notes) and the
     /// totals, for output at `fps` and a model delay of `delay` frames.
     pub fn print(&self, single: bool, fps: f64, delay: usize) {
+        if let ([], [(_, why)], true) = (self.converted.as_slice(), self.failed.as_slice(), single) {
+            eprintln!("error: {why}");
+            return;
+        }
         for (task, report) in &self.converted {
             let notes = notes(report);
             if single || !notes.is_empty() {

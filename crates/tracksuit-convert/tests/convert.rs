@@ -168,9 +168,14 @@ fn a_bvh_given_as_a_log_is_named_as_a_motion() {
     assert!(error.to_string().contains("tracksuit trackers"), "{error}");
 }
 
-/// The sample's first `secs` seconds (readings at or before it).
+/// The sample's first `secs` seconds (rows at or before it), cut from its text: reading and
+/// writing the rows again would round the numbers differently (quaternions are normalised on
+/// reading), and a changed last digit is a different input.
 fn prefix_log(path: &Path, secs: f64) {
-    write_log(path, sample_readings().into_iter().filter(|s| s.time_secs <= secs + 1e-9));
+    let text = std::fs::read_to_string(sample_log()).expect("sample");
+    let early = |line: &&str| line.split(',').next().and_then(|t| t.parse::<f64>().ok()).is_none_or(|t| t <= secs + 1e-9);
+    let kept: Vec<&str> = text.lines().filter(early).collect();
+    std::fs::write(path, kept.join("\n") + "\n").expect("prefix written");
 }
 
 /// Largest difference (radians) between the local joint rotations of `a` and `b` over their
@@ -188,7 +193,9 @@ fn worst_local_rotation_rad(a: &Animation, b: &Animation, frames: usize) -> f32 
 
 /// Issue 12, finding 3: a frame's pose must not depend on the rest of the log (the batch it
 /// is computed in). The first 6 s of the sample give the same frames as the whole log, up to
-/// the frames whose delayed window reaches the cut.
+/// the frames whose delayed window reaches the cut, with the default engine (foot and wrist
+/// IK on). Measured: 0 rad with `body.onnx` and with the per-row int8 model; the old
+/// `DynamicQuantizeLinear` int8 model gave 4.1e-2 rad (2.37 degrees).
 #[test]
 fn a_prefix_of_a_log_converts_to_the_same_first_frames() {
     let tmp = tempfile::tempdir().expect("temp dir");
@@ -206,6 +213,8 @@ fn a_prefix_of_a_log_converts_to_the_same_first_frames() {
     }
 }
 
-/// 2e-4 rad (0.011 deg) on every local rotation: the network's 1e-4 on its 6D output, turned
-/// into a rotation and through the foot and wrist IK.
+/// 2e-4 rad (0.011 deg) on every local rotation: the network's 1e-4 on its 6D output turned
+/// into a rotation (a 6D column moved by 1e-4 turns its rotation by about as much). The IK can
+/// amplify a difference near a straight limb (an `acos` close to 1), so this holds only where
+/// the networks' outputs are equal far below 1e-4, as they are (bit for bit) here.
 const PREFIX_TOLERANCE_RAD: f32 = 2e-4;
