@@ -230,6 +230,15 @@ fn file_names_with_control_characters_are_escaped() {
     let err = stderr(&out);
     assert!(!err.contains('\x1b') && !err.contains('\x07'), "no raw escape reaches the terminal: {err:?}");
     assert!(err.contains("x\\x1b]0;PWNED\\x07\\x1b[2J.csv"), "{err}");
+    let role = tmp.path().join("role.csv");
+    std::fs::write(&role, format!("{}0.0,\x1b]0;PWNED\x07\x1b[2J,0,0,0,0,0,0,1\n", log_header())).unwrap();
+    // convert reads the log only once the models are loaded
+    let commands: &[&str] = if tracksuit_infer::Runtime::get().is_ok() { &["info", "convert"] } else { &["info"] };
+    for &command in commands {
+        let out = tracksuit(&[command, path_str(&role), "-o", path_str(&tmp.path().join("role.glb"))][..if command == "info" { 2 } else { 4 }]);
+        let err = stderr(&out);
+        assert!(!out.status.success() && !err.contains('\x1b') && err.contains("\\x1b]0;PWNED"), "{command}: {err:?}");
+    }
 }
 
 /// Issue 12, hostile input 5: a temporary left by a killed run is removed by the next run
