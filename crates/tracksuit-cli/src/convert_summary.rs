@@ -93,6 +93,10 @@ impl<'a> Summary<'a> {
             eprintln!("error: {why}");
             return;
         }
+        if single && self.converted.is_empty() && self.interrupted > 0 {
+            eprintln!("interrupted: nothing written, no partial output left");
+            return;
+        }
         for (task, report) in &self.converted {
             let notes = notes(report);
             if single || !notes.is_empty() {

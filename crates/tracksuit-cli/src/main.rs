@@ -71,7 +71,10 @@ fn main() -> ExitCode {
         .with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()))
         .with_writer(std::io::stderr)
         .init();
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(error) => return usage_error(&error),
+    };
     let result = match cli.command {
         Command::Convert(args) => cmd_convert::run(args),
         Command::Trackers(args) => cmd_trackers::run(args),
@@ -91,6 +94,21 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// Prints clap's message (help and version on stdout as they are; errors on stderr with the
+/// arguments they quote escaped, as every message quoting input) and returns its exit status
+/// (2 for a usage error, 0 for help).
+fn usage_error(error: &clap::Error) -> ExitCode {
+    let code = ExitCode::from(u8::try_from(error.exit_code()).unwrap_or(2));
+    if !error.use_stderr() {
+        let _ = error.print();
+        return code;
+    }
+    let text = error.render().to_string();
+    let lines: Vec<String> = text.lines().map(tracksuit_fs::escape::escaped).collect();
+    eprintln!("{}", lines.join("\n"));
+    code
 }
 
 /// The error and its causes, leaving out causes the message already quotes, with every

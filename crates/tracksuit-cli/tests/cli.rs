@@ -196,6 +196,11 @@ fn numeric_arguments_are_bounded() {
         assert!(stderr(&out).contains(flag) && stderr(&out).contains("must be from"), "{args:?}: {}", stderr(&out));
     }
     assert!(!new_dir.exists(), "nothing created");
+    let hostile = tracksuit(&["convert", &log, "-o", &glb, "--fps", "\x1b]0;PWNED\x07"]);
+    assert_eq!(hostile.status.code(), Some(2));
+    assert!(!stderr(&hostile).contains('\x1b') && stderr(&hostile).contains("\\x1b]0;PWNED\\x07"), "{:?}", stderr(&hostile));
+    let help = tracksuit(&["convert", "--help"]);
+    assert!(help.status.success() && String::from_utf8_lossy(&help.stdout).contains("--fps"));
 }
 
 fn log_sample() -> PathBuf {
