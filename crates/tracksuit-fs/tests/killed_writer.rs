@@ -1,10 +1,9 @@
 //! A writer killed with SIGKILL in the middle of a write leaves its temporary behind; the next
 //! write into the folder removes it. The writer is this test binary itself, run as a child.
 
-use std::io::{BufRead, BufReader, Write};
+use std::io::Write;
 use std::path::Path;
-use std::process::{Command, Stdio};
-use std::time::{Duration, SystemTime};
+use std::time::Duration;
 
 use tracksuit_fs::AtomicFile;
 
@@ -27,6 +26,7 @@ fn child_writes_until_killed() {
     std::thread::sleep(Duration::from_secs(120));
 }
 
+#[cfg(target_os = "linux")]
 fn partials(dir: &Path) -> Vec<std::path::PathBuf> {
     let ours = |p: &Path| p.file_name().is_some_and(|n| n.to_string_lossy().starts_with(".tracksuit-"));
     std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).filter(|p| ours(p)).collect()
@@ -35,6 +35,9 @@ fn partials(dir: &Path) -> Vec<std::path::PathBuf> {
 #[cfg(target_os = "linux")]
 #[test]
 fn a_killed_writers_partial_is_removed_by_the_next_write() {
+    use std::io::{BufRead, BufReader};
+    use std::process::{Command, Stdio};
+    use std::time::SystemTime;
     let dir = tempfile::tempdir().unwrap();
     let mut child = Command::new(std::env::current_exe().unwrap())
         .args(["--ignored", "--exact", "child_writes_until_killed", "--nocapture", "--test-threads", "1"])
