@@ -11,12 +11,23 @@ use tracksuit_fs::escape::escaped;
 pub const MAX_THREADS: usize = 256;
 
 /// `text` as a number in `min..=max` (NaN is never in range), or why not.
-fn number<T: FromStr + PartialOrd + Display>(text: &str, min: T, max: T, unit: &str) -> Result<T, String> {
-    let value: T = text.trim().parse().map_err(|_| format!("`{}` is not a number", escaped(text)))?;
+fn number<T: FromStr + PartialOrd + Display>(
+    text: &str,
+    min: T,
+    max: T,
+    unit: &str,
+) -> Result<T, String> {
+    let value: T = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{}` is not a number", escaped(text)))?;
     if value >= min && value <= max {
         Ok(value)
     } else {
-        Err(format!("must be from {min} to {max}{unit}, got {}", escaped(text)))
+        Err(format!(
+            "must be from {min} to {max}{unit}, got {}",
+            escaped(text)
+        ))
     }
 }
 
@@ -100,7 +111,10 @@ pub fn thread_limit() -> usize {
 pub fn capped_threads(flag: &str, asked: usize) -> usize {
     let limit = thread_limit();
     if asked > limit {
-        eprintln!("--{flag} {asked} capped to {limit} (twice the {} cores, at most {MAX_THREADS})", cores());
+        eprintln!(
+            "--{flag} {asked} capped to {limit} (twice the {} cores, at most {MAX_THREADS})",
+            cores()
+        );
     }
     asked.min(limit)
 }
@@ -116,9 +130,14 @@ mod tests {
         assert!(fps("NaN").is_err() && fps("inf").is_err() && fps("-5").is_err());
         assert!(spread_mm("1e30").unwrap_err().contains("to 1000 mm"));
         assert!(spread_deg("181").is_err() && spread_deg("180").is_ok());
-        assert!(delay_frames("0").is_err() && delay_frames("11").is_err() && delay_frames("5").is_ok());
+        assert!(
+            delay_frames("0").is_err() && delay_frames("11").is_err() && delay_frames("5").is_ok()
+        );
         assert!(thread_count("0").is_err() && thread_count("100000").is_ok());
-        assert!(fps("\x1b[2J").unwrap_err().contains("\\x1b[2J"), "quoted input is escaped");
+        assert!(
+            fps("\x1b[2J").unwrap_err().contains("\\x1b[2J"),
+            "quoted input is escaped"
+        );
     }
 
     #[test]

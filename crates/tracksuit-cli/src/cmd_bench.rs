@@ -6,13 +6,13 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 
-use tracksuit_engine::{Engine, EngineConfig, Models, StageTimes};
-use tracksuit_infer::{BodyModel, HandModel, ModelOptions};
-use tracksuit_math::character;
-use tracksuit_trackers::{resample, ReadMode, TrackerLogReader, TrackerSample};
 use crate::arg_bounds::{self, capped_threads};
 use crate::model_path::resolve;
 use crate::output::shown;
+use tracksuit_engine::{Engine, EngineConfig, Models, StageTimes};
+use tracksuit_infer::{BodyModel, HandModel, ModelOptions};
+use tracksuit_math::character;
+use tracksuit_trackers::{ReadMode, TrackerLogReader, TrackerSample, resample};
 
 /// Arguments of `tracksuit bench`.
 #[derive(clap::Args)]
@@ -39,18 +39,32 @@ pub struct Args {
 
 fn percentiles(mut values: Vec<f32>) -> serde_json::Value {
     values.sort_by(f32::total_cmp);
-    let at = |q: f64| values.get(((values.len() as f64 - 1.0) * q).round() as usize).copied().unwrap_or(0.0);
+    let at = |q: f64| {
+        values
+            .get(((values.len() as f64 - 1.0) * q).round() as usize)
+            .copied()
+            .unwrap_or(0.0)
+    };
     serde_json::json!({ "p50_us": at(0.5), "p99_us": at(0.99) })
 }
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<ExitCode> {
     let threads = capped_threads("threads", args.threads);
-    let options = ModelOptions { intra_threads: threads };
-    let models = Models { body: BodyModel::load(&resolve(&args.model), &options)?, hand: Some(HandModel::load(&resolve(&args.hand_model), &options)?) };
-    let config = EngineConfig { wrist_ik: !args.no_wrist_ik, ..EngineConfig::default() };
+    let options = ModelOptions {
+        intra_threads: threads,
+    };
+    let models = Models {
+        body: BodyModel::load(&resolve(&args.model), &options)?,
+        hand: Some(HandModel::load(&resolve(&args.hand_model), &options)?),
+    };
+    let config = EngineConfig {
+        wrist_ik: !args.no_wrist_ik,
+        ..EngineConfig::default()
+    };
     let mut engine = Engine::new(models, character::skeleton(), config)?;
-    let samples: Vec<TrackerSample> = TrackerLogReader::open(&args.log, ReadMode::Strict)?.collect::<Result<_, _>>()?;
+    let samples: Vec<TrackerSample> =
+        TrackerLogReader::open(&args.log, ReadMode::Strict)?.collect::<Result<_, _>>()?;
     let frames = resample(samples, 30.0)?;
     anyhow::ensure!(!frames.is_empty(), "{} has no frames", shown(&args.log));
     let span = frames.last().map_or(0.0, |f| f.time_secs) + 1.0 / 30.0;

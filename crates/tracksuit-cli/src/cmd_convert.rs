@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use std::sync::Mutex;
 use std::time::Instant;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
@@ -109,11 +109,24 @@ pub fn run(args: Args) -> Result<ExitCode> {
     }
     let workers = Workers::for_tasks(&args, tasks.len());
     let started = Instant::now();
-    let (outcomes, load_secs) = if tasks.is_empty() { (Vec::new(), 0.0) } else { convert_all(&args, &tasks, workers)? };
-    let summary = Summary::of(&tasks, &outcomes, &skipped, started.elapsed().as_secs_f64(), load_secs);
+    let (outcomes, load_secs) = if tasks.is_empty() {
+        (Vec::new(), 0.0)
+    } else {
+        convert_all(&args, &tasks, workers)?
+    };
+    let summary = Summary::of(
+        &tasks,
+        &outcomes,
+        &skipped,
+        started.elapsed().as_secs_f64(),
+        load_secs,
+    );
     summary.print(single, args.fps, args.delay);
     if args.stats {
-        println!("{}", serde_json::to_string(&summary.stats_json(workers.jobs, workers.threads))?);
+        println!(
+            "{}",
+            serde_json::to_string(&summary.stats_json(workers.jobs, workers.threads))?
+        );
     }
     Ok(summary.exit_code())
 }
@@ -128,8 +141,14 @@ struct Workers {
 impl Workers {
     /// From `--jobs` and `--threads` (capped, with a message) for `tasks` files.
     fn for_tasks(args: &Args, tasks: usize) -> Self {
-        let jobs = args.jobs.map_or_else(cores, |n| capped_threads("jobs", n)).min(tasks).max(1);
-        let threads = args.threads.map_or_else(|| (cores() / jobs).max(1), |n| capped_threads("threads", n));
+        let jobs = args
+            .jobs
+            .map_or_else(cores, |n| capped_threads("jobs", n))
+            .min(tasks)
+            .max(1);
+        let threads = args
+            .threads
+            .map_or_else(|| (cores() / jobs).max(1), |n| capped_threads("threads", n));
         Self { jobs, threads }
     }
 }
@@ -138,23 +157,40 @@ impl Workers {
 fn plan(args: &Args) -> Result<(Vec<Task>, Vec<Skipped>)> {
     let pairs = if args.input.is_dir() {
         let format = args.format.format();
-        let output_is_folder = args.output.is_dir() || std::fs::symlink_metadata(&args.output).is_err();
-        anyhow::ensure!(output_is_folder, "{} is not a folder; a folder of logs needs an output folder", shown(&args.output));
+        let output_is_folder =
+            args.output.is_dir() || std::fs::symlink_metadata(&args.output).is_err();
+        anyhow::ensure!(
+            output_is_folder,
+            "{} is not a folder; a folder of logs needs an output folder",
+            shown(&args.output)
+        );
         let logs = log_files(&args.input)?;
-        anyhow::ensure!(!logs.is_empty(), "no tracker logs (*.csv) in {} or below", shown(&args.input));
+        anyhow::ensure!(
+            !logs.is_empty(),
+            "no tracker logs (*.csv) in {} or below",
+            shown(&args.input)
+        );
         logs.into_iter()
             .map(|input| {
-                let relative = input.strip_prefix(&args.input).unwrap_or(&input).with_extension(format.extension());
+                let relative = input
+                    .strip_prefix(&args.input)
+                    .unwrap_or(&input)
+                    .with_extension(format.extension());
                 (input, args.output.join(relative), format)
             })
             .collect()
     } else if args.output.is_dir() {
         let format = args.format.format();
-        let name = Path::new(args.input.file_name().unwrap_or_default()).with_extension(format.extension());
+        let name = Path::new(args.input.file_name().unwrap_or_default())
+            .with_extension(format.extension());
         vec![(args.input.clone(), args.output.join(name), format)]
     } else {
-        let format = OutputFormat::from_path(&args.output)
-            .with_context(|| format!("{}: the output must end in .glb, .gltf or .bvh", shown(&args.output)))?;
+        let format = OutputFormat::from_path(&args.output).with_context(|| {
+            format!(
+                "{}: the output must end in .glb, .gltf or .bvh",
+                shown(&args.output)
+            )
+        })?;
         vec![(args.input.clone(), args.output.clone(), format)]
     };
     let single = !args.input.is_dir();
@@ -169,7 +205,12 @@ fn plan(args: &Args) -> Result<(Vec<Task>, Vec<Skipped>)> {
             Err(e) if single => return Err(e.into()),
             Err(_) => false,
         };
-        let task = Task { input, output, format, bytes };
+        let task = Task {
+            input,
+            output,
+            format,
+            bytes,
+        };
         if exists && !args.force {
             skipped.push((task, "the output exists (--force replaces it)".to_string()));
         } else {
@@ -192,7 +233,9 @@ pub fn log_files(dir: &Path) -> Result<Vec<PathBuf>> {
             let entry = entry.with_context(listing_error)?;
             let path = entry.path();
             let kind = entry.file_type().with_context(listing_error)?;
-            let is_csv = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv"));
+            let is_csv = path
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
             if kind.is_dir() {
                 folders.push(path);
             } else if kind.is_symlink() && path.is_dir() {
@@ -203,7 +246,10 @@ pub fn log_files(dir: &Path) -> Result<Vec<PathBuf>> {
         }
     }
     if linked_folders > 0 {
-        eprintln!("note: {linked_folders} symbolic link(s) to folders not followed under {}", shown(dir));
+        eprintln!(
+            "note: {linked_folders} symbolic link(s) to folders not followed under {}",
+            shown(dir)
+        );
     }
     files.sort();
     Ok(files)
@@ -211,9 +257,15 @@ pub fn log_files(dir: &Path) -> Result<Vec<PathBuf>> {
 
 /// One converter per worker: its own engine and model sessions.
 fn converter(args: &Args, threads: usize) -> Result<Converter> {
-    let options = ModelOptions { intra_threads: threads };
+    let options = ModelOptions {
+        intra_threads: threads,
+    };
     let body = BodyModel::load(&resolve(&args.model), &options)?;
-    let hand = if args.no_hands { None } else { Some(HandModel::load(&resolve(&args.hand_model), &options)?) };
+    let hand = if args.no_hands {
+        None
+    } else {
+        Some(HandModel::load(&resolve(&args.hand_model), &options)?)
+    };
     let config = EngineConfig {
         delay: args.delay,
         hands: !args.no_hands,
@@ -226,8 +278,17 @@ fn converter(args: &Args, threads: usize) -> Result<Converter> {
         Some(path) => Calibration::load(path)?,
         None => Calibration::default(),
     };
-    let engine = Engine::with_calibration(Models { body, hand }, &character::skeleton(), calibration, config)?;
-    let mode = if args.lenient { ReadMode::Lenient } else { ReadMode::Strict };
+    let engine = Engine::with_calibration(
+        Models { body, hand },
+        &character::skeleton(),
+        calibration,
+        config,
+    )?;
+    let mode = if args.lenient {
+        ReadMode::Lenient
+    } else {
+        ReadMode::Strict
+    };
     Ok(Converter::new(engine, args.fps, mode))
 }
 
@@ -235,8 +296,13 @@ fn converter(args: &Args, threads: usize) -> Result<Converter> {
 fn convert_all(args: &Args, tasks: &[Task], workers: Workers) -> Result<(Vec<Outcome>, f64)> {
     let loading = Instant::now();
     let Workers { jobs, threads } = workers;
-    let converters: Vec<Mutex<Converter>> = (0..jobs).map(|_| converter(args, threads).map(Mutex::new)).collect::<Result<_>>()?;
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build().context("cannot start the worker threads")?;
+    let converters: Vec<Mutex<Converter>> = (0..jobs)
+        .map(|_| converter(args, threads).map(Mutex::new))
+        .collect::<Result<_>>()?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .context("cannot start the worker threads")?;
     let load_secs = loading.elapsed().as_secs_f64();
     let progress = progress_bar(tasks.iter().map(|t| t.bytes).sum());
     let counts = Mutex::new((0usize, 0u64));
@@ -254,7 +320,12 @@ fn convert_all(args: &Args, tasks: &[Task], workers: Workers) -> Result<(Vec<Out
                     counts.0 += 1;
                     counts.1 += report.model_frames;
                     let rate = counts.1 as f64 / started.elapsed().as_secs_f64().max(1e-9);
-                    progress.set_message(format!("{}/{} files, {} frames, {rate:.0} frames/s", counts.0, tasks.len(), counts.1));
+                    progress.set_message(format!(
+                        "{}/{} files, {} frames, {rate:.0} frames/s",
+                        counts.0,
+                        tasks.len(),
+                        counts.1
+                    ));
                 }
                 outcome
             })
@@ -276,7 +347,13 @@ fn run_task(converter: &mut Converter, task: &Task, progress: &ProgressBar) -> O
     {
         return Outcome::Failed(format!("cannot create {}: {e}", shown(dir)));
     }
-    match converter.convert(&task.input, &task.output, task.format, &|bytes| progress.inc(bytes), &interrupt::requested) {
+    match converter.convert(
+        &task.input,
+        &task.output,
+        task.format,
+        &|bytes| progress.inc(bytes),
+        &interrupt::requested,
+    ) {
         Ok(report) => Outcome::Converted(report),
         Err(ConvertError::Interrupted) => Outcome::Interrupted,
         Err(e) => Outcome::Failed(error_message(&e.into())),
@@ -285,8 +362,10 @@ fn run_task(converter: &mut Converter, task: &Task, progress: &ProgressBar) -> O
 
 fn progress_bar(total_bytes: u64) -> ProgressBar {
     let bar = ProgressBar::new(total_bytes);
-    let style = ProgressStyle::with_template("{spinner} [{elapsed_precise}] {wide_bar} {percent:>3}% {msg}, {eta} left")
-        .unwrap_or_else(|_| ProgressStyle::default_bar());
+    let style = ProgressStyle::with_template(
+        "{spinner} [{elapsed_precise}] {wide_bar} {percent:>3}% {msg}, {eta} left",
+    )
+    .unwrap_or_else(|_| ProgressStyle::default_bar());
     bar.set_style(style);
     bar.enable_steady_tick(std::time::Duration::from_millis(200));
     bar

@@ -6,7 +6,9 @@ use std::process::ExitCode;
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use tracksuit_dataset::{build_dataset, BodyProportions, DatasetInputs, DatasetOptions, TrackerAugmentation};
+use tracksuit_dataset::{
+    BodyProportions, DatasetInputs, DatasetOptions, TrackerAugmentation, build_dataset,
+};
 
 use crate::arg_bounds;
 use crate::noise_args::NoiseArgs;
@@ -59,7 +61,10 @@ fn options(args: &Args) -> DatasetOptions {
             noise: args.noise.noise(),
             offset_sigma_m: args.noise.offset_sigmas().0,
             offset_sigma_rad: args.noise.offset_sigmas().1,
-            proportions: BodyProportions { height_sigma: args.height_sigma, limb_sigma: args.limb_sigma },
+            proportions: BodyProportions {
+                height_sigma: args.height_sigma,
+                limb_sigma: args.limb_sigma,
+            },
         },
         seed: args.seed,
     }
@@ -67,8 +72,14 @@ fn options(args: &Args) -> DatasetOptions {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<ExitCode> {
-    anyhow::ensure!(!args.body.is_empty() || !args.hands.is_empty(), "give at least one --body or --hands folder");
-    let inputs = DatasetInputs { body_dirs: args.body.clone(), hand_dirs: args.hands.clone() };
+    anyhow::ensure!(
+        !args.body.is_empty() || !args.hands.is_empty(),
+        "give at least one --body or --hands folder"
+    );
+    let inputs = DatasetInputs {
+        body_dirs: args.body.clone(),
+        hand_dirs: args.hands.clone(),
+    };
     let (body, hands) = inputs.files()?;
     let bar = ProgressBar::new((body.len() + hands.len()) as u64);
     bar.set_style(
@@ -89,9 +100,16 @@ pub fn run(args: Args) -> Result<ExitCode> {
     if summary.failed.is_empty() {
         return Ok(ExitCode::SUCCESS);
     }
-    eprintln!("{} files could not be used (listed in manifest.json):", summary.failed.len());
+    eprintln!(
+        "{} files could not be used (listed in manifest.json):",
+        summary.failed.len()
+    );
     for (path, error) in summary.failed.iter().take(20) {
-        eprintln!("  {}: {}", shown(path), tracksuit_fs::escape::escaped(&error.to_string()));
+        eprintln!(
+            "  {}: {}",
+            shown(path),
+            tracksuit_fs::escape::escaped(&error.to_string())
+        );
     }
     Ok(ExitCode::from(2))
 }

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 
-use tracksuit_infer::{describe, runtime_search_paths, ModelOptions, OnnxModel, Runtime};
+use tracksuit_infer::{ModelOptions, OnnxModel, Runtime, describe, runtime_search_paths};
 
 use crate::model_path::resolve;
 use crate::output::shown;
@@ -26,7 +26,10 @@ const OPTIONAL_MODELS: [&str; 1] = ["body_paper.onnx"];
 /// Prints one model's line; true when it loads.
 fn report_model(path: &Path, required: bool) -> bool {
     if !path.is_file() && !required {
-        println!("  {:<18} optional, not installed (the paper baseline: training/scripts/train_shipped.sh rebuilds it)", file_name(path));
+        println!(
+            "  {:<18} optional, not installed (the paper baseline: training/scripts/train_shipped.sh rebuilds it)",
+            file_name(path)
+        );
         return true;
     }
     if !path.is_file() {
@@ -38,19 +41,31 @@ fn report_model(path: &Path, required: bool) -> bool {
             let meta = model.metadata();
             let config = meta.get("tracksuit.config").map_or("?", String::as_str);
             let date = meta.get("tracksuit.created").map_or("?", String::as_str);
-            let size_mb = std::fs::metadata(path).map(|m| m.len() as f64 / 1e6).unwrap_or(0.0);
-            println!("  {:<18} ok: {} ({size_mb:.1} MB, config {config}, trained {date})", file_name(path), model.signature());
+            let size_mb = std::fs::metadata(path)
+                .map(|m| m.len() as f64 / 1e6)
+                .unwrap_or(0.0);
+            println!(
+                "  {:<18} ok: {} ({size_mb:.1} MB, config {config}, trained {date})",
+                file_name(path),
+                model.signature()
+            );
             true
         }
         Err(e) => {
-            println!("  {:<18} unusable: {}", file_name(path), crate::error_message(&e.into()));
+            println!(
+                "  {:<18} unusable: {}",
+                file_name(path),
+                crate::error_message(&e.into())
+            );
             false
         }
     }
 }
 
 fn file_name(path: &Path) -> String {
-    path.file_name().map(|n| tracksuit_fs::escape::escaped(&n.to_string_lossy())).unwrap_or_default()
+    path.file_name()
+        .map(|n| tracksuit_fs::escape::escaped(&n.to_string_lossy()))
+        .unwrap_or_default()
 }
 
 /// Runs the subcommand.
@@ -59,18 +74,34 @@ pub fn run(args: Args) -> Result<ExitCode> {
     println!("ONNX Runtime: {}", describe());
     let runtime_ok = Runtime::get().is_ok();
     if !runtime_ok {
-        println!("  searched: {}", runtime_search_paths().iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "));
+        println!(
+            "  searched: {}",
+            runtime_search_paths()
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
     }
     let folder = resolve(&args.models);
-    let folder_shown = std::fs::canonicalize(&folder).or_else(|_| std::path::absolute(&folder)).unwrap_or_else(|_| folder.clone());
+    let folder_shown = std::fs::canonicalize(&folder)
+        .or_else(|_| std::path::absolute(&folder))
+        .unwrap_or_else(|_| folder.clone());
     println!("models in {}:", shown(&folder_shown));
     if !runtime_ok {
         println!("  not checked: the models need ONNX Runtime");
         return Ok(ExitCode::FAILURE);
     }
-    let required_ok = REQUIRED_MODELS.iter().map(|m| report_model(&folder.join(m), true)).fold(true, |a, b| a & b);
+    let required_ok = REQUIRED_MODELS
+        .iter()
+        .map(|m| report_model(&folder.join(m), true))
+        .fold(true, |a, b| a & b);
     for model in OPTIONAL_MODELS {
         report_model(&folder.join(model), false);
     }
-    Ok(if required_ok { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+    Ok(if required_ok {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
 }

@@ -9,16 +9,16 @@ use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use tracksuit_engine::EngineConfig;
-use tracksuit_eval::{evaluate_body, mean_pose, BodyEvalOptions, BodyReport, TrackerCondition};
+use tracksuit_eval::{BodyEvalOptions, BodyReport, TrackerCondition, evaluate_body, mean_pose};
 use tracksuit_ik::KneeDamping;
 use tracksuit_infer::{BodyModel, ModelOptions};
 use tracksuit_mocap::bvh_files;
-use tracksuit_trackers::{OneEuroParams, TrackerFilter, POSITION_FILTER, ROTATION_FILTER};
+use tracksuit_trackers::{OneEuroParams, POSITION_FILTER, ROTATION_FILTER, TrackerFilter};
 
 use crate::arg_bounds::{self, capped_threads};
 use crate::model_path::resolve;
 use crate::output::shown;
-use crate::report_svg::{line_chart, Series};
+use crate::report_svg::{Series, line_chart};
 
 /// Arguments of `tracksuit eval`.
 #[derive(clap::Args)]
@@ -71,10 +71,21 @@ pub struct Args {
 
 /// `1,5` or `1..10` as a list of delays, each 1..=10.
 pub fn parse_delays(text: &str) -> Result<Vec<usize>> {
-    let parse = |s: &str| arg_bounds::delay_frames(s).map_err(|e| anyhow::anyhow!("bad delay in --delays {}: {e}", tracksuit_fs::escape::escaped(text)));
+    let parse = |s: &str| {
+        arg_bounds::delay_frames(s).map_err(|e| {
+            anyhow::anyhow!(
+                "bad delay in --delays {}: {e}",
+                tracksuit_fs::escape::escaped(text)
+            )
+        })
+    };
     if let Some((a, b)) = text.split_once("..") {
         let (a, b) = (parse(a)?, parse(b.trim_start_matches('='))?);
-        anyhow::ensure!(a <= b, "empty delay range {}", tracksuit_fs::escape::escaped(text));
+        anyhow::ensure!(
+            a <= b,
+            "empty delay range {}",
+            tracksuit_fs::escape::escaped(text)
+        );
         return Ok((a..=b).collect());
     }
     text.split(',').map(parse).collect()
@@ -85,15 +96,19 @@ fn knee_damping(name: &str) -> Result<KneeDamping> {
         "straightening" => Ok(KneeDamping::StraighteningOnly),
         "integral" => Ok(KneeDamping::Integral),
         "off" => Ok(KneeDamping::Off),
-        other => anyhow::bail!("--knee-damping must be straightening, integral or off, got {other:?}"),
+        other => {
+            anyhow::bail!("--knee-damping must be straightening, integral or off, got {other:?}")
+        }
     }
 }
 
 fn bar(len: usize) -> ProgressBar {
     let bar = ProgressBar::new(len as u64);
     bar.set_style(
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} clips ({eta} left) {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} clips ({eta} left) {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     bar
 }
@@ -115,27 +130,62 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let neutral = match &neutral_dir {
         Some(dir) => {
             let train = bvh_files(dir);
-            anyhow::ensure!(!train.is_empty(), "no .bvh files in {} (--neutral-from)", shown(dir));
-            eprintln!("IK-only neutral pose: the mean pose of {} ({} files)", shown(dir), train.len());
+            anyhow::ensure!(
+                !train.is_empty(),
+                "no .bvh files in {} (--neutral-from)",
+                shown(dir)
+            );
+            eprintln!(
+                "IK-only neutral pose: the mean pose of {} ({} files)",
+                shown(dir),
+                train.len()
+            );
             Some(mean_pose(&train, 30.0)?)
         }
         None => {
-            eprintln!("no training folder for the IK-only neutral pose (--neutral-from): ik_only is left out");
+            eprintln!(
+                "no training folder for the IK-only neutral pose (--neutral-from): ik_only is left out"
+            );
             None
         }
     };
-    let ik = EngineConfig { wrist_ik: !args.no_wrist_ik, foot_lock: !args.no_foot_lock, knee_damping: knee_damping(&args.knee_damping)?, ..EngineConfig::default() };
-    let position = OneEuroParams { min_cutoff_hz: args.filter_cutoff_hz, beta: args.filter_beta, ..POSITION_FILTER };
+    let ik = EngineConfig {
+        wrist_ik: !args.no_wrist_ik,
+        foot_lock: !args.no_foot_lock,
+        knee_damping: knee_damping(&args.knee_damping)?,
+        ..EngineConfig::default()
+    };
+    let position = OneEuroParams {
+        min_cutoff_hz: args.filter_cutoff_hz,
+        beta: args.filter_beta,
+        ..POSITION_FILTER
+    };
     let rotation = OneEuroParams {
         min_cutoff_hz: args.filter_cutoff_hz,
         beta: args.filter_beta * ROTATION_FILTER.beta / POSITION_FILTER.beta,
         ..ROTATION_FILTER
     };
-    anyhow::ensure!(position.min_cutoff_hz > 0.0 && position.beta >= 0.0, "--filter-cutoff-hz must be positive and --filter-beta non-negative");
+    anyhow::ensure!(
+        position.min_cutoff_hz > 0.0 && position.beta >= 0.0,
+        "--filter-cutoff-hz must be positive and --filter-beta non-negative"
+    );
     let filter = (!args.no_filter).then(|| TrackerFilter::new(position, rotation));
-    let options = BodyEvalOptions { delays: parse_delays(&args.delays)?, condition, seed: args.seed, fps: 30.0, ik, neutral, filter };
+    let options = BodyEvalOptions {
+        delays: parse_delays(&args.delays)?,
+        condition,
+        seed: args.seed,
+        fps: 30.0,
+        ik,
+        neutral,
+        filter,
+    };
     let threads = capped_threads("threads", args.threads);
-    let mut model = BodyModel::load(&resolve(&args.model), &ModelOptions { intra_threads: threads })?;
+    let mut model = BodyModel::load(
+        &resolve(&args.model),
+        &ModelOptions {
+            intra_threads: threads,
+        },
+    )?;
     let progress = bar(files.len());
     let report = evaluate_body(&mut model, &files, &options, &mut || progress.inc(1))?;
     progress.finish_and_clear();
@@ -159,13 +209,24 @@ fn markdown(report: &BodyReport, args: &Args, neutral: Option<&Path>) -> String 
         report.fps,
         neutral.map_or("none".to_string(), |p| format!("mean of `{}`", p.display())),
         args.knee_damping,
-        if args.no_wrist_ik { "" } else { " and wrist IK" },
-        if args.no_filter { "unfiltered" } else { "smoothed by the One Euro filter" }
+        if args.no_wrist_ik {
+            ""
+        } else {
+            " and wrist IK"
+        },
+        if args.no_filter {
+            "unfiltered"
+        } else {
+            "smoothed by the One Euro filter"
+        }
     );
     text += "## Table 1: accuracy and smoothness\n\nMPJPE and MPJRE over the 21 body joints (MPJRE: geodesic angle of the local rotation error); jitter in 10^2 m/s^3.\n\n| method | delay | MPJPE (cm) | MPJRE (deg) | jitter | tracker-to-joint (cm) |\n| --- | --- | --- | --- | --- | --- |\n";
     for (method, delays) in &report.methods {
         for (delay, m) in delays {
-            text += &format!("| {method} | {delay} | {:.2} | {:.2} | {:.4} | {:.2} |\n", m.mpjpe_cm, m.mpjre_deg, m.jitter, m.tracker_dist_cm);
+            text += &format!(
+                "| {method} | {delay} | {:.2} | {:.2} | {:.4} | {:.2} |\n",
+                m.mpjpe_cm, m.mpjre_deg, m.jitter, m.tracker_dist_cm
+            );
         }
     }
     text += &format!("| motion data | | | | {:.4} | |\n\n", report.data.jitter);
@@ -175,24 +236,46 @@ fn markdown(report: &BodyReport, args: &Args, neutral: Option<&Path>) -> String 
             text += &format!("| {method} | {delay} | {:.4} | {:.4} |\n", m.fs1, m.fs2);
         }
     }
-    text += &format!("| motion data | | {:.4} | {:.4} |\n\n", report.data.fs1, report.data.fs2);
+    text += &format!(
+        "| motion data | | {:.4} | {:.4} |\n\n",
+        report.data.fs1, report.data.fs2
+    );
     text += "## Figure 5: mean distance between the live trackers and their joints, per delay\n\n![figure 5](figure5.svg)\n";
     if !report.skipped.is_empty() {
-        text += &format!("\n{} files skipped (listed in metrics.json)\n", report.skipped.len());
+        text += &format!(
+            "\n{} files skipped (listed in metrics.json)\n",
+            report.skipped.len()
+        );
     }
     text
 }
 
 fn figure5(report: &BodyReport) -> String {
-    let colours = [("ik_only", "#888888"), ("model", "#d62728"), ("model_ik", "#1f77b4")];
+    let colours = [
+        ("ik_only", "#888888"),
+        ("model", "#d62728"),
+        ("model_ik", "#1f77b4"),
+    ];
     let series: Vec<Series<'_>> = colours
         .iter()
         .filter_map(|(name, colour)| {
             let delays = report.methods.get(*name)?;
-            Some(Series { name, colour, points: delays.iter().map(|(d, m)| (*d as f64, m.tracker_dist_cm)).collect() })
+            Some(Series {
+                name,
+                colour,
+                points: delays
+                    .iter()
+                    .map(|(d, m)| (*d as f64, m.tracker_dist_cm))
+                    .collect(),
+            })
         })
         .collect();
-    line_chart("Tracker-to-joint distance per delay", "delay (frames)", "distance (cm)", &series)
+    line_chart(
+        "Tracker-to-joint distance per delay",
+        "delay (frames)",
+        "distance (cm)",
+        &series,
+    )
 }
 
 fn write_outputs(out: &Path, report: &BodyReport, markdown: &str, args: &Args) -> Result<()> {
@@ -213,7 +296,10 @@ fn write_outputs(out: &Path, report: &BodyReport, markdown: &str, args: &Args) -
         "data_metrics": report.data,
         "skipped": report.skipped,
     });
-    tracksuit_fs::write_atomically(&out.join("metrics.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
+    tracksuit_fs::write_atomically(
+        &out.join("metrics.json"),
+        serde_json::to_string_pretty(&json)?.as_bytes(),
+    )?;
     tracksuit_fs::write_atomically(&out.join("report.md"), markdown.as_bytes())?;
     tracksuit_fs::write_atomically(&out.join("figure5.svg"), figure5(report).as_bytes())?;
     Ok(())
@@ -229,6 +315,9 @@ mod tests {
         assert_eq!(parse_delays("1..4").unwrap(), vec![1, 2, 3, 4]);
         assert!(parse_delays("x").is_err());
         assert!(parse_delays("5..1").is_err());
-        assert!(parse_delays("0,5").is_err() && parse_delays("1..11").is_err(), "delays are 1..=10");
+        assert!(
+            parse_delays("0,5").is_err() && parse_delays("1..11").is_err(),
+            "delays are 1..=10"
+        );
     }
 }

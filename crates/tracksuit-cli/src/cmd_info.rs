@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use anyhow::{bail, Result};
+use anyhow::{Result, bail};
 
 use tracksuit_mocap::SourceRig;
 use tracksuit_trackers::{ReadMode, TrackerLogReader};
@@ -23,8 +23,15 @@ pub struct Args {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<ExitCode> {
-    let is_bvh = args.file.extension().is_some_and(|e| e.eq_ignore_ascii_case("bvh"));
-    if is_bvh { bvh_info(&args.file) } else { log_info(&args.file, args.lenient) }
+    let is_bvh = args
+        .file
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("bvh"));
+    if is_bvh {
+        bvh_info(&args.file)
+    } else {
+        log_info(&args.file, args.lenient)
+    }
 }
 
 fn bvh_info(path: &Path) -> Result<ExitCode> {
@@ -32,19 +39,36 @@ fn bvh_info(path: &Path) -> Result<ExitCode> {
     let rig = SourceRig::detect(&bvh).map_or("unknown (not retargetable)", |r| r.kind.name());
     println!("{}", shown(path));
     println!("  rig:      {rig}");
-    println!("  joints:   {} ({} channels)", bvh.joints.len(), bvh.channel_count());
-    println!("  frames:   {} at {} fps ({} s)", bvh.frame_count, number(1.0 / f64::from(bvh.frame_time_secs), 3), number(f64::from(bvh.duration_secs()), 2));
+    println!(
+        "  joints:   {} ({} channels)",
+        bvh.joints.len(),
+        bvh.channel_count()
+    );
+    println!(
+        "  frames:   {} at {} fps ({} s)",
+        bvh.frame_count,
+        number(1.0 / f64::from(bvh.frame_time_secs), 3),
+        number(f64::from(bvh.duration_secs()), 2)
+    );
     Ok(ExitCode::SUCCESS)
 }
 
 /// `value` with `decimals` digits after the point, or in scientific notation when it is huge
 /// or tiny, so a wild timestamp never prints hundreds of digits.
 fn number(value: f64, decimals: usize) -> String {
-    if value == 0.0 || (1e-3..1e9).contains(&value.abs()) { format!("{value:.decimals$}") } else { format!("{value:.3e}") }
+    if value == 0.0 || (1e-3..1e9).contains(&value.abs()) {
+        format!("{value:.decimals$}")
+    } else {
+        format!("{value:.3e}")
+    }
 }
 
 fn log_info(path: &Path, lenient: bool) -> Result<ExitCode> {
-    let mode = if lenient { ReadMode::Lenient } else { ReadMode::Strict };
+    let mode = if lenient {
+        ReadMode::Lenient
+    } else {
+        ReadMode::Strict
+    };
     let mut reader = TrackerLogReader::open(path, mode)?;
     let mut per_role: BTreeMap<&'static str, u64> = BTreeMap::new();
     let (mut first, mut last) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -55,13 +79,19 @@ fn log_info(path: &Path, lenient: bool) -> Result<ExitCode> {
         last = last.max(sample.time_secs);
     }
     if per_role.is_empty() {
-        let skipped = reader.skip_summary().map_or(String::new(), |s| format!(" (skipped: {s})"));
+        let skipped = reader
+            .skip_summary()
+            .map_or(String::new(), |s| format!(" (skipped: {s})"));
         bail!("{} has no valid tracker readings{skipped}", shown(path));
     }
     let span = (last - first).max(0.0);
     println!("{}", shown(path));
     for (role, count) in &per_role {
-        let rate = if span > 0.0 { (*count as f64 - 1.0) / span } else { 0.0 };
+        let rate = if span > 0.0 {
+            (*count as f64 - 1.0) / span
+        } else {
+            0.0
+        };
         println!("  {role:12} {count} readings (~{} Hz)", number(rate, 1));
     }
     println!("  time:      {} .. {} s", number(first, 3), number(last, 3));

@@ -35,6 +35,12 @@ pub fn run(args: Args) -> Result<ExitCode> {
         None => clip,
     };
     save_clip(&clip, &args.output)?;
-    println!("{}: {} frames at {:.2} fps -> {}", shown(&args.input), clip.len(), clip.fps, shown(&args.output));
+    println!(
+        "{}: {} frames at {:.2} fps -> {}",
+        shown(&args.input),
+        clip.len(),
+        clip.fps,
+        shown(&args.output)
+    );
     Ok(ExitCode::SUCCESS)
 }

@@ -35,16 +35,31 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let mut model = OnnxModel::load(&args.model, &ModelOptions::default())?;
     let buffers = model.run_f32_outputs(&values, batch)?;
     for (k, (info, out)) in model.outputs().iter().zip(&buffers).enumerate() {
-        let out_shape: Vec<usize> = std::iter::once(batch).chain(info.shape.iter().skip(1).map(|d| d.unwrap_or(1))).collect();
-        let path = if k == 0 { args.output.clone() } else { beside(&args.output, &info.name) };
+        let out_shape: Vec<usize> = std::iter::once(batch)
+            .chain(info.shape.iter().skip(1).map(|d| d.unwrap_or(1)))
+            .collect();
+        let path = if k == 0 {
+            args.output.clone()
+        } else {
+            beside(&args.output, &info.name)
+        };
         write_f32_array(&path, &out_shape, out)?;
-        println!("{}: {} rows -> {} ({})", shown(&args.model), batch, shown(&path), tracksuit_fs::escape::escaped(&info.name));
+        println!(
+            "{}: {} rows -> {} ({})",
+            shown(&args.model),
+            batch,
+            shown(&path),
+            tracksuit_fs::escape::escaped(&info.name)
+        );
     }
     Ok(ExitCode::SUCCESS)
 }
 
 /// `dir/out.npy` and `name` -> `dir/out_name.npy`.
 fn beside(first: &std::path::Path, name: &str) -> PathBuf {
-    let stem = first.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let stem = first
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
     first.with_file_name(format!("{stem}_{name}.npy"))
 }

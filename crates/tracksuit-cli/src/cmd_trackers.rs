@@ -4,11 +4,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
-use rand::rngs::StdRng;
 use rand::SeedableRng;
+use rand::rngs::StdRng;
 
-use tracksuit_mocap::virtual_trackers::{frames_to_samples, tracker_frames, VirtualTrackerOptions};
 use tracksuit_mocap::load_clip;
+use tracksuit_mocap::virtual_trackers::{VirtualTrackerOptions, frames_to_samples, tracker_frames};
 use tracksuit_trackers::{TrackerLogWriter, TrackerOffset};
 
 use crate::arg_bounds;
@@ -42,17 +42,25 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let clip = load_clip(&args.motion)?;
     let mut rng = StdRng::seed_from_u64(args.seed);
     let (offset_m, offset_rad) = args.noise.offset_sigmas();
-    let offsets = (offset_m > 0.0 || offset_rad > 0.0).then(|| std::array::from_fn(|_| TrackerOffset::random(offset_m, offset_rad, &mut rng)));
+    let offsets = (offset_m > 0.0 || offset_rad > 0.0)
+        .then(|| std::array::from_fn(|_| TrackerOffset::random(offset_m, offset_rad, &mut rng)));
     let reading = args.noise.noise();
     let noise = (reading.pos_sigma_m > 0.0 || reading.rot_sigma_rad > 0.0).then_some(reading);
-    let frames = tracker_frames(&clip, args.rate, &VirtualTrackerOptions { offsets, noise }, &mut rng)
-        .map_err(|joint| anyhow::anyhow!("the motion's skeleton lacks the tracked joint {joint}"))?;
+    let frames = tracker_frames(
+        &clip,
+        args.rate,
+        &VirtualTrackerOptions { offsets, noise },
+        &mut rng,
+    )
+    .map_err(|joint| anyhow::anyhow!("the motion's skeleton lacks the tracked joint {joint}"))?;
     let mut writer = TrackerLogWriter::create(&args.output)?;
     for sample in frames_to_samples(&frames) {
         writer.write_sample(&sample)?;
     }
     let rows = writer.rows_written();
-    writer.finish().with_context(|| format!("writing {}", shown(&args.output)))?;
+    writer
+        .finish()
+        .with_context(|| format!("writing {}", shown(&args.output)))?;
     println!(
         "{}: {} frames at {} Hz ({}), {rows} readings -> {}",
         shown(&args.motion),

@@ -40,11 +40,18 @@ fn notes(report: &FileReport) -> String {
     let counts = [
         (report.skipped_rows, "malformed rows skipped"),
         (r.invalid_samples, "non-finite readings dropped"),
-        (r.out_of_order_samples, "readings going back in time dropped"),
+        (
+            r.out_of_order_samples,
+            "readings going back in time dropped",
+        ),
         (r.missing_readings, "missing readings held"),
         (r.rejected_jumps, "tracker jumps rejected"),
     ];
-    let mut text: String = counts.iter().filter(|(n, _)| *n > 0).map(|(n, what)| format!(", {n} {what}")).collect();
+    let mut text: String = counts
+        .iter()
+        .filter(|(n, _)| *n > 0)
+        .map(|(n, what)| format!(", {n} {what}"))
+        .collect();
     let gaps = &report.gaps;
     if gaps.count > 0 {
         text += &format!(
@@ -57,7 +64,6 @@ fn notes(report: &FileReport) -> String {
     text
 }
 
-
 /// What the run did, for the summary and `--stats`.
 pub struct Summary<'a> {
     converted: Vec<(&'a Task, &'a FileReport)>,
@@ -69,9 +75,22 @@ pub struct Summary<'a> {
 }
 
 impl<'a> Summary<'a> {
-    pub fn of(tasks: &'a [Task], outcomes: &'a [Outcome], skipped: &'a [Skipped], wall_secs: f64, load_secs: f64) -> Self {
+    pub fn of(
+        tasks: &'a [Task],
+        outcomes: &'a [Outcome],
+        skipped: &'a [Skipped],
+        wall_secs: f64,
+        load_secs: f64,
+    ) -> Self {
         let skipped = skipped.iter().map(|(t, r)| (t, r.as_str())).collect();
-        let mut summary = Summary { converted: Vec::new(), failed: Vec::new(), skipped, interrupted: 0, wall_secs, load_secs };
+        let mut summary = Summary {
+            converted: Vec::new(),
+            failed: Vec::new(),
+            skipped,
+            interrupted: 0,
+            wall_secs,
+            load_secs,
+        };
         for (task, outcome) in tasks.iter().zip(outcomes) {
             match outcome {
                 Outcome::Converted(report) => summary.converted.push((task, report)),
@@ -89,7 +108,8 @@ impl<'a> Summary<'a> {
     /// Prints a line per file (all of them for a single file, else those with notes) and the
     /// totals, for output at `fps` and a model delay of `delay` frames.
     pub fn print(&self, single: bool, fps: f64, delay: usize) {
-        if let ([], [(_, why)], true) = (self.converted.as_slice(), self.failed.as_slice(), single) {
+        if let ([], [(_, why)], true) = (self.converted.as_slice(), self.failed.as_slice(), single)
+        {
             eprintln!("error: {why}");
             return;
         }
@@ -101,20 +121,31 @@ impl<'a> Summary<'a> {
             let notes = notes(report);
             if single || !notes.is_empty() {
                 let (input, output) = (shown(&task.input), shown(&task.output));
-                println!("{input} -> {output}: {} frames at {fps} fps ({}){notes}", report.output_frames, seconds(report.duration_secs));
+                println!(
+                    "{input} -> {output}: {} frames at {fps} fps ({}){notes}",
+                    report.output_frames,
+                    seconds(report.duration_secs)
+                );
             }
         }
         println!("{}", self.totals_line(delay));
         if !self.skipped.is_empty() {
             println!("skipped {}:", self.skipped.len());
-            self.skipped.iter().for_each(|(t, why)| println!("  {}: {why}", shown(&t.output)));
+            self.skipped
+                .iter()
+                .for_each(|(t, why)| println!("  {}: {why}", shown(&t.output)));
         }
         if !self.failed.is_empty() {
             eprintln!("failed {}:", self.failed.len());
-            self.failed.iter().for_each(|(t, why)| eprintln!("  {}: {why}", shown(&t.input)));
+            self.failed
+                .iter()
+                .for_each(|(t, why)| eprintln!("  {}: {why}", shown(&t.input)));
         }
         if self.interrupted > 0 {
-            eprintln!("interrupted: {} file(s) not converted, no partial output left", self.interrupted);
+            eprintln!(
+                "interrupted: {} file(s) not converted, no partial output left",
+                self.interrupted
+            );
         }
     }
 
@@ -124,14 +155,25 @@ impl<'a> Summary<'a> {
         let frames = self.model_frames();
         let tail: u64 = self.converted.iter().map(|(_, r)| r.tail_frames).sum();
         let output: usize = self.converted.iter().map(|(_, r)| r.output_frames).sum();
-        let rate_hz = self.converted.first().map_or(30.0, |(_, r)| r.model_rate_hz);
+        let rate_hz = self
+            .converted
+            .first()
+            .map_or(30.0, |(_, r)| r.model_rate_hz);
         let speed = frames as f64 / self.wall_secs.max(1e-9);
-        let mut line = format!("converted {} file(s) in {:.1} s: {output} output frames", self.converted.len(), self.wall_secs);
+        let mut line = format!(
+            "converted {} file(s) in {:.1} s: {output} output frames",
+            self.converted.len(),
+            self.wall_secs
+        );
         if frames > 0 {
-            line += &format!("; the engine ran {frames} model frames at {rate_hz} Hz ({speed:.0} frames/s)");
+            line += &format!(
+                "; the engine ran {frames} model frames at {rate_hz} Hz ({speed:.0} frames/s)"
+            );
         }
         if tail > 0 {
-            line += &format!(", {tail} of them after the end of the log(s), the last readings held so that the {delay}-frame delay reaches the last moment");
+            line += &format!(
+                ", {tail} of them after the end of the log(s), the last readings held so that the {delay}-frame delay reaches the last moment"
+            );
         }
         line
     }

@@ -4,7 +4,6 @@
 mod arg_bounds;
 mod cmd_bench;
 mod cmd_convert;
-mod convert_summary;
 mod cmd_dataset;
 mod cmd_doctor;
 mod cmd_eval;
@@ -13,6 +12,7 @@ mod cmd_info;
 mod cmd_retarget;
 mod cmd_run_model;
 mod cmd_trackers;
+mod convert_summary;
 mod interrupt;
 mod model_path;
 mod noise_args;
@@ -68,7 +68,9 @@ fn default_sigpipe() {
 fn main() -> ExitCode {
     default_sigpipe();
     tracing_subscriber::fmt()
-        .with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()))
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()),
+        )
         .with_writer(std::io::stderr)
         .init();
     let cli = match Cli::try_parse() {
@@ -118,7 +120,11 @@ fn usage_error(error: &clap::Error) -> ExitCode {
 pub(crate) fn error_message(error: &anyhow::Error) -> String {
     let mut message = String::new();
     for cause in error.chain() {
-        let text: Vec<String> = cause.to_string().lines().map(tracksuit_fs::escape::escaped).collect();
+        let text: Vec<String> = cause
+            .to_string()
+            .lines()
+            .map(tracksuit_fs::escape::escaped)
+            .collect();
         let text = text.join("\n");
         if !message.contains(&text) {
             if !message.is_empty() {

@@ -9,6 +9,12 @@ pub fn resolve(path: &Path) -> PathBuf {
     if path.exists() || path.is_absolute() {
         return path.to_path_buf();
     }
-    let built_in = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(path);
-    if built_in.exists() { built_in } else { path.to_path_buf() }
+    let built_in = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(path);
+    if built_in.exists() {
+        built_in
+    } else {
+        path.to_path_buf()
+    }
 }

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result, bail};
 
 use tracksuit_fs::check_output_target;
 use tracksuit_fs::escape::escaped;
@@ -18,7 +18,11 @@ pub fn shown(path: &Path) -> String {
 /// A time or duration for a message: `12.3 s`, or in scientific notation when it is huge
 /// (never hundreds of digits).
 pub fn seconds(secs: f64) -> String {
-    if secs.abs() < 1e7 { format!("{secs:.1} s") } else { format!("{secs:.3e} s") }
+    if secs.abs() < 1e7 {
+        format!("{secs:.1} s")
+    } else {
+        format!("{secs:.3e} s")
+    }
 }
 
 /// Fails, before any work is done, if `path` is not a new path or a regular file (or a link

@@ -16,7 +16,11 @@ fn sample_log() -> PathBuf {
 }
 
 fn tracksuit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tracksuit")).current_dir(root()).args(args).output().expect("the binary runs")
+    Command::new(env!("CARGO_BIN_EXE_tracksuit"))
+        .current_dir(root())
+        .args(args)
+        .output()
+        .expect("the binary runs")
 }
 
 fn text(bytes: &[u8]) -> String {
@@ -29,7 +33,10 @@ fn path_str(p: &Path) -> &str {
 
 /// Sends `SIG{name}` to our own child `pid` (with `kill`, so the tests need no libc).
 fn send_signal(name: &str, pid: u32) {
-    let sent = Command::new("kill").args([format!("-{name}"), pid.to_string()]).status().expect("kill runs");
+    let sent = Command::new("kill")
+        .args([format!("-{name}"), pid.to_string()])
+        .status()
+        .expect("kill runs");
     assert!(sent.success(), "kill -{name} {pid}");
 }
 
@@ -50,7 +57,10 @@ fn partial_files(dir: &Path) -> Vec<PathBuf> {
         let path = entry.path();
         if path.is_dir() {
             found.extend(partial_files(&path));
-        } else if path.file_name().is_some_and(|n| n.to_string_lossy().ends_with(".partial")) {
+        } else if path
+            .file_name()
+            .is_some_and(|n| n.to_string_lossy().ends_with(".partial"))
+        {
             found.push(path);
         }
     }
@@ -68,7 +78,11 @@ fn the_sample_converts_to_a_valid_glb_that_follows_the_trackers() {
     assert!(out.status.success(), "{}", text(&out.stderr));
     let stdout = text(&out.stdout);
     assert!(stdout.contains("241 frames at 30 fps (8.0 s)"), "{stdout}");
-    assert!(stdout.contains("245 model frames at 30 Hz") && stdout.contains("4 of them after the end of the log(s)"), "the frame counts are explained: {stdout}");
+    assert!(
+        stdout.contains("245 model frames at 30 Hz")
+            && stdout.contains("4 of them after the end of the log(s)"),
+        "the frame counts are explained: {stdout}"
+    );
     let animation = read_animation_file(&glb).expect("the glb reads back");
     assert_eq!(animation.len(), 241, "8 s at 30 fps");
     assert_eq!(animation.skeleton().len(), 64, "body and fingers");
@@ -86,7 +100,10 @@ fn the_sample_converts_to_a_valid_glb_that_follows_the_trackers() {
             .enumerate()
             .map(|(k, root)| {
                 let t = (k as i32 + lag_frames) as f64 / 30.0;
-                let nearest = pelvis.iter().min_by(|a, b| (a.time_secs - t).abs().total_cmp(&(b.time_secs - t).abs())).unwrap();
+                let nearest = pelvis
+                    .iter()
+                    .min_by(|a, b| (a.time_secs - t).abs().total_cmp(&(b.time_secs - t).abs()))
+                    .unwrap();
                 (glam::Vec3::from(*root) - nearest.pose.pos_world).length()
             })
             .sum();
@@ -94,9 +111,18 @@ fn the_sample_converts_to_a_valid_glb_that_follows_the_trackers() {
     };
     let at_zero = mean_distance_m(0);
     // measured 3.4 cm on this synthetic walk (unlike the training motion)
-    assert!(at_zero < 0.06, "the root follows the pelvis tracker (mean {at_zero} m)");
-    let (best_lag, _) = (-6..=6).map(|lag| (lag, mean_distance_m(lag))).min_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
-    assert!(best_lag.abs() <= 1, "the animation is aligned in time with the log (best lag {best_lag} frames)");
+    assert!(
+        at_zero < 0.06,
+        "the root follows the pelvis tracker (mean {at_zero} m)"
+    );
+    let (best_lag, _) = (-6..=6)
+        .map(|lag| (lag, mean_distance_m(lag)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap();
+    assert!(
+        best_lag.abs() <= 1,
+        "the animation is aligned in time with the log (best lag {best_lag} frames)"
+    );
     let moved_m = (glam::Vec3::from(roots[240]) - glam::Vec3::from(roots[0])).length();
     assert!(moved_m > 0.3, "the character moves ({moved_m} m)");
     gltf_validator::assert_valid(&glb);
@@ -110,15 +136,33 @@ fn gltf_and_bvh_outputs_at_another_rate() {
     let tmp = tempfile::tempdir().unwrap();
     for name in ["walk.gltf", "walk.bvh"] {
         let file = tmp.path().join(name);
-        let out = tracksuit(&["convert", path_str(&sample_log()), "-o", path_str(&file), "--fps", "60", "--delay", "1", "--no-ik"]);
+        let out = tracksuit(&[
+            "convert",
+            path_str(&sample_log()),
+            "-o",
+            path_str(&file),
+            "--fps",
+            "60",
+            "--delay",
+            "1",
+            "--no-ik",
+        ]);
         assert!(out.status.success(), "{name}: {}", text(&out.stderr));
-        assert!(text(&out.stdout).contains("481 frames"), "{name}: {}", text(&out.stdout));
+        assert!(
+            text(&out.stdout).contains("481 frames"),
+            "{name}: {}",
+            text(&out.stdout)
+        );
     }
     let gltf = read_animation_file(&tmp.path().join("walk.gltf")).expect("the gltf reads back");
     assert_eq!(gltf.len(), 481);
     assert!((gltf.fps() - 60.0).abs() < 1e-3);
     let bvh = std::fs::read_to_string(tmp.path().join("walk.bvh")).unwrap();
-    assert!(bvh.starts_with("HIERARCHY") && bvh.contains("Frames: 481"), "{}", &bvh[..200.min(bvh.len())]);
+    assert!(
+        bvh.starts_with("HIERARCHY") && bvh.contains("Frames: 481"),
+        "{}",
+        &bvh[..200.min(bvh.len())]
+    );
     gltf_validator::assert_valid(&tmp.path().join("walk.gltf"));
 }
 
@@ -138,22 +182,53 @@ fn a_folder_converts_in_parallel_and_one_bad_file_stops_nothing() {
     std::fs::write(logs.join("bad.csv"), lines.join("\n")).unwrap();
     std::fs::write(logs.join("notes.txt"), "not a log").unwrap();
     let out_dir = tmp.path().join("out");
-    let out = tracksuit(&["convert", path_str(&logs), "-o", path_str(&out_dir), "--jobs", "2", "--stats"]);
-    assert!(!out.status.success(), "a failed file makes the exit status non-zero");
+    let out = tracksuit(&[
+        "convert",
+        path_str(&logs),
+        "-o",
+        path_str(&out_dir),
+        "--jobs",
+        "2",
+        "--stats",
+    ]);
+    assert!(
+        !out.status.success(),
+        "a failed file makes the exit status non-zero"
+    );
     let (stdout, stderr) = (text(&out.stdout), text(&out.stderr));
     assert!(stdout.contains("converted 2 file(s)"), "{stdout}");
-    assert!(stderr.contains("failed 1") && stderr.contains("bad.csv:17"), "line-numbered reason: {stderr}");
+    assert!(
+        stderr.contains("failed 1") && stderr.contains("bad.csv:17"),
+        "line-numbered reason: {stderr}"
+    );
     assert!(out_dir.join("a.glb").is_file() && out_dir.join("day2/b.glb").is_file());
-    assert!(!out_dir.join("bad.glb").exists(), "nothing written for the bad log");
+    assert!(
+        !out_dir.join("bad.glb").exists(),
+        "nothing written for the bad log"
+    );
     assert!(partial_files(&out_dir).is_empty());
-    let stats: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).expect("--stats prints JSON last");
+    let stats: serde_json::Value =
+        serde_json::from_str(stdout.lines().last().unwrap()).expect("--stats prints JSON last");
     assert_eq!(stats["files_converted"], 2);
     assert!(stats["model_frames_per_sec"].as_f64().unwrap() > 0.0);
 
-    let again = tracksuit(&["convert", path_str(&logs), "-o", path_str(&out_dir), "--lenient"]);
+    let again = tracksuit(&[
+        "convert",
+        path_str(&logs),
+        "-o",
+        path_str(&out_dir),
+        "--lenient",
+    ]);
     let stdout = text(&again.stdout);
-    assert!(again.status.success(), "lenient: the bad row is skipped, the rest exist: {}", text(&again.stderr));
-    assert!(stdout.contains("skipped 2:") && stdout.contains("--force"), "existing outputs are kept: {stdout}");
+    assert!(
+        again.status.success(),
+        "lenient: the bad row is skipped, the rest exist: {}",
+        text(&again.stderr)
+    );
+    assert!(
+        stdout.contains("skipped 2:") && stdout.contains("--force"),
+        "existing outputs are kept: {stdout}"
+    );
     assert!(stdout.contains("1 malformed rows skipped"), "{stdout}");
     assert!(out_dir.join("bad.glb").is_file());
 }
@@ -168,9 +243,19 @@ fn an_existing_file_is_kept_without_force() {
     std::fs::write(&glb, "precious").unwrap();
     let out = tracksuit(&["convert", path_str(&sample_log()), "-o", path_str(&glb)]);
     assert!(!out.status.success());
-    assert!(text(&out.stderr).contains("--force"), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("--force"),
+        "{}",
+        text(&out.stderr)
+    );
     assert_eq!(std::fs::read_to_string(&glb).unwrap(), "precious");
-    let forced = tracksuit(&["convert", path_str(&sample_log()), "-o", path_str(&glb), "--force"]);
+    let forced = tracksuit(&[
+        "convert",
+        path_str(&sample_log()),
+        "-o",
+        path_str(&glb),
+        "--force",
+    ]);
     assert!(forced.status.success(), "{}", text(&forced.stderr));
     assert!(read_animation_file(&glb).is_ok());
 }
@@ -183,23 +268,45 @@ fn bad_arguments_and_logs_get_clear_errors() {
     std::fs::create_dir_all(&empty).unwrap();
     let cases: [(&[&str], &str); 4] = [
         (&["convert", "no/such.csv", "-o", "x.glb"], "does not exist"),
-        (&["convert", path_str(&empty), "-o", "out"], "no tracker logs"),
-        (&["convert", path_str(&log), "-o", "x.fbx"], ".glb, .gltf or .bvh"),
-        (&["convert", path_str(&log), "-o", "x.glb", "--delay", "11"], "--delay"),
+        (
+            &["convert", path_str(&empty), "-o", "out"],
+            "no tracker logs",
+        ),
+        (
+            &["convert", path_str(&log), "-o", "x.fbx"],
+            ".glb, .gltf or .bvh",
+        ),
+        (
+            &["convert", path_str(&log), "-o", "x.glb", "--delay", "11"],
+            "--delay",
+        ),
     ];
     for (args, want) in cases {
         let out = tracksuit(args);
         assert!(!out.status.success(), "{args:?}");
-        assert!(text(&out.stderr).contains(want), "{args:?}: {}", text(&out.stderr));
+        assert!(
+            text(&out.stderr).contains(want),
+            "{args:?}: {}",
+            text(&out.stderr)
+        );
     }
     if runtime_missing() {
         return;
     }
     let header = tmp.path().join("header.csv");
     std::fs::write(&header, "# tracksuit tracker log v1\n# units: time=s position=ft rotation=quaternion(xyzw) frame=+Y-up right-handed\n").unwrap();
-    let out = tracksuit(&["convert", path_str(&header), "-o", path_str(&tmp.path().join("h.glb"))]);
+    let out = tracksuit(&[
+        "convert",
+        path_str(&header),
+        "-o",
+        path_str(&tmp.path().join("h.glb")),
+    ]);
     assert!(!out.status.success());
-    assert!(text(&out.stderr).contains("header.csv:2"), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("header.csv:2"),
+        "{}",
+        text(&out.stderr)
+    );
     assert!(!tmp.path().join("h.glb").exists());
 }
 
@@ -218,7 +325,14 @@ fn ctrl_c_stops_cleanly_and_leaves_no_partial_file() {
     let out_dir = tmp.path().join("out");
     let child = Command::new(env!("CARGO_BIN_EXE_tracksuit"))
         .current_dir(root())
-        .args(["convert", path_str(&logs), "-o", path_str(&out_dir), "--jobs", "1"])
+        .args([
+            "convert",
+            path_str(&logs),
+            "-o",
+            path_str(&out_dir),
+            "--jobs",
+            "1",
+        ])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -230,9 +344,21 @@ fn ctrl_c_stops_cleanly_and_leaves_no_partial_file() {
     send_signal("INT", child.id());
     let out = child.wait_with_output().expect("the binary ends");
     assert_eq!(out.status.code(), Some(130), "{}", text(&out.stderr));
-    assert!(text(&out.stderr).contains("interrupted"), "{}", text(&out.stderr));
-    let written: Vec<_> = std::fs::read_dir(&out_dir).unwrap().flatten().map(|e| e.path()).collect();
-    assert!(!written.is_empty() && written.len() < 60, "stopped part way: {} files", written.len());
+    assert!(
+        text(&out.stderr).contains("interrupted"),
+        "{}",
+        text(&out.stderr)
+    );
+    let written: Vec<_> = std::fs::read_dir(&out_dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .collect();
+    assert!(
+        !written.is_empty() && written.len() < 60,
+        "stopped part way: {} files",
+        written.len()
+    );
     for file in &written {
         read_animation_file(file).unwrap_or_else(|e| panic!("{} is complete: {e}", file.display()));
     }
@@ -245,7 +371,14 @@ fn a_calibration_scales_the_character_and_a_bad_one_is_refused() {
         return;
     }
     let tmp = tempfile::tempdir().unwrap();
-    let roles = ["head", "pelvis", "left_wrist", "right_wrist", "left_ankle", "right_ankle"];
+    let roles = [
+        "head",
+        "pelvis",
+        "left_wrist",
+        "right_wrist",
+        "left_ankle",
+        "right_ankle",
+    ];
     let offsets: serde_json::Map<String, serde_json::Value> =
         roles.iter().map(|r| (r.to_string(), serde_json::json!({ "pos_local_m": [0.0, 0.0, 0.0], "rot_local_xyzw": [0.0, 0.0, 0.0, 1.0] }))).collect();
     let calibration = tmp.path().join("me.json");
@@ -262,15 +395,33 @@ fn a_calibration_scales_the_character_and_a_bad_one_is_refused() {
         let out = tracksuit(&args);
         assert!(out.status.success(), "{}", text(&out.stderr));
     }
-    let (plain, scaled) = (read_animation_file(&plain).unwrap(), read_animation_file(&scaled).unwrap());
+    let (plain, scaled) = (
+        read_animation_file(&plain).unwrap(),
+        read_animation_file(&scaled).unwrap(),
+    );
     let shin = plain.skeleton().index_of("left_lower_leg").unwrap();
-    let ratio = scaled.skeleton().offsets_in_parent()[shin].length() / plain.skeleton().offsets_in_parent()[shin].length();
-    assert!((ratio - 1.1).abs() < 1e-4, "bones scaled by the calibration: {ratio}");
+    let ratio = scaled.skeleton().offsets_in_parent()[shin].length()
+        / plain.skeleton().offsets_in_parent()[shin].length();
+    assert!(
+        (ratio - 1.1).abs() < 1e-4,
+        "bones scaled by the calibration: {ratio}"
+    );
 
     std::fs::write(&calibration, "{ not json").unwrap();
-    let out = tracksuit(&["convert", path_str(&sample_log()), "-o", path_str(&tmp.path().join("bad.glb")), "--calibration", path_str(&calibration)]);
+    let out = tracksuit(&[
+        "convert",
+        path_str(&sample_log()),
+        "-o",
+        path_str(&tmp.path().join("bad.glb")),
+        "--calibration",
+        path_str(&calibration),
+    ]);
     assert!(!out.status.success());
-    assert!(text(&out.stderr).contains("me.json"), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("me.json"),
+        "{}",
+        text(&out.stderr)
+    );
     assert!(!tmp.path().join("bad.glb").exists());
 }
 
@@ -319,7 +470,10 @@ fn a_wild_timestamp_never_hangs_the_conversion() {
         assert_eq!(status.code(), Some(1), "refused by the reader: {stderr}");
         assert!(stderr.contains("wild.csv:"), "names the line: {stderr}");
     }
-    assert!(!glb.exists() && partial_files(tmp.path()).is_empty(), "nothing written");
+    assert!(
+        !glb.exists() && partial_files(tmp.path()).is_empty(),
+        "nothing written"
+    );
 }
 
 #[test]
@@ -333,15 +487,25 @@ fn a_gap_in_the_readings_is_noted_in_the_summary() {
         .unwrap()
         .lines()
         .map(|line| match line.split_once(',') {
-            Some((t, rest)) if t.parse::<f64>().is_ok_and(|t| t > 4.0) => format!("{:.6},{rest}", t.parse::<f64>().unwrap() + 3.0),
+            Some((t, rest)) if t.parse::<f64>().is_ok_and(|t| t > 4.0) => {
+                format!("{:.6},{rest}", t.parse::<f64>().unwrap() + 3.0)
+            }
             _ => line.to_string(),
         })
         .collect();
     std::fs::write(&gap, lines.join("\n") + "\n").unwrap();
-    let out = tracksuit(&["convert", path_str(&gap), "-o", path_str(&tmp.path().join("gap.bvh"))]);
+    let out = tracksuit(&[
+        "convert",
+        path_str(&gap),
+        "-o",
+        path_str(&tmp.path().join("gap.bvh")),
+    ]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     let stdout = text(&out.stdout);
-    assert!(stdout.contains("1 gap(s) of 1 s or more in the readings (longest 3.0 s"), "{stdout}");
+    assert!(
+        stdout.contains("1 gap(s) of 1 s or more in the readings (longest 3.0 s"),
+        "{stdout}"
+    );
 }
 
 #[test]
@@ -351,10 +515,19 @@ fn a_bvh_given_to_convert_points_to_tracksuit_trackers() {
     }
     let tmp = tempfile::tempdir().unwrap();
     let bvh = root().join("assets/samples/procedural_walk.bvh");
-    let out = tracksuit(&["convert", path_str(&bvh), "-o", path_str(&tmp.path().join("x.glb"))]);
+    let out = tracksuit(&[
+        "convert",
+        path_str(&bvh),
+        "-o",
+        path_str(&tmp.path().join("x.glb")),
+    ]);
     assert_eq!(out.status.code(), Some(1));
     let stderr = text(&out.stderr);
-    assert!(stderr.contains("is a BVH motion, not a tracker log") && stderr.contains("tracksuit trackers"), "{stderr}");
+    assert!(
+        stderr.contains("is a BVH motion, not a tracker log")
+            && stderr.contains("tracksuit trackers"),
+        "{stderr}"
+    );
 }
 
 /// Issue 12, hostile input 6: `--threads` and `--jobs` are capped, with a message.
@@ -364,11 +537,25 @@ fn thread_counts_are_capped_with_a_message() {
         return;
     }
     let tmp = tempfile::tempdir().unwrap();
-    let out = tracksuit(&["convert", path_str(&sample_log()), "-o", path_str(&tmp.path().join("w.bvh")), "--threads", "100000", "--jobs", "100000", "--stats"]);
+    let out = tracksuit(&[
+        "convert",
+        path_str(&sample_log()),
+        "-o",
+        path_str(&tmp.path().join("w.bvh")),
+        "--threads",
+        "100000",
+        "--jobs",
+        "100000",
+        "--stats",
+    ]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     let stderr = text(&out.stderr);
-    assert!(stderr.contains("--threads 100000 capped to") && stderr.contains("--jobs 100000 capped to"), "{stderr}");
-    let stats: serde_json::Value = serde_json::from_str(text(&out.stdout).lines().last().unwrap()).unwrap();
+    assert!(
+        stderr.contains("--threads 100000 capped to") && stderr.contains("--jobs 100000 capped to"),
+        "{stderr}"
+    );
+    let stats: serde_json::Value =
+        serde_json::from_str(text(&out.stdout).lines().last().unwrap()).unwrap();
     let threads = stats["threads_per_job"].as_u64().unwrap();
     assert!((1..=256).contains(&threads), "{threads}");
 }
@@ -385,9 +572,20 @@ fn a_folder_with_a_link_loop_converts_its_log_once() {
     std::fs::create_dir_all(&logs).unwrap();
     std::fs::copy(sample_log(), logs.join("walk.csv")).unwrap();
     std::os::unix::fs::symlink(&logs, logs.join("loop")).unwrap();
-    let out = tracksuit(&["convert", path_str(&logs), "-o", path_str(&tmp.path().join("out")), "--format", "bvh"]);
+    let out = tracksuit(&[
+        "convert",
+        path_str(&logs),
+        "-o",
+        path_str(&tmp.path().join("out")),
+        "--format",
+        "bvh",
+    ]);
     assert!(out.status.success(), "{}", text(&out.stderr));
-    assert!(text(&out.stdout).contains("converted 1 file(s)"), "{}", text(&out.stdout));
+    assert!(
+        text(&out.stdout).contains("converted 1 file(s)"),
+        "{}",
+        text(&out.stdout)
+    );
 }
 
 #[test]
@@ -398,9 +596,18 @@ fn doctor_checks_the_default_model_and_calls_the_paper_baseline_optional() {
     let out = tracksuit(&["doctor"]);
     let stdout = text(&out.stdout);
     assert!(out.status.success(), "{stdout}");
-    let line = |name: &str| stdout.lines().find(|l| l.trim_start().starts_with(name)).unwrap_or_else(|| panic!("{name}: {stdout}")).to_string();
+    let line = |name: &str| {
+        stdout
+            .lines()
+            .find(|l| l.trim_start().starts_with(name))
+            .unwrap_or_else(|| panic!("{name}: {stdout}"))
+            .to_string()
+    };
     assert!(line("body_int8.onnx").contains("ok:"), "{stdout}");
     let paper = line("body_paper.onnx");
-    assert!(paper.contains("optional, not installed") || paper.contains("ok:"), "{stdout}");
+    assert!(
+        paper.contains("optional, not installed") || paper.contains("ok:"),
+        "{stdout}"
+    );
     assert!(!stdout.contains("missing"), "{stdout}");
 }

@@ -7,7 +7,7 @@
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 
-use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use tracksuit_convert::Converter;
 use tracksuit_engine::{Engine, EngineConfig, Models};
 use tracksuit_export::OutputFormat;
@@ -21,15 +21,32 @@ fn root() -> PathBuf {
 
 fn model(name: &str, stand_in: &str) -> PathBuf {
     let trained = root().join("models").join(name);
-    if trained.is_file() { trained } else { root().join("crates/tracksuit-infer/tests/data").join(stand_in) }
+    if trained.is_file() {
+        trained
+    } else {
+        root()
+            .join("crates/tracksuit-infer/tests/data")
+            .join(stand_in)
+    }
 }
 
 fn engine() -> Option<Engine> {
     let options = ModelOptions { intra_threads: 1 };
     let body = BodyModel::load(&model("body_int8.onnx", "body_like.onnx"), &options).ok()?;
     let hand = HandModel::load(&model("hand.onnx", "hand_like.onnx"), &options).ok()?;
-    let config = EngineConfig { delay: 5, ..EngineConfig::default() };
-    Engine::new(Models { body, hand: Some(hand) }, character::skeleton(), config).ok()
+    let config = EngineConfig {
+        delay: 5,
+        ..EngineConfig::default()
+    };
+    Engine::new(
+        Models {
+            body,
+            hand: Some(hand),
+        },
+        character::skeleton(),
+        config,
+    )
+    .ok()
 }
 
 fn bench_convert(c: &mut Criterion) {
@@ -53,9 +70,15 @@ fn bench_convert(c: &mut Criterion) {
     group.throughput(Throughput::Elements(report.model_frames));
     group.sample_size(20);
     group.bench_function("sample_to_glb_batched", |b| {
-        b.iter(|| converter.convert(black_box(&log), &glb, OutputFormat::Glb, &|_| {}, &|| false).map(|r| r.model_frames))
+        b.iter(|| {
+            converter
+                .convert(black_box(&log), &glb, OutputFormat::Glb, &|_| {}, &|| false)
+                .map(|r| r.model_frames)
+        })
     });
-    let samples: Vec<TrackerSample> = TrackerLogReader::open(&log, ReadMode::Strict).and_then(|r| r.collect()).unwrap_or_default();
+    let samples: Vec<TrackerSample> = TrackerLogReader::open(&log, ReadMode::Strict)
+        .and_then(|r| r.collect())
+        .unwrap_or_default();
     group.bench_function("sample_engine_frame_by_frame", |b| {
         b.iter(|| {
             let _ = per_frame.reset();

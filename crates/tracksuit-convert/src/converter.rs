@@ -5,7 +5,9 @@ use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 
 use tracksuit_engine::{Engine, EngineStats};
-use tracksuit_export::{mannequin, write_animation_with_mesh, Animation, ExportError, OutputFormat, SkinnedMesh};
+use tracksuit_export::{
+    Animation, ExportError, OutputFormat, SkinnedMesh, mannequin, write_animation_with_mesh,
+};
 use tracksuit_trackers::{ReadMode, TrackerLogReader, TrackerRole, TrackerSample};
 
 use crate::{ConvertError, GapReport, PoseResampler};
@@ -54,7 +56,12 @@ impl Converter {
     /// A converter writing animations at `fps` (finite, positive), reading logs in `mode`.
     pub fn new(engine: Engine, fps: f64, mode: ReadMode) -> Self {
         let mesh = mannequin(engine.skeleton());
-        Self { engine, mesh, fps, mode }
+        Self {
+            engine,
+            mesh,
+            fps,
+            mode,
+        }
     }
 
     /// Converts the log at `input` into `output` in `format` (written whole or not at all).
@@ -70,9 +77,17 @@ impl Converter {
         cancelled: &(dyn Fn() -> bool + Sync),
     ) -> Result<FileReport, ConvertError> {
         let animation = self.animate(input, on_bytes, cancelled)?;
-        let export_error = |source: ExportError| ConvertError::Export { path: output.to_path_buf(), source };
-        write_animation_with_mesh(output, &animation.animation, &self.mesh, format).map_err(export_error)?;
-        Ok(FileReport { output_frames: animation.animation.len(), duration_secs: animation.animation.duration_secs().into(), ..animation.report })
+        let export_error = |source: ExportError| ConvertError::Export {
+            path: output.to_path_buf(),
+            source,
+        };
+        write_animation_with_mesh(output, &animation.animation, &self.mesh, format)
+            .map_err(export_error)?;
+        Ok(FileReport {
+            output_frames: animation.animation.len(),
+            duration_secs: animation.animation.duration_secs().into(),
+            ..animation.report
+        })
     }
 
     /// The animation of the log at `input`, in memory.
@@ -80,16 +95,32 @@ impl Converter {
         Ok(self.animate(input, &|_| {}, &|| false)?.animation)
     }
 
-    fn animate(&mut self, input: &Path, on_bytes: &(dyn Fn(u64) + Sync), cancelled: &(dyn Fn() -> bool + Sync)) -> Result<Animated, ConvertError> {
+    fn animate(
+        &mut self,
+        input: &Path,
+        on_bytes: &(dyn Fn(u64) + Sync),
+        cancelled: &(dyn Fn() -> bool + Sync),
+    ) -> Result<Animated, ConvertError> {
         self.engine.reset()?;
-        let open_error = |source| ConvertError::Open { path: input.to_path_buf(), source };
+        let open_error = |source| ConvertError::Open {
+            path: input.to_path_buf(),
+            source,
+        };
         let file = File::open(input).map_err(open_error)?;
-        let mut counted = BufReader::with_capacity(READ_BUFFER_BYTES, CountingReader { inner: file, on_bytes });
+        let mut counted = BufReader::with_capacity(
+            READ_BUFFER_BYTES,
+            CountingReader {
+                inner: file,
+                on_bytes,
+            },
+        );
         if looks_like_bvh(counted.fill_buf().map_err(open_error)?) {
             return Err(ConvertError::MotionNotLog(input.to_path_buf()));
         }
-        let mut reader = TrackerLogReader::from_reader(counted, input.display().to_string(), self.mode)?;
-        let mut job = Job::new(&self.engine, self.fps, cancelled).map_err(ConvertError::Animation)?;
+        let mut reader =
+            TrackerLogReader::from_reader(counted, input.display().to_string(), self.mode)?;
+        let mut job =
+            Job::new(&self.engine, self.fps, cancelled).map_err(ConvertError::Animation)?;
         let mut chunk = Vec::with_capacity(SAMPLES_PER_CHUNK);
         loop {
             chunk.clear();
@@ -117,7 +148,10 @@ impl Converter {
             gaps: job.gaps,
             ..FileReport::default()
         };
-        Ok(Animated { animation: job.animation, report })
+        Ok(Animated {
+            animation: job.animation,
+            report,
+        })
     }
 }
 
@@ -131,7 +165,9 @@ struct Animated {
 /// blank lines) rather than a tracker log.
 fn looks_like_bvh(head: &[u8]) -> bool {
     let text = head.strip_prefix(b"\xef\xbb\xbf").unwrap_or(head);
-    text.trim_ascii_start().get(..9).is_some_and(|word| word.eq_ignore_ascii_case(b"HIERARCHY"))
+    text.trim_ascii_start()
+        .get(..9)
+        .is_some_and(|word| word.eq_ignore_ascii_case(b"HIERARCHY"))
 }
 
 /// The state of one conversion: the animation so far and what the tail needs.
@@ -149,7 +185,11 @@ struct Job<'c> {
 }
 
 impl<'c> Job<'c> {
-    fn new(engine: &Engine, fps: f64, cancelled: &'c (dyn Fn() -> bool + Sync)) -> Result<Self, ExportError> {
+    fn new(
+        engine: &Engine,
+        fps: f64,
+        cancelled: &'c (dyn Fn() -> bool + Sync),
+    ) -> Result<Self, ExportError> {
         Ok(Self {
             animation: Animation::new(engine.skeleton().clone(), fps as f32)?,
             cancelled,
@@ -169,7 +209,10 @@ impl<'c> Job<'c> {
             if let Some(last_secs) = self.last_time_secs {
                 self.gaps.note(sample.time_secs - last_secs);
             }
-            self.last_time_secs = Some(self.last_time_secs.map_or(sample.time_secs, |t| t.max(sample.time_secs)));
+            self.last_time_secs = Some(
+                self.last_time_secs
+                    .map_or(sample.time_secs, |t| t.max(sample.time_secs)),
+            );
             engine.push(sample);
             self.last_samples[sample.role.index()] = Some(*sample);
         }
@@ -184,7 +227,9 @@ impl<'c> Job<'c> {
                 return Err(ConvertError::Interrupted);
             }
             if self.animation.len() > MAX_OUTPUT_FRAMES {
-                return Err(ConvertError::TooLong { frames: MAX_OUTPUT_FRAMES });
+                return Err(ConvertError::TooLong {
+                    frames: MAX_OUTPUT_FRAMES,
+                });
             }
             let frames = engine.poll_batch(FRAMES_PER_BATCH)?;
             if frames.is_empty() {
@@ -196,7 +241,9 @@ impl<'c> Job<'c> {
             for frame in frames {
                 let animation = &mut self.animation;
                 self.resampler
-                    .push(frame.shown_time_secs, frame.pose, |pose| animation.push(pose))
+                    .push(frame.shown_time_secs, frame.pose, |pose| {
+                        animation.push(pose)
+                    })
                     .map_err(ConvertError::Animation)?;
             }
         }
@@ -208,7 +255,10 @@ impl<'c> Job<'c> {
         let period_secs = 1.0 / self.model_rate_hz;
         for k in 1..self.delay {
             for sample in self.last_samples.iter().flatten() {
-                engine.push(&TrackerSample { time_secs: sample.time_secs + k as f64 * period_secs, ..*sample });
+                engine.push(&TrackerSample {
+                    time_secs: sample.time_secs + k as f64 * period_secs,
+                    ..*sample
+                });
             }
         }
         engine.finish();

@@ -45,7 +45,9 @@ pub enum ConvertError {
     #[error("{} is a BVH motion, not a tracker log: write its virtual trackers with `tracksuit trackers {} -o LOG.csv`, then convert LOG.csv", shown(.0), shown(.0))]
     MotionNotLog(PathBuf),
     /// The animation would be longer than [`crate::MAX_OUTPUT_FRAMES`].
-    #[error("the animation would have more than {frames} frames; is a timestamp in the log wild? (`tracksuit info LOG.csv` shows the time span)")]
+    #[error(
+        "the animation would have more than {frames} frames; is a timestamp in the log wild? (`tracksuit info LOG.csv` shows the time span)"
+    )]
     TooLong {
         /// The limit.
         frames: usize,

@@ -37,6 +37,13 @@ mod tests {
         for step in [0.0, 1.0 / 90.0, -5.0, 0.99, 2.0, 3600.0] {
             gaps.note(step);
         }
-        assert_eq!(gaps, GapReport { count: 2, longest_secs: 3600.0, total_secs: 3602.0 });
+        assert_eq!(
+            gaps,
+            GapReport {
+                count: 2,
+                longest_secs: 3600.0,
+                total_secs: 3602.0
+            }
+        );
     }
 }

@@ -11,5 +11,5 @@ mod pose_resampler;
 
 pub use converter::{Converter, FileReport, MAX_OUTPUT_FRAMES};
 pub use error::ConvertError;
-pub use gap_report::{GapReport, GAP_NOTE_SECS};
+pub use gap_report::{GAP_NOTE_SECS, GapReport};
 pub use pose_resampler::PoseResampler;

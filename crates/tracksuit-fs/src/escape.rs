@@ -31,7 +31,8 @@ pub fn escaped_bytes(bytes: &[u8]) -> String {
 
 /// Whether `c` would be escaped by [`Escaped`].
 pub fn needs_escape(c: char) -> bool {
-    c.is_control() || matches!(c, '\u{200e}' | '\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}')
+    c.is_control()
+        || matches!(c, '\u{200e}' | '\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}')
 }
 
 impl fmt::Display for Escaped<'_> {
@@ -57,7 +58,10 @@ mod tests {
 
     #[test]
     fn terminal_escapes_become_visible() {
-        assert_eq!(escaped("\x1b]0;PWNED\x07\x1b[2J"), "\\x1b]0;PWNED\\x07\\x1b[2J");
+        assert_eq!(
+            escaped("\x1b]0;PWNED\x07\x1b[2J"),
+            "\\x1b]0;PWNED\\x07\\x1b[2J"
+        );
         assert_eq!(escaped("a\tb\r\n\0"), "a\\tb\\r\\n\\0");
         assert_eq!(escaped("\u{9b}x\u{7f}"), "\\x9bx\\x7f");
         assert_eq!(escaped("abc\u{202e}def"), "abc\\u{202e}def");
@@ -65,7 +69,10 @@ mod tests {
 
     #[test]
     fn ordinary_text_is_unchanged() {
-        assert_eq!(escaped("left_wrist 1.5 Hüfte \\ é"), "left_wrist 1.5 Hüfte \\ é");
+        assert_eq!(
+            escaped("left_wrist 1.5 Hüfte \\ é"),
+            "left_wrist 1.5 Hüfte \\ é"
+        );
     }
 
     #[test]

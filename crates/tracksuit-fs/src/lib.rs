@@ -15,9 +15,13 @@ pub mod npy;
 mod output_target;
 mod stale_partials;
 
-pub use output_target::{check_output_target, NotRegularFile, OutputTarget};
-pub use stale_partials::{remove_stale_partials, DEAD_OWNER_IDLE, LIVE_OWNER_IDLE, UNKNOWN_OWNER_IDLE};
-use stale_partials::{partial_prefix, remove_stale_partials_once, PARTIAL_RANDOM_CHARS, PARTIAL_SUFFIX};
+pub use output_target::{NotRegularFile, OutputTarget, check_output_target};
+pub use stale_partials::{
+    DEAD_OWNER_IDLE, LIVE_OWNER_IDLE, UNKNOWN_OWNER_IDLE, remove_stale_partials,
+};
+use stale_partials::{
+    PARTIAL_RANDOM_CHARS, PARTIAL_SUFFIX, partial_prefix, remove_stale_partials_once,
+};
 
 /// Buffer size of [`AtomicFile`].
 const BUFFER_BYTES: usize = 1 << 20;
@@ -41,7 +45,10 @@ pub fn parent_dir(target: &Path) -> &Path {
 fn temp_in(dir: &Path) -> io::Result<NamedTempFile> {
     let prefix = partial_prefix();
     let mut builder = tempfile::Builder::new();
-    builder.prefix(&prefix).suffix(PARTIAL_SUFFIX).rand_bytes(PARTIAL_RANDOM_CHARS);
+    builder
+        .prefix(&prefix)
+        .suffix(PARTIAL_SUFFIX)
+        .rand_bytes(PARTIAL_RANDOM_CHARS);
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;
@@ -59,7 +66,10 @@ impl AtomicFile {
         let dir = parent_dir(target);
         remove_stale_partials_once(dir);
         let temp = temp_in(dir)?;
-        Ok(Self { out: BufWriter::with_capacity(BUFFER_BYTES, temp), target: target.to_path_buf() })
+        Ok(Self {
+            out: BufWriter::with_capacity(BUFFER_BYTES, temp),
+            target: target.to_path_buf(),
+        })
     }
 
     /// The path the file will have.
@@ -123,7 +133,11 @@ mod tests {
         assert_eq!(std::fs::read_to_string(&path).unwrap(), "old");
         f.commit().unwrap();
         assert_eq!(std::fs::read_to_string(&path).unwrap(), "new");
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary left");
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            1,
+            "no temporary left"
+        );
     }
 
     #[test]
@@ -139,15 +153,23 @@ mod tests {
     #[test]
     fn a_folder_is_refused_at_create_and_at_commit() {
         let dir = tempfile::tempdir().unwrap();
-        let error = AtomicFile::create(dir.path()).err().expect("a folder is refused");
+        let error = AtomicFile::create(dir.path())
+            .err()
+            .expect("a folder is refused");
         assert_eq!(error.kind(), io::ErrorKind::InvalidInput, "{error}");
         let path = dir.path().join("d.txt");
         let mut f = AtomicFile::create(&path).unwrap();
         f.write_all(b"x").unwrap();
         std::fs::create_dir(&path).unwrap();
-        let error = f.commit().expect_err("the target became a folder meanwhile");
+        let error = f
+            .commit()
+            .expect_err("the target became a folder meanwhile");
         assert!(error.to_string().contains("is a folder"), "{error}");
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary left");
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            1,
+            "no temporary left"
+        );
     }
 
     #[cfg(unix)]
@@ -155,7 +177,10 @@ mod tests {
     fn a_device_is_never_replaced() {
         for device in ["/dev/null", "/dev/full"] {
             let error = write_atomically(Path::new(device), b"x").expect_err("refused");
-            assert!(error.to_string().contains("is a character device"), "{error}");
+            assert!(
+                error.to_string().contains("is a character device"),
+                "{error}"
+            );
             let meta = std::fs::symlink_metadata(device).unwrap();
             assert!(!meta.is_file(), "{device} is still a device");
         }
@@ -170,7 +195,10 @@ mod tests {
         let link = dir.path().join("link.txt");
         std::os::unix::fs::symlink(&original, &link).unwrap();
         write_atomically(&link, b"new").unwrap();
-        assert!(std::fs::symlink_metadata(&link).unwrap().is_file(), "the link became the new file");
+        assert!(
+            std::fs::symlink_metadata(&link).unwrap().is_file(),
+            "the link became the new file"
+        );
         assert_eq!(std::fs::read_to_string(&link).unwrap(), "new");
         assert_eq!(std::fs::read_to_string(&original).unwrap(), "original");
     }
@@ -179,9 +207,15 @@ mod tests {
     fn temporaries_carry_the_pid() {
         let dir = tempfile::tempdir().unwrap();
         let _f = AtomicFile::create(&dir.path().join("e.txt")).unwrap();
-        let names: Vec<String> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        let names: Vec<String> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
         let prefix = format!(".tracksuit-{}-", std::process::id());
-        assert!(names.len() == 1 && names[0].starts_with(&prefix) && names[0].ends_with(".partial"), "{names:?}");
+        assert!(
+            names.len() == 1 && names[0].starts_with(&prefix) && names[0].ends_with(".partial"),
+            "{names:?}"
+        );
     }
 
     #[cfg(unix)]

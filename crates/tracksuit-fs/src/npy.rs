@@ -39,8 +39,16 @@ fn file_error(path: &Path, error: impl std::fmt::Display) -> io::Error {
 /// The `.npy` header for `dtype` and `shape`, padded so the data starts on 64 bytes.
 fn header(dtype: NpyType, shape: &[usize]) -> Vec<u8> {
     let dims: Vec<String> = shape.iter().map(|d| d.to_string()).collect();
-    let shape_text = if dims.len() == 1 { format!("({},)", dims[0]) } else { format!("({})", dims.join(", ")) };
-    let mut dict = format!("{{'descr': '{}', 'fortran_order': False, 'shape': {}, }}", dtype.descr(), shape_text);
+    let shape_text = if dims.len() == 1 {
+        format!("({},)", dims[0])
+    } else {
+        format!("({})", dims.join(", "))
+    };
+    let mut dict = format!(
+        "{{'descr': '{}', 'fortran_order': False, 'shape': {}, }}",
+        dtype.descr(),
+        shape_text
+    );
     let unpadded = 10 + dict.len() + 1;
     dict.push_str(&" ".repeat((64 - unpadded % 64) % 64));
     dict.push('\n');
@@ -54,14 +62,22 @@ impl NpyWriter {
     /// Starts `path` as an array of `dtype` and `shape`.
     pub fn create(path: &Path, dtype: NpyType, shape: &[usize]) -> io::Result<Self> {
         let mut out = AtomicFile::create(path).map_err(|e| file_error(path, e))?;
-        out.write_all(&header(dtype, shape)).map_err(|e| file_error(path, e))?;
-        Ok(Self { out, path: path.to_path_buf(), expected: shape.iter().product(), written: 0 })
+        out.write_all(&header(dtype, shape))
+            .map_err(|e| file_error(path, e))?;
+        Ok(Self {
+            out,
+            path: path.to_path_buf(),
+            expected: shape.iter().product(),
+            written: 0,
+        })
     }
 
     /// Appends f32 values.
     pub fn write_f32(&mut self, values: &[f32]) -> io::Result<()> {
         for v in values {
-            self.out.write_all(&v.to_le_bytes()).map_err(|e| file_error(&self.path, e))?;
+            self.out
+                .write_all(&v.to_le_bytes())
+                .map_err(|e| file_error(&self.path, e))?;
         }
         self.written += values.len();
         Ok(())
@@ -70,7 +86,9 @@ impl NpyWriter {
     /// Appends i32 values.
     pub fn write_i32(&mut self, values: &[i32]) -> io::Result<()> {
         for v in values {
-            self.out.write_all(&v.to_le_bytes()).map_err(|e| file_error(&self.path, e))?;
+            self.out
+                .write_all(&v.to_le_bytes())
+                .map_err(|e| file_error(&self.path, e))?;
         }
         self.written += values.len();
         Ok(())
@@ -79,7 +97,10 @@ impl NpyWriter {
     /// Checks the value count, flushes, syncs and renames the file into place.
     pub fn finish(self) -> io::Result<()> {
         if self.written != self.expected {
-            let msg = format!("wrote {} values, the shape holds {}", self.written, self.expected);
+            let msg = format!(
+                "wrote {} values, the shape holds {}",
+                self.written, self.expected
+            );
             return Err(file_error(&self.path, msg));
         }
         self.out.commit().map_err(|e| file_error(&self.path, e))
@@ -100,21 +121,36 @@ pub fn read_f32_array(path: &Path) -> io::Result<(Vec<usize>, Vec<f32>)> {
     if bytes.get(..8) != Some(b"\x93NUMPY\x01\x00".as_slice()) {
         return Err(bad("not a version 1.0 .npy file"));
     }
-    let len = bytes.get(8..10).map(|b| u16::from_le_bytes([b[0], b[1]]) as usize).ok_or_else(|| bad("truncated header"))?;
-    let dict = bytes.get(10..10 + len).map(String::from_utf8_lossy).ok_or_else(|| bad("truncated header"))?;
+    let len = bytes
+        .get(8..10)
+        .map(|b| u16::from_le_bytes([b[0], b[1]]) as usize)
+        .ok_or_else(|| bad("truncated header"))?;
+    let dict = bytes
+        .get(10..10 + len)
+        .map(String::from_utf8_lossy)
+        .ok_or_else(|| bad("truncated header"))?;
     if !dict.contains("'<f4'") {
         return Err(bad("not little-endian f32"));
     }
-    let shape_text = dict.split("'shape': (").nth(1).and_then(|s| s.split(')').next()).ok_or_else(|| bad("no shape"))?;
-    let shape: Vec<usize> = shape_text.split(',').filter_map(|d| d.trim().parse().ok()).collect();
+    let shape_text = dict
+        .split("'shape': (")
+        .nth(1)
+        .and_then(|s| s.split(')').next())
+        .ok_or_else(|| bad("no shape"))?;
+    let shape: Vec<usize> = shape_text
+        .split(',')
+        .filter_map(|d| d.trim().parse().ok())
+        .collect();
     let data = bytes.get(10 + len..).unwrap_or_default();
-    let values: Vec<f32> = data.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
+    let values: Vec<f32> = data
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect();
     if values.len() != shape.iter().product::<usize>() {
         return Err(bad("data length does not match the shape"));
     }
     Ok((shape, values))
 }
-
 
 #[cfg(test)]
 mod tests {

@@ -43,7 +43,12 @@ pub struct NotRegularFile {
 impl fmt::Display for NotRegularFile {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let path = self.path.display().to_string();
-        write!(f, "{} is {}, not a regular file: tracksuit writes only regular files (give a file path)", Escaped(&path), self.what)
+        write!(
+            f,
+            "{} is {}, not a regular file: tracksuit writes only regular files (give a file path)",
+            Escaped(&path),
+            self.what
+        )
     }
 }
 
@@ -66,14 +71,23 @@ pub fn check_output_target(path: &Path) -> io::Result<OutputTarget> {
     }
     match std::fs::metadata(path) {
         Ok(meta) if meta.is_file() => Ok(OutputTarget::Link),
-        Ok(meta) => Err(refusal(path, format!("a symbolic link to {}", kind_name(&meta)))),
+        Ok(meta) => Err(refusal(
+            path,
+            format!("a symbolic link to {}", kind_name(&meta)),
+        )),
         Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(OutputTarget::Link),
         Err(e) => Err(e),
     }
 }
 
 fn refusal(path: &Path, what: String) -> io::Error {
-    io::Error::new(io::ErrorKind::InvalidInput, NotRegularFile { path: path.to_path_buf(), what })
+    io::Error::new(
+        io::ErrorKind::InvalidInput,
+        NotRegularFile {
+            path: path.to_path_buf(),
+            what,
+        },
+    )
 }
 
 fn kind_name(meta: &Metadata) -> &'static str {
@@ -159,7 +173,13 @@ mod tests {
 
     #[test]
     fn control_characters_in_the_path_are_escaped() {
-        let error = NotRegularFile { path: PathBuf::from("a\x1b[2Jb"), what: "a folder".into() };
-        assert!(error.to_string().starts_with("a\\x1b[2Jb is a folder"), "{error}");
+        let error = NotRegularFile {
+            path: PathBuf::from("a\x1b[2Jb"),
+            what: "a folder".into(),
+        };
+        assert!(
+            error.to_string().starts_with("a\\x1b[2Jb is a folder"),
+            "{error}"
+        );
     }
 }

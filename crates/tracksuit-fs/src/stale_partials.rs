@@ -48,10 +48,15 @@ enum Owner {
 
 /// The owner of a file named `name`, or `None` when the name is not one of ours.
 fn owner_of(name: &str) -> Option<Owner> {
-    let middle = name.strip_prefix(PARTIAL_PREFIX)?.strip_suffix(PARTIAL_SUFFIX)?;
-    let is_random = |s: &str| s.len() == PARTIAL_RANDOM_CHARS && s.chars().all(|c| c.is_ascii_alphanumeric());
+    let middle = name
+        .strip_prefix(PARTIAL_PREFIX)?
+        .strip_suffix(PARTIAL_SUFFIX)?;
+    let is_random =
+        |s: &str| s.len() == PARTIAL_RANDOM_CHARS && s.chars().all(|c| c.is_ascii_alphanumeric());
     match middle.split_once('-') {
-        Some((pid, random)) if is_random(random) && !pid.is_empty() && pid.chars().all(|c| c.is_ascii_digit()) => {
+        Some((pid, random))
+            if is_random(random) && !pid.is_empty() && pid.chars().all(|c| c.is_ascii_digit()) =>
+        {
             pid.parse().ok().map(Owner::Process)
         }
         None if is_random(middle) => Some(Owner::Unknown),
@@ -62,13 +67,17 @@ fn owner_of(name: &str) -> Option<Owner> {
 /// Whether the process `pid` is known to have ended (Linux, with `/proc` mounted); `false`
 /// where that cannot be known.
 fn process_gone(pid: u32) -> bool {
-    cfg!(target_os = "linux") && Path::new("/proc/self").exists() && !Path::new("/proc").join(pid.to_string()).exists()
+    cfg!(target_os = "linux")
+        && Path::new("/proc/self").exists()
+        && !Path::new("/proc").join(pid.to_string()).exists()
 }
 
 fn is_stale(owner: Owner, idle: Duration) -> bool {
     match owner {
         Owner::Process(pid) if pid == std::process::id() => false,
-        Owner::Process(pid) => idle >= LIVE_OWNER_IDLE || (idle >= DEAD_OWNER_IDLE && process_gone(pid)),
+        Owner::Process(pid) => {
+            idle >= LIVE_OWNER_IDLE || (idle >= DEAD_OWNER_IDLE && process_gone(pid))
+        }
         Owner::Unknown => idle >= UNKNOWN_OWNER_IDLE,
     }
 }
@@ -80,10 +89,18 @@ pub fn remove_stale_partials(dir: &Path) -> io::Result<usize> {
     let mut removed = 0;
     for entry in std::fs::read_dir(dir)?.flatten() {
         let name = entry.file_name();
-        let Some(owner) = name.to_str().and_then(owner_of) else { continue };
+        let Some(owner) = name.to_str().and_then(owner_of) else {
+            continue;
+        };
         // Not followed: a link or a folder of our naming is not ours.
-        let Ok(meta) = std::fs::symlink_metadata(entry.path()) else { continue };
-        let idle = meta.modified().ok().and_then(|m| now.duration_since(m).ok()).unwrap_or(Duration::ZERO);
+        let Ok(meta) = std::fs::symlink_metadata(entry.path()) else {
+            continue;
+        };
+        let idle = meta
+            .modified()
+            .ok()
+            .and_then(|m| now.duration_since(m).ok())
+            .unwrap_or(Duration::ZERO);
         if meta.is_file() && is_stale(owner, idle) && std::fs::remove_file(entry.path()).is_ok() {
             removed += 1;
         }
@@ -124,9 +141,19 @@ mod tests {
 
     #[test]
     fn names_are_read_strictly() {
-        assert_eq!(owner_of(".tracksuit-1234-aB3xZ9.partial"), Some(Owner::Process(1234)));
+        assert_eq!(
+            owner_of(".tracksuit-1234-aB3xZ9.partial"),
+            Some(Owner::Process(1234))
+        );
         assert_eq!(owner_of(".tracksuit-aB3xZ9.partial"), Some(Owner::Unknown));
-        for other in [".tracksuit-1234-aB3x.partial", ".tracksuit--aB3xZ9.partial", "tracksuit-1234-aB3xZ9.partial", ".tracksuit-1234-aB3xZ9.glb", "walk.glb", ".tracksuit-12a4-aB3xZ9.partial"] {
+        for other in [
+            ".tracksuit-1234-aB3x.partial",
+            ".tracksuit--aB3xZ9.partial",
+            "tracksuit-1234-aB3xZ9.partial",
+            ".tracksuit-1234-aB3xZ9.glb",
+            "walk.glb",
+            ".tracksuit-12a4-aB3xZ9.partial",
+        ] {
             assert_eq!(owner_of(other), None, "{other}");
         }
     }
@@ -135,9 +162,15 @@ mod tests {
     #[test]
     fn a_dead_writers_partial_is_removed_and_nothing_else() {
         let dir = tempfile::tempdir().unwrap();
-        let dead = dir.path().join(format!(".tracksuit-{}-aB3xZ9.partial", dead_pid()));
-        let dead_fresh = dir.path().join(format!(".tracksuit-{}-fresh1.partial", dead_pid()));
-        let mine = dir.path().join(format!(".tracksuit-{}-mine01.partial", std::process::id()));
+        let dead = dir
+            .path()
+            .join(format!(".tracksuit-{}-aB3xZ9.partial", dead_pid()));
+        let dead_fresh = dir
+            .path()
+            .join(format!(".tracksuit-{}-fresh1.partial", dead_pid()));
+        let mine = dir
+            .path()
+            .join(format!(".tracksuit-{}-mine01.partial", std::process::id()));
         let legacy_old = dir.path().join(".tracksuit-Old123.partial");
         let legacy_new = dir.path().join(".tracksuit-New123.partial");
         let user = dir.path().join("walk.glb");
@@ -148,15 +181,26 @@ mod tests {
             backdate(file, Duration::from_secs(60));
         }
         backdate(&legacy_old, UNKNOWN_OWNER_IDLE + Duration::from_secs(60));
-        let folder = dir.path().join(format!(".tracksuit-{}-folder.partial", dead_pid()));
+        let folder = dir
+            .path()
+            .join(format!(".tracksuit-{}-folder.partial", dead_pid()));
         std::fs::create_dir(&folder).unwrap();
-        let link = dir.path().join(format!(".tracksuit-{}-link01.partial", dead_pid()));
+        let link = dir
+            .path()
+            .join(format!(".tracksuit-{}-link01.partial", dead_pid()));
         std::os::unix::fs::symlink(&user, &link).unwrap();
 
         assert_eq!(remove_stale_partials(dir.path()).unwrap(), 2);
-        assert!(!dead.exists() && !legacy_old.exists(), "stale partials removed");
+        assert!(
+            !dead.exists() && !legacy_old.exists(),
+            "stale partials removed"
+        );
         for kept in [&dead_fresh, &mine, &legacy_new, &user, &folder, &link] {
-            assert!(std::fs::symlink_metadata(kept).is_ok(), "{} kept", kept.display());
+            assert!(
+                std::fs::symlink_metadata(kept).is_ok(),
+                "{} kept",
+                kept.display()
+            );
         }
     }
 

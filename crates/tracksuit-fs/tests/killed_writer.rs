@@ -15,7 +15,9 @@ const CHILD_DIR: &str = "TRACKSUIT_FS_KILLED_WRITER_DIR";
 #[test]
 #[ignore = "run as a child by a_killed_writers_partial_is_removed_by_the_next_write"]
 fn child_writes_until_killed() {
-    let Some(dir) = std::env::var_os(CHILD_DIR) else { return };
+    let Some(dir) = std::env::var_os(CHILD_DIR) else {
+        return;
+    };
     let mut file = AtomicFile::create(&Path::new(&dir).join("out.glb")).unwrap();
     for _ in 0..4 {
         file.write_all(&vec![7u8; 1 << 20]).unwrap();
@@ -28,8 +30,15 @@ fn child_writes_until_killed() {
 
 #[cfg(target_os = "linux")]
 fn partials(dir: &Path) -> Vec<std::path::PathBuf> {
-    let ours = |p: &Path| p.file_name().is_some_and(|n| n.to_string_lossy().starts_with(".tracksuit-"));
-    std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).filter(|p| ours(p)).collect()
+    let ours = |p: &Path| {
+        p.file_name()
+            .is_some_and(|n| n.to_string_lossy().starts_with(".tracksuit-"))
+    };
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| ours(p))
+        .collect()
 }
 
 #[cfg(target_os = "linux")]
@@ -40,25 +49,43 @@ fn a_killed_writers_partial_is_removed_by_the_next_write() {
     use std::time::SystemTime;
     let dir = tempfile::tempdir().unwrap();
     let mut child = Command::new(std::env::current_exe().unwrap())
-        .args(["--ignored", "--exact", "child_writes_until_killed", "--nocapture", "--test-threads", "1"])
+        .args([
+            "--ignored",
+            "--exact",
+            "child_writes_until_killed",
+            "--nocapture",
+            "--test-threads",
+            "1",
+        ])
         .env(CHILD_DIR, dir.path())
         .stdout(Stdio::piped())
         .spawn()
         .unwrap();
     let stdout = child.stdout.take().unwrap();
-    let ready = BufReader::new(stdout).lines().map_while(Result::ok).any(|line| line.trim_end().ends_with("ready"));
+    let ready = BufReader::new(stdout)
+        .lines()
+        .map_while(Result::ok)
+        .any(|line| line.trim_end().ends_with("ready"));
     assert!(ready, "the child wrote its file");
     child.kill().unwrap(); // SIGKILL: no destructor runs
     child.wait().unwrap();
     let left = partials(dir.path());
     assert_eq!(left.len(), 1, "the kill left the temporary: {left:?}");
     assert!(std::fs::metadata(&left[0]).unwrap().len() >= 4 << 20);
-    assert!(!dir.path().join("out.glb").exists(), "nothing under the target's name");
+    assert!(
+        !dir.path().join("out.glb").exists(),
+        "nothing under the target's name"
+    );
 
     // A later run, more than DEAD_OWNER_IDLE after the kill.
     let file = std::fs::File::options().write(true).open(&left[0]).unwrap();
-    file.set_modified(SystemTime::now() - tracksuit_fs::DEAD_OWNER_IDLE - Duration::from_secs(1)).unwrap();
+    file.set_modified(SystemTime::now() - tracksuit_fs::DEAD_OWNER_IDLE - Duration::from_secs(1))
+        .unwrap();
     tracksuit_fs::write_atomically(&dir.path().join("other.txt"), b"x").unwrap();
-    assert!(partials(dir.path()).is_empty(), "the stale temporary was removed: {:?}", partials(dir.path()));
+    assert!(
+        partials(dir.path()).is_empty(),
+        "the stale temporary was removed: {:?}",
+        partials(dir.path())
+    );
     assert!(dir.path().join("other.txt").is_file());
 }
