@@ -502,3 +502,76 @@ fn doctor_prints_the_resolved_models_folder() {
         "{line}"
     );
 }
+
+/// Issue 12, hostile input 5, with the real binary: `kill -9` in the middle of writing a long
+/// tracker log leaves the temporary; the next run into the folder removes it.
+#[cfg(target_os = "linux")]
+#[test]
+fn kill_9_during_a_long_write_leaves_a_temporary_the_next_run_removes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let long = tmp.path().join("long.bvh");
+    let made = tracksuit(&[
+        "retarget",
+        path_str(&sample()),
+        "-o",
+        path_str(&long),
+        "--fps",
+        "1000",
+    ]);
+    assert!(made.status.success(), "{}", stderr(&made));
+    let out_dir = tmp.path().join("out");
+    std::fs::create_dir_all(&out_dir).unwrap();
+    let partials = || -> Vec<PathBuf> {
+        let ours = |p: &PathBuf| {
+            p.file_name()
+                .is_some_and(|n| n.to_string_lossy().starts_with(".tracksuit-"))
+        };
+        std::fs::read_dir(&out_dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(ours)
+            .collect()
+    };
+    let mut caught = false;
+    for attempt in 0..5 {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_tracksuit"))
+            .args([
+                "trackers",
+                path_str(&long),
+                "-o",
+                path_str(&out_dir.join(format!("log{attempt}.csv"))),
+                "--rate",
+                "2000",
+            ])
+            .stdout(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        while child.try_wait().unwrap().is_none() && partials().is_empty() {
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        }
+        child.kill().ok(); // SIGKILL
+        child.wait().unwrap();
+        if !partials().is_empty() {
+            caught = true;
+            break;
+        }
+    }
+    assert!(caught, "a write was killed half way");
+    for partial in partials() {
+        let idle = std::time::SystemTime::now() - std::time::Duration::from_secs(60);
+        std::fs::File::options()
+            .write(true)
+            .open(&partial)
+            .unwrap()
+            .set_modified(idle)
+            .unwrap();
+    }
+    let next = tracksuit(&[
+        "trackers",
+        path_str(&sample()),
+        "-o",
+        path_str(&out_dir.join("next.csv")),
+    ]);
+    assert!(next.status.success(), "{}", stderr(&next));
+    assert!(partials().is_empty(), "left: {:?}", partials());
+}
