@@ -22,9 +22,17 @@ pub struct OneEuroParams {
 /// `noisy` tracker condition (`tracksuit eval --filter --filter-cutoff-hz C --filter-beta B`):
 /// 5 Hz / 10 halved the jitter without costing accuracy; 3 Hz / 5 smoothed more but lagged
 /// (MPJPE +0.1 cm), 8 Hz / 20 smoothed less.
-pub const POSITION_FILTER: OneEuroParams = OneEuroParams { min_cutoff_hz: 5.0, beta: 10.0, derivative_cutoff_hz: 1.0 };
+pub const POSITION_FILTER: OneEuroParams = OneEuroParams {
+    min_cutoff_hz: 5.0,
+    beta: 10.0,
+    derivative_cutoff_hz: 1.0,
+};
 /// Default filter of rotations (the same cutoff, a quarter of the speed coefficient per rad/s).
-pub const ROTATION_FILTER: OneEuroParams = OneEuroParams { min_cutoff_hz: 5.0, beta: 2.5, derivative_cutoff_hz: 1.0 };
+pub const ROTATION_FILTER: OneEuroParams = OneEuroParams {
+    min_cutoff_hz: 5.0,
+    beta: 2.5,
+    derivative_cutoff_hz: 1.0,
+};
 
 /// Smoothing factor of a first-order low-pass at `cutoff_hz` for a step of `dt_secs`.
 fn alpha(cutoff_hz: f32, dt_secs: f32) -> f32 {
@@ -57,7 +65,11 @@ impl Default for TrackerFilter {
 impl TrackerFilter {
     /// A filter with the given position and rotation parameters.
     pub fn new(position: OneEuroParams, rotation: OneEuroParams) -> Self {
-        Self { position, rotation, roles: [None; TrackerRole::COUNT] }
+        Self {
+            position,
+            rotation,
+            roles: [None; TrackerRole::COUNT],
+        }
     }
 
     /// Forgets every tracker's history.
@@ -69,9 +81,15 @@ impl TrackerFilter {
     pub fn apply(&mut self, frame: &TrackerFrame, dt_secs: f32) -> TrackerFrame {
         let mut out = *frame;
         for (slot, state) in out.poses.iter_mut().zip(self.roles.iter_mut()) {
-            let Some(pose) = slot.filter(|p| p.is_finite()) else { continue };
+            let Some(pose) = slot.filter(|p| p.is_finite()) else {
+                continue;
+            };
             let next = match state {
-                None => RoleFilter { pose, speed_m_per_s: 0.0, speed_rad_per_s: 0.0 },
+                None => RoleFilter {
+                    pose,
+                    speed_m_per_s: 0.0,
+                    speed_rad_per_s: 0.0,
+                },
                 Some(prev) => step(prev, &pose, dt_secs, &self.position, &self.rotation),
             };
             *state = Some(next);
@@ -81,17 +99,33 @@ impl TrackerFilter {
     }
 }
 
-fn step(prev: &RoleFilter, raw: &TrackerPose, dt: f32, pos: &OneEuroParams, rot: &OneEuroParams) -> RoleFilter {
+fn step(
+    prev: &RoleFilter,
+    raw: &TrackerPose,
+    dt: f32,
+    pos: &OneEuroParams,
+    rot: &OneEuroParams,
+) -> RoleFilter {
     let raw_speed = (raw.pos_world - prev.pose.pos_world).length() / dt.max(1e-6);
-    let speed_m_per_s = prev.speed_m_per_s + alpha(pos.derivative_cutoff_hz, dt) * (raw_speed - prev.speed_m_per_s);
+    let speed_m_per_s =
+        prev.speed_m_per_s + alpha(pos.derivative_cutoff_hz, dt) * (raw_speed - prev.speed_m_per_s);
     let a_pos = alpha(pos.min_cutoff_hz + pos.beta * speed_m_per_s, dt);
     let pos_world: Vec3 = prev.pose.pos_world.lerp(raw.pos_world, a_pos);
-    let raw_rot = if prev.pose.rot_world.dot(raw.rot_world) < 0.0 { -raw.rot_world } else { raw.rot_world };
+    let raw_rot = if prev.pose.rot_world.dot(raw.rot_world) < 0.0 {
+        -raw.rot_world
+    } else {
+        raw.rot_world
+    };
     let raw_ang = prev.pose.rot_world.angle_between(raw_rot) / dt.max(1e-6);
-    let speed_rad_per_s = prev.speed_rad_per_s + alpha(rot.derivative_cutoff_hz, dt) * (raw_ang - prev.speed_rad_per_s);
+    let speed_rad_per_s = prev.speed_rad_per_s
+        + alpha(rot.derivative_cutoff_hz, dt) * (raw_ang - prev.speed_rad_per_s);
     let a_rot = alpha(rot.min_cutoff_hz + rot.beta * speed_rad_per_s, dt);
     let rot_world: Quat = prev.pose.rot_world.slerp(raw_rot, a_rot).normalize();
-    RoleFilter { pose: TrackerPose::new(pos_world, rot_world), speed_m_per_s, speed_rad_per_s }
+    RoleFilter {
+        pose: TrackerPose::new(pos_world, rot_world),
+        speed_m_per_s,
+        speed_rad_per_s,
+    }
 }
 
 #[cfg(test)]
@@ -113,12 +147,19 @@ mod tests {
         let mut filter = TrackerFilter::default();
         let (mut raw_err, mut out_err) = (0.0, 0.0);
         for _ in 0..300 {
-            let noise = Vec3::new(rng.random::<f32>() - 0.5, rng.random::<f32>() - 0.5, rng.random::<f32>() - 0.5) * 0.02;
+            let noise = Vec3::new(
+                rng.random::<f32>() - 0.5,
+                rng.random::<f32>() - 0.5,
+                rng.random::<f32>() - 0.5,
+            ) * 0.02;
             let out = filter.apply(&frame(Vec3::Y + noise, Quat::IDENTITY), 1.0 / 30.0);
             raw_err += noise.length();
             out_err += (out.poses[0].unwrap().pos_world - Vec3::Y).length();
         }
-        assert!(out_err < 0.8 * raw_err, "filtered {out_err} vs raw {raw_err}");
+        assert!(
+            out_err < 0.8 * raw_err,
+            "filtered {out_err} vs raw {raw_err}"
+        );
     }
 
     #[test]
@@ -127,10 +168,21 @@ mod tests {
         let mut last = Vec3::ZERO;
         for k in 0..60 {
             let target = Vec3::new(2.0 * k as f32 / 30.0, 1.0, 0.0);
-            last = filter.apply(&frame(target, Quat::from_rotation_y(k as f32 * 0.1)), 1.0 / 30.0).poses[0].unwrap().pos_world;
+            last = filter
+                .apply(
+                    &frame(target, Quat::from_rotation_y(k as f32 * 0.1)),
+                    1.0 / 30.0,
+                )
+                .poses[0]
+                .unwrap()
+                .pos_world;
         }
         let truth = Vec3::new(2.0 * 59.0 / 30.0, 1.0, 0.0);
-        assert!((last - truth).length() < 0.05, "lag {}", (last - truth).length());
+        assert!(
+            (last - truth).length() < 0.05,
+            "lag {}",
+            (last - truth).length()
+        );
     }
 
     #[test]
@@ -139,9 +191,15 @@ mod tests {
         filter.apply(&frame(Vec3::ONE, Quat::IDENTITY), 1.0 / 30.0);
         let mut f = frame(Vec3::ONE, Quat::IDENTITY);
         f.set_pose(TrackerRole::Head, None);
-        f.set_pose(TrackerRole::Pelvis, Some(TrackerPose::new(Vec3::NAN, Quat::IDENTITY)));
+        f.set_pose(
+            TrackerRole::Pelvis,
+            Some(TrackerPose::new(Vec3::NAN, Quat::IDENTITY)),
+        );
         let out = filter.apply(&f, 1.0 / 30.0);
         assert!(out.poses[0].is_none());
-        assert!(!out.poses[1].unwrap().is_finite(), "left for the guard to reject");
+        assert!(
+            !out.poses[1].unwrap().is_finite(),
+            "left for the guard to reject"
+        );
     }
 }

@@ -11,9 +11,11 @@
 
 #![warn(missing_docs)]
 
+mod encoding;
 mod error;
 mod filter;
 mod frame;
+mod limits;
 mod noise;
 mod offset;
 mod pose;
@@ -22,16 +24,21 @@ mod resampler;
 mod role;
 mod row;
 mod sample;
+mod timeline;
 mod units;
 mod writer;
 
 pub use error::{HeaderError, RowError, TrackerLogError};
-pub use filter::{OneEuroParams, TrackerFilter, POSITION_FILTER, ROTATION_FILTER};
+pub use filter::{OneEuroParams, POSITION_FILTER, ROTATION_FILTER, TrackerFilter};
 pub use frame::TrackerFrame;
+pub use limits::{
+    MAX_ABS_TIME_SECS, MAX_LINE_BYTES, MAX_POSITION_M, MAX_SKIPPED_LINE_BYTES, MAX_TIME_GAP_SECS,
+    MAX_TIME_SPAN_SECS,
+};
 pub use noise::TrackerNoise;
 pub use offset::TrackerOffset;
 pub use pose::TrackerPose;
-pub use reader::{MAX_LINE_BYTES, MAX_SKIP_REASONS, ReadMode, TrackerLogReader};
+pub use reader::{MAX_SKIP_REASONS, ReadMode, TrackerLogReader};
 pub use resampler::{DEFAULT_MAX_GAP_SECS, ResampleError, Resampler, ResamplerConfig, resample};
 pub use role::{TrackerRole, UnknownRoleError};
 pub use sample::TrackerSample;

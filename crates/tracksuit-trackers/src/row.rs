@@ -5,6 +5,7 @@ use std::fmt::Write as _;
 use glam::{Quat, Vec3};
 
 use crate::error::{RowError, shorten};
+use crate::limits::{MAX_ABS_TIME_SECS, MAX_POSITION_M};
 use crate::units::COLUMNS;
 use crate::{TrackerPose, TrackerRole, TrackerSample};
 
@@ -13,22 +14,26 @@ const MIN_QUAT_LENGTH_SQUARED: f32 = 1e-12;
 
 /// Parses one data row (already stripped of its line ending).
 ///
-/// `position_to_m` scales file positions to metres.
+/// `position_to_m` scales file positions to metres. Checks every bound that needs only the
+/// row itself (absolute time, position magnitude); gap and span need the rows before.
 pub(crate) fn parse_row(line: &str, position_to_m: f32) -> Result<TrackerSample, RowError> {
     let fields = split_fields(line)?;
     let [time, role, px, py, pz, qx, qy, qz, qw] = fields;
-    let time_secs = parse_f64(time, 0)?;
+    let time_secs = parse_time(time)?;
     let role = TrackerRole::from_name(role).ok_or_else(|| RowError::UnknownRole {
         name: shorten(role),
     })?;
-    let pos_file = Vec3::new(parse_f32(px, 2)?, parse_f32(py, 3)?, parse_f32(pz, 4)?);
+    let pos_world = Vec3::new(
+        parse_position(px, 2, position_to_m)?,
+        parse_position(py, 3, position_to_m)?,
+        parse_position(pz, 4, position_to_m)?,
+    );
     let quat = Quat::from_xyzw(
         parse_f32(qx, 5)?,
         parse_f32(qy, 6)?,
         parse_f32(qz, 7)?,
         parse_f32(qw, 8)?,
     );
-    let pos_world = pos_file * position_to_m;
     let rot_world = normalize_quat(quat)?;
     Ok(TrackerSample::new(
         time_secs,
@@ -110,8 +115,31 @@ fn parse_finite<T: FiniteNumber>(text: &str, column: usize) -> Result<T, RowErro
     }
 }
 
-fn parse_f64(text: &str, column: usize) -> Result<f64, RowError> {
-    parse_finite(text, column)
+/// The time column, finite and within [`MAX_ABS_TIME_SECS`].
+fn parse_time(text: &str) -> Result<f64, RowError> {
+    let time_secs: f64 = parse_finite(text, 0)?;
+    if time_secs.abs() <= MAX_ABS_TIME_SECS {
+        Ok(time_secs)
+    } else {
+        Err(RowError::TimeOutOfRange {
+            time_secs,
+            limit_secs: MAX_ABS_TIME_SECS,
+        })
+    }
+}
+
+/// A position column in metres, within [`MAX_POSITION_M`].
+fn parse_position(text: &str, column: usize, position_to_m: f32) -> Result<f32, RowError> {
+    let position_m = parse_f32(text, column)? * position_to_m;
+    if position_m.abs() <= MAX_POSITION_M {
+        Ok(position_m)
+    } else {
+        Err(RowError::PositionOutOfRange {
+            column: column_name(column),
+            position_m,
+            limit_m: MAX_POSITION_M,
+        })
+    }
 }
 
 fn parse_f32(text: &str, column: usize) -> Result<f32, RowError> {
@@ -183,6 +211,27 @@ mod tests {
                 },
             ),
             ("0,head,0,0,0,0,0,0,0", RowError::BadQuaternion),
+            (
+                "1e300,head,0,0,0,0,0,0,1",
+                RowError::TimeOutOfRange {
+                    time_secs: 1e300,
+                    limit_secs: MAX_ABS_TIME_SECS,
+                },
+            ),
+            (
+                "0,head,0,1e30,0,0,0,0,1",
+                RowError::PositionOutOfRange {
+                    column: "py",
+                    position_m: 1e30,
+                    limit_m: MAX_POSITION_M,
+                },
+            ),
+            (
+                "0,\x1b]0;PWNED\x07,0,0,0,0,0,0,1",
+                RowError::UnknownRole {
+                    name: "\\x1b]0;PWNED\\x07".into(),
+                },
+            ),
             ("0,head,0,0,0,3e38,3e38,0,0", RowError::BadQuaternion),
         ];
         for (line, expected) in cases {

@@ -123,4 +123,3 @@ impl<'w> TrackerLogWriter<'w> {
         })
     }
 }
-

@@ -196,7 +196,10 @@ fn lenient_mode_skips_and_counts_bad_rows() -> Result<(), TrackerLogError> {
         "session.csv:5: expected 9 columns, found 4"
     );
     let summary = reader.skip_summary().unwrap_or_default();
-    assert!(summary.contains("skipped 13 malformed row(s)"), "{summary}");
+    assert!(
+        summary.contains("skipped 13 malformed or implausible row(s)"),
+        "{summary}"
+    );
     Ok(())
 }
 
