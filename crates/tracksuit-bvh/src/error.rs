@@ -1,6 +1,14 @@
 //! [`BvhError`]: everything that can go wrong reading, building or writing a BVH.
 
+use std::fmt;
 use std::path::PathBuf;
+
+use tracksuit_fs::escape::Escaped;
+
+use crate::limits::{
+    MAX_ABS_VALUE, MAX_FILE_BYTES, MAX_FRAME_TIME_SECS, MAX_FRAMES, MAX_JOINTS, MAX_TOKEN_BYTES,
+    MIN_FRAME_TIME_SECS,
+};
 
 /// Error from reading, parsing, building or writing a BVH.
 #[derive(Debug, thiserror::Error)]
@@ -8,7 +16,7 @@ pub enum BvhError {
     /// The text is not valid BVH; `line` is 1-based.
     ///
     /// Displays as `"walk.bvh:57: expected 6 channel values, found 5"`.
-    #[error("{source_name}:{line}: {kind}")]
+    #[error("{}:{line}: {kind}", Escaped(.source_name))]
     Parse {
         /// The file name (or other label) given to the parser.
         source_name: String,
@@ -18,7 +26,7 @@ pub enum BvhError {
         kind: ParseErrorKind,
     },
     /// Reading or writing a file failed.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {source}", Escaped(&path.display().to_string()))]
     Io {
         /// The file that could not be read or written.
         path: PathBuf,
@@ -74,25 +82,25 @@ pub enum ParseErrorKind {
         found: usize,
     },
     /// A number parsed but is NaN or infinite.
-    #[error("non-finite number `{token}`")]
+    #[error("non-finite number `{}`", Quoted(.token))]
     NonFinite {
         /// The offending text.
         token: String,
     },
     /// A number could not be parsed.
-    #[error("unparsable number `{token}`")]
+    #[error("unparsable number `{}`", Quoted(.token))]
     BadNumber {
         /// The offending text.
         token: String,
     },
     /// A word inside `HIERARCHY` that is not a BVH keyword.
-    #[error("unknown keyword `{keyword}` in HIERARCHY")]
+    #[error("unknown keyword `{}` in HIERARCHY", Quoted(.keyword))]
     UnknownKeyword {
         /// The offending word.
         keyword: String,
     },
     /// A `CHANNELS` count that is not 0..=6 or does not match the channels listed on the line.
-    #[error("bad CHANNELS count `{declared}` ({listed} channels listed)")]
+    #[error("bad CHANNELS count `{}` ({listed} channels listed)", Quoted(.declared))]
     BadChannelCount {
         /// The count as written.
         declared: String,
@@ -100,7 +108,7 @@ pub enum ParseErrorKind {
         listed: usize,
     },
     /// A channel name that is not one of the six BVH channels.
-    #[error("unknown channel `{name}`")]
+    #[error("unknown channel `{}`", Quoted(.name))]
     UnknownChannel {
         /// The offending name.
         name: String,
@@ -112,13 +120,13 @@ pub enum ParseErrorKind {
         name: &'static str,
     },
     /// A `{` / `}` without its partner.
-    #[error("unbalanced braces: {detail}")]
+    #[error("unbalanced braces: {}", Quoted(.detail))]
     UnbalancedBraces {
         /// What was unbalanced.
         detail: String,
     },
     /// A joint block without an `OFFSET` line.
-    #[error("joint `{joint}` has no OFFSET")]
+    #[error("joint `{}` has no OFFSET", Quoted(.joint))]
     MissingOffset {
         /// The joint's name (`End Site` for an end site).
         joint: String,
@@ -130,19 +138,92 @@ pub enum ParseErrorKind {
         field: &'static str,
     },
     /// Something other than what the grammar allows here.
-    #[error("expected {expected}, found `{found}`")]
+    #[error("expected {expected}, found `{}`", Quoted(.found))]
     Unexpected {
         /// What the grammar allows.
         expected: &'static str,
         /// What was there.
         found: String,
     },
-    /// `Frame Time:` is not a positive finite number.
-    #[error("frame time must be positive, found {value}")]
+    /// `Frame Time:` is outside [`MIN_FRAME_TIME_SECS`] ..= [`MAX_FRAME_TIME_SECS`].
+    #[error(
+        "frame time must be between {} and {} s, found {}",
+        Number(MIN_FRAME_TIME_SECS), Number(MAX_FRAME_TIME_SECS), Number(*.value)
+    )]
     BadFrameTime {
-        /// The value read.
-        value: f32,
+        /// The value read, seconds.
+        value: f64,
     },
+    /// A finite number beyond [`MAX_ABS_VALUE`] (an offset or a channel value).
+    #[error("number `{}` is beyond the accepted ±{} (offsets and channel values)", Quoted(.token), Number(MAX_ABS_VALUE.into()))]
+    ValueOutOfRange {
+        /// The offending text.
+        token: String,
+    },
+    /// A second `ROOT` block: a BVH holds one skeleton.
+    #[error("a second ROOT: a BVH file holds one skeleton (one ROOT)")]
+    SecondRoot,
+    /// More joints than [`MAX_JOINTS`].
+    #[error("more than {MAX_JOINTS} joints")]
+    TooManyJoints,
+    /// `Frames:` is beyond [`MAX_FRAMES`].
+    #[error("Frames: {found} is more than the {MAX_FRAMES} frames accepted")]
+    TooManyFrames {
+        /// The frame count read.
+        found: u64,
+    },
+    /// A word longer than [`MAX_TOKEN_BYTES`].
+    #[error("a word of more than {MAX_TOKEN_BYTES} bytes: `{}`", Quoted(.token))]
+    TokenTooLong {
+        /// The word (cut to the limit).
+        token: String,
+    },
+    /// The file is larger than [`MAX_FILE_BYTES`].
+    #[error("the file is larger than {MAX_FILE_BYTES} bytes")]
+    FileTooLarge,
+    /// The file starts with a UTF-16 byte-order mark or has NUL-interleaved text.
+    #[error("the file is UTF-16 ({byte_order}): save it as UTF-8")]
+    Utf16 {
+        /// `"little-endian"` or `"big-endian"`.
+        byte_order: &'static str,
+    },
+    /// The file holds NUL bytes that are not UTF-16 text.
+    #[error("the file holds NUL bytes: it is binary, not BVH text")]
+    Binary,
+    /// The first line holds carriage returns followed by more text.
+    #[error("lines end with CR only (classic Mac): save the file with LF or CRLF line endings")]
+    CrOnlyLineEndings,
+}
+
+/// Text from a file quoted in a message: at most 60 characters, control characters escaped.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Quoted<'a>(pub &'a str);
+
+impl fmt::Display for Quoted<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        const MAX_CHARS: usize = 60;
+        match self.0.char_indices().nth(MAX_CHARS) {
+            None => write!(f, "{}", Escaped(self.0)),
+            Some((end, _)) => write!(f, "{}...", Escaped(self.0.get(..end).unwrap_or_default())),
+        }
+    }
+}
+
+/// A number shown so that it is recognisable: plain for everyday magnitudes, `1e-300` style
+/// for huge and tiny ones (never `0` for 1e-300).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Number(pub f64);
+
+impl fmt::Display for Number {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let magnitude = self.0.abs();
+        if magnitude != 0.0 && !(1e-4..1e9).contains(&magnitude) {
+            write!(f, "{:e}", self.0)
+        } else {
+            let text = format!("{:.6}", self.0);
+            f.write_str(text.trim_end_matches('0').trim_end_matches('.'))
+        }
+    }
 }
 
 /// Why in-memory data cannot form a valid BVH (see [`BvhError::Invalid`]).
@@ -159,7 +240,7 @@ pub enum InvalidBvhKind {
         found: usize,
     },
     /// A transform produced a NaN or infinite channel value.
-    #[error("frame {frame}, joint `{joint}`: non-finite transform")]
+    #[error("frame {frame}, joint `{}`: non-finite transform", Quoted(.joint))]
     NonFiniteTransform {
         /// 0-based frame index.
         frame: usize,
@@ -185,13 +266,13 @@ pub enum InvalidBvhKind {
         found: usize,
     },
     /// The frame time is not a positive finite number.
-    #[error("frame time must be positive, found {value}")]
+    #[error("frame time must be positive, found {}", Number(f64::from(*.value)))]
     BadFrameTime {
         /// The value held.
         value: f32,
     },
     /// A channel value or offset is NaN or infinite.
-    #[error("non-finite number in {place}")]
+    #[error("non-finite number in {}", Quoted(.place))]
     NonFinite {
         /// Where: `joint <name> OFFSET` or `frame <f>, value <i>`.
         place: String,

@@ -5,7 +5,8 @@ use glam::Vec3;
 use crate::channel::Channel;
 use crate::error::{BvhError, ParseErrorKind};
 use crate::joint::BvhJoint;
-use crate::parse::parse_finite_f32;
+use crate::limits::{MAX_JOINTS, MAX_TOKEN_BYTES};
+use crate::parse::{bounded, parse_finite_f32};
 use crate::tokens::TokenCursor;
 
 /// The most channels a joint can have (each of the six at most once).
@@ -109,7 +110,7 @@ impl<'a> HierarchyParser<'a> {
     fn unexpected(&self, expected: &'static str, found: &str) -> BvhError {
         self.error(ParseErrorKind::Unexpected {
             expected,
-            found: found.to_owned(),
+            found: bounded(found),
         })
     }
 
@@ -120,7 +121,7 @@ impl<'a> HierarchyParser<'a> {
         };
         match Keyword::of(token) {
             None => Err(self.error(ParseErrorKind::UnknownKeyword {
-                keyword: token.to_owned(),
+                keyword: bounded(token),
             })),
             Some(keyword) if self.open_blocks.is_empty() => self.top_level(keyword, token),
             Some(keyword) => self.in_block(keyword, token).map(|()| false),
@@ -144,11 +145,12 @@ impl<'a> HierarchyParser<'a> {
     /// Handles a keyword outside every block: `ROOT` or `MOTION`.
     fn top_level(&mut self, keyword: Keyword, token: &str) -> Result<bool, BvhError> {
         match keyword {
+            Keyword::Root if !self.joints.is_empty() => Err(self.error(ParseErrorKind::SecondRoot)),
             Keyword::Root => self.open_joint(None).map(|()| false),
             Keyword::Motion if self.joints.is_empty() => Err(self.unexpected("ROOT", token)),
             Keyword::Motion => self.finish_motion_line().map(|()| true),
             Keyword::Close | Keyword::Open => {
-                let detail = format!("`{token}` outside any joint");
+                let detail = format!("`{}` outside any joint", bounded(token));
                 Err(self.error(ParseErrorKind::UnbalancedBraces { detail }))
             }
             _ => Err(self.unexpected("ROOT or MOTION", token)),
@@ -198,7 +200,8 @@ impl<'a> HierarchyParser<'a> {
 
     /// Reads a joint's name (rest of the line) and its `{`, and opens its block.
     fn open_joint(&mut self, parent: Option<usize>) -> Result<(), BvhError> {
-        let mut words: Vec<&str> = self.cursor.rest_of_line().collect();
+        // A longer name is refused below; this bounds the words kept from a hostile line.
+        let mut words: Vec<&str> = self.cursor.rest_of_line().take(MAX_TOKEN_BYTES).collect();
         let brace_on_name_line = words.last() == Some(&"{");
         if brace_on_name_line {
             words.pop();
@@ -206,7 +209,15 @@ impl<'a> HierarchyParser<'a> {
         if words.is_empty() {
             return Err(self.unexpected("joint name", "end of line"));
         }
+        if self.joints.len() >= MAX_JOINTS {
+            return Err(self.error(ParseErrorKind::TooManyJoints));
+        }
         let name = words.join(" ");
+        if name.len() > MAX_TOKEN_BYTES {
+            return Err(self.error(ParseErrorKind::TokenTooLong {
+                token: bounded(&name),
+            }));
+        }
         if !brace_on_name_line {
             self.expect_open_brace()?;
         }
@@ -284,7 +295,7 @@ impl<'a> HierarchyParser<'a> {
 
     /// Reads exactly three finite numbers from the rest of the line.
     fn read_vec3(&mut self) -> Result<Vec3, BvhError> {
-        let words: Vec<&str> = self.cursor.rest_of_line().collect();
+        let words: Vec<&str> = self.cursor.rest_of_line().take(4).collect();
         let [x, y, z] = words.as_slice() else {
             return Err(self.unexpected("3 numbers after OFFSET", &words.join(" ")));
         };
@@ -296,14 +307,15 @@ impl<'a> HierarchyParser<'a> {
     fn read_channels(&mut self) -> Result<(), BvhError> {
         let mut words = self.cursor.rest_of_line();
         let declared = words.next().unwrap_or("");
-        let names: Vec<&str> = words.collect();
+        // More than the six channels is an error; this bounds the words kept.
+        let names: Vec<&str> = words.take(MAX_TOKEN_BYTES).collect();
         let count = declared
             .parse::<usize>()
             .ok()
             .filter(|&count| count <= MAX_CHANNELS && count == names.len());
         if count.is_none() {
             let kind = ParseErrorKind::BadChannelCount {
-                declared: declared.to_owned(),
+                declared: bounded(declared),
                 listed: names.len(),
             };
             return Err(self.error(kind));
@@ -333,7 +345,7 @@ impl<'a> HierarchyParser<'a> {
         for &name in names {
             let Some(channel) = Channel::from_keyword(name) else {
                 return Err(self.error(ParseErrorKind::UnknownChannel {
-                    name: name.to_owned(),
+                    name: bounded(name),
                 }));
             };
             if channels.contains(&channel) {

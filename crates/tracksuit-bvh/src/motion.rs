@@ -3,7 +3,8 @@
 use std::str::Lines;
 
 use crate::error::{BvhError, ParseErrorKind};
-use crate::parse::parse_finite_f32;
+use crate::limits::{MAX_FRAME_TIME_SECS, MAX_FRAMES, MAX_TOKEN_BYTES, MIN_FRAME_TIME_SECS};
+use crate::parse::{bounded, parse_finite_f32};
 
 /// The parsed `MOTION` section.
 pub(crate) struct Motion {
@@ -81,6 +82,12 @@ impl<'a> MotionParser<'a> {
         let Some(line) = self.next_non_blank() else {
             return Err(self.error(ParseErrorKind::TruncatedMotionHeader { expected: label }));
         };
+        if line.len() > MAX_TOKEN_BYTES {
+            return Err(self.error(ParseErrorKind::Unexpected {
+                expected: label,
+                found: bounded(line.trim_ascii()),
+            }));
+        }
         let compact: String = line.split_ascii_whitespace().collect();
         let key: String = label.split_ascii_whitespace().collect();
         match compact.get(..key.len()) {
@@ -89,27 +96,35 @@ impl<'a> MotionParser<'a> {
             }
             _ => Err(self.error(ParseErrorKind::Unexpected {
                 expected: label,
-                found: line.trim_ascii().to_owned(),
+                found: bounded(line.trim_ascii()),
             })),
         }
     }
 
-    /// Reads `Frames: N`.
+    /// Reads `Frames: N`, at most [`MAX_FRAMES`].
     fn read_frame_count(&mut self) -> Result<usize, BvhError> {
         let value = self.header_value("Frames:")?;
-        value
-            .parse::<usize>()
-            .map_err(|_| self.error(ParseErrorKind::BadNumber { token: value }))
+        let Ok(found) = value.parse::<u64>() else {
+            return Err(self.error(ParseErrorKind::BadNumber { token: value }));
+        };
+        match usize::try_from(found) {
+            Ok(count) if found <= MAX_FRAMES => Ok(count),
+            _ => Err(self.error(ParseErrorKind::TooManyFrames { found })),
+        }
     }
 
-    /// Reads `Frame Time: t`, which must be positive.
+    /// Reads `Frame Time: t`, within [`MIN_FRAME_TIME_SECS`] ..= [`MAX_FRAME_TIME_SECS`].
     fn read_frame_time(&mut self) -> Result<f32, BvhError> {
         let value = self.header_value("Frame Time:")?;
-        let seconds = parse_finite_f32(&value).map_err(|kind| self.error(kind))?;
-        if seconds <= 0.0 {
+        let seconds = match value.parse::<f64>() {
+            Ok(seconds) if seconds.is_finite() => seconds,
+            Ok(_) => return Err(self.error(ParseErrorKind::NonFinite { token: value })),
+            Err(_) => return Err(self.error(ParseErrorKind::BadNumber { token: value })),
+        };
+        if !(MIN_FRAME_TIME_SECS..=MAX_FRAME_TIME_SECS).contains(&seconds) {
             return Err(self.error(ParseErrorKind::BadFrameTime { value: seconds }));
         }
-        Ok(seconds)
+        Ok(seconds as f32)
     }
 
     /// Reads `frame_count` non-blank lines of `channel_count` values each.
@@ -145,11 +160,14 @@ impl<'a> MotionParser<'a> {
         channel_count: usize,
         values: &mut Vec<f32>,
     ) -> Result<(), BvhError> {
-        let start = values.len();
-        for token in line.split_ascii_whitespace() {
+        let mut tokens = line.split_ascii_whitespace();
+        let mut found = 0;
+        for token in tokens.by_ref().take(channel_count) {
             values.push(parse_finite_f32(token).map_err(|kind| self.error(kind))?);
+            found += 1;
         }
-        let found = values.len() - start;
+        // Extra values are counted, not parsed or kept.
+        let found = found + tokens.count();
         if found != channel_count {
             return Err(self.error(ParseErrorKind::WrongValueCount {
                 expected: channel_count,

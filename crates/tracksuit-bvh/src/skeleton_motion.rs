@@ -13,7 +13,11 @@ impl Bvh {
     /// character's are): centimetres; the root with `Xposition Yposition Zposition Zrotation
     /// Xrotation Yrotation`, every other joint with `Zrotation Xrotation Yrotation`; each leaf
     /// with a zero `End Site` (so Blender gives it a bone). Missing rotations are identity.
-    pub fn from_skeleton_poses<'a>(skeleton: &Skeleton, frame_time_secs: f32, poses: impl IntoIterator<Item = &'a Pose>) -> Result<Bvh, BvhError> {
+    pub fn from_skeleton_poses<'a>(
+        skeleton: &Skeleton,
+        frame_time_secs: f32,
+        poses: impl IntoIterator<Item = &'a Pose>,
+    ) -> Result<Bvh, BvhError> {
         let offsets = skeleton.offsets_in_parent();
         let frames: Vec<Vec<(Vec3, Quat)>> = poses
             .into_iter()
@@ -21,13 +25,21 @@ impl Bvh {
                 (0..skeleton.len())
                     .map(|j| {
                         let rot = pose.rot_local.get(j).copied().unwrap_or(Quat::IDENTITY);
-                        let t = if j == 0 { pose.root_pos_world } else { offsets[j] };
+                        let t = if j == 0 {
+                            pose.root_pos_world
+                        } else {
+                            offsets[j]
+                        };
                         (t * CM_PER_M, rot)
                     })
                     .collect()
             })
             .collect();
-        Bvh::from_local_transforms(skeleton_joints(skeleton), frame_time_secs, frames.iter().map(Vec::as_slice))
+        Bvh::from_local_transforms(
+            skeleton_joints(skeleton),
+            frame_time_secs,
+            frames.iter().map(Vec::as_slice),
+        )
     }
 }
 
@@ -38,8 +50,17 @@ fn skeleton_joints(skeleton: &Skeleton) -> Vec<BvhJoint> {
     (0..skeleton.len())
         .map(|j| {
             let parent = skeleton.parents()[j];
-            let channels = if parent.is_none() { [pos, rot].concat() } else { rot.to_vec() };
-            let mut joint = BvhJoint::new(skeleton.names()[j].clone(), parent, skeleton.offsets_in_parent()[j] * CM_PER_M, channels);
+            let channels = if parent.is_none() {
+                [pos, rot].concat()
+            } else {
+                rot.to_vec()
+            };
+            let mut joint = BvhJoint::new(
+                skeleton.names()[j].clone(),
+                parent,
+                skeleton.offsets_in_parent()[j] * CM_PER_M,
+                channels,
+            );
             if skeleton.children(j).next().is_none() {
                 joint.end_site = Some(Vec3::ZERO);
             }

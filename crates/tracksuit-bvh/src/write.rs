@@ -226,5 +226,3 @@ fn write_number(value: f32, out: &mut String) {
 fn indent(out: &mut String, depth: usize) {
     out.extend(std::iter::repeat_n('\t', depth));
 }
-
-

@@ -153,10 +153,10 @@ fn accepts_zero_frames() {
 }
 
 #[test]
-fn accepts_joints_without_channels_and_several_roots() {
-    let text = "HIERARCHY\nROOT a\n{\nOFFSET 1 2 3\nCHANNELS 0\n}\nROOT b\n{\nOFFSET 0 0 0\nCHANNELS 1 Yrotation\n}\nMOTION\nFrames: 1\nFrame Time: 1\n90\n";
+fn accepts_joints_without_channels() {
+    let text = "HIERARCHY\nROOT a\n{\nOFFSET 1 2 3\nCHANNELS 0\nJOINT b\n{\nOFFSET 0 0 0\nCHANNELS 1 Yrotation\n}\n}\nMOTION\nFrames: 1\nFrame Time: 1\n90\n";
     let bvh = parse_ok(text);
-    assert_eq!(bvh.joints[1].parent, None);
+    assert_eq!(bvh.joints[1].parent, Some(0));
     assert_eq!(
         bvh.local_transform(0, 0).unwrap().0,
         Vec3::new(1.0, 2.0, 3.0)
@@ -403,9 +403,17 @@ fn error_structure() {
 
 #[test]
 fn huge_frame_count_does_not_overallocate() {
-    let text = SMALL.replace("Frames: 2", &format!("Frames: {}", usize::MAX));
+    let text = SMALL.replace(
+        "Frames: 2",
+        &format!("Frames: {}", tracksuit_bvh::MAX_FRAMES),
+    );
     assert!(matches!(
         parse_err(&text).1,
         ParseErrorKind::MissingFrames { found: 2, .. }
+    ));
+    let text = SMALL.replace("Frames: 2", &format!("Frames: {}", usize::MAX));
+    assert!(matches!(
+        parse_err(&text).1,
+        ParseErrorKind::TooManyFrames { .. }
     ));
 }
