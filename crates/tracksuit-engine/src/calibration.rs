@@ -1,9 +1,12 @@
 //! [`Calibration`]: each tracker's rigid offset to its joint and the user's body scale,
 //! estimated from a T-pose capture and saved to / loaded from a JSON file.
 
+use std::io::Read;
 use std::path::Path;
 
 use glam::{Mat3, Quat, Vec3};
+use serde::{Deserialize, Serialize};
+use tracksuit_fs::escape::escaped;
 
 use tracksuit_math::Skeleton;
 use tracksuit_trackers::{TrackerFrame, TrackerOffset, TrackerPose, TrackerRole};
@@ -12,6 +15,21 @@ use tracksuit_math::character::tracked_rest_positions;
 
 /// Format version of calibration files.
 pub const CALIBRATION_VERSION: u32 = 1;
+
+/// The `format` value of calibration files.
+const CALIBRATION_FORMAT: &str = "tracksuit calibration";
+
+/// Largest calibration file read, bytes (a saved one is under 2 KiB).
+pub const MAX_CALIBRATION_BYTES: usize = 64 * 1024;
+
+/// Accepted body scale, exclusive bounds (the user's size relative to the character).
+pub const CALIBRATION_SCALE_RANGE: (f32, f32) = (0.1, 10.0);
+
+/// Largest accepted tracker-to-joint offset length, metres.
+pub const MAX_CALIBRATION_OFFSET_M: f32 = 2.0;
+
+/// Accepted length of a stored rotation quaternion before it is normalised.
+pub const CALIBRATION_QUAT_LENGTH_RANGE: (f32, f32) = (0.5, 2.0);
 
 /// Why a calibration could not be made, read or written.
 #[derive(Debug, thiserror::Error)]
@@ -25,12 +43,13 @@ pub enum CalibrationError {
     /// The skeleton lacks a tracked joint.
     #[error("the skeleton lacks joint {0}")]
     Skeleton(String),
-    /// The file could not be read or written.
+    /// The file could not be read or written, or is not a plausible calibration (its JSON
+    /// malformed, a field unknown or missing, a number out of range).
     #[error("{path}: {error}")]
     File {
-        /// The file.
+        /// The file (or the name given to [`Calibration::from_json_str`]), escaped.
         path: String,
-        /// What went wrong.
+        /// What went wrong, with any quoted input escaped.
         error: String,
     },
 }
@@ -55,7 +74,10 @@ pub struct Calibration {
 
 impl Default for Calibration {
     fn default() -> Self {
-        Self { scale: 1.0, offsets: [TrackerOffset::IDENTITY; TrackerRole::COUNT] }
+        Self {
+            scale: 1.0,
+            offsets: [TrackerOffset::IDENTITY; TrackerRole::COUNT],
+        }
     }
 }
 
@@ -71,14 +93,19 @@ impl Calibration {
     pub fn joints_from_trackers(&self, frame: &TrackerFrame) -> TrackerFrame {
         let mut out = *frame;
         for role in TrackerRole::ALL {
-            out.poses[role.index()] = frame.poses[role.index()].map(|p| self.joint_from_tracker(role, &p));
+            out.poses[role.index()] =
+                frame.poses[role.index()].map(|p| self.joint_from_tracker(role, &p));
         }
         out
     }
 
     /// `base` scaled to the user.
     pub fn skeleton(&self, base: &Skeleton) -> Skeleton {
-        let offsets = base.offsets_in_parent().iter().map(|o| *o * self.scale).collect();
+        let offsets = base
+            .offsets_in_parent()
+            .iter()
+            .map(|o| *o * self.scale)
+            .collect();
         base.with_offsets(offsets).unwrap_or_else(|_| base.clone())
     }
 
@@ -91,7 +118,11 @@ impl Calibration {
     /// other offset is recovered exactly; without it the common shift is split evenly over the
     /// trackers by least squares (heading from the wrists), which leaves errors of about the
     /// offsets' own spread.
-    pub fn from_tpose(frames: &[TrackerFrame], base: &Skeleton, options: &CalibrationOptions) -> Result<Self, CalibrationError> {
+    pub fn from_tpose(
+        frames: &[TrackerFrame],
+        base: &Skeleton,
+        options: &CalibrationOptions,
+    ) -> Result<Self, CalibrationError> {
         let trackers = average_poses(frames)?;
         let rest = tracked_rest_positions(base).map_err(CalibrationError::Skeleton)?;
         let height_scale = match options.height_m {
@@ -113,7 +144,10 @@ impl Calibration {
         let inv = turn.inverse();
         let offsets = std::array::from_fn(|k| {
             let joint_pos = root + turn * rest[k] * scale;
-            TrackerOffset::new(inv * (trackers[k].pos_world - joint_pos), (inv * trackers[k].rot_world).normalize())
+            TrackerOffset::new(
+                inv * (trackers[k].pos_world - joint_pos),
+                (inv * trackers[k].rot_world).normalize(),
+            )
         });
         let mut calibration = Self { scale, offsets };
         if let Some(head) = options.head_offset {
@@ -122,85 +156,260 @@ impl Calibration {
         Ok(calibration)
     }
 
+    /// The calibration as the JSON text of a calibration file.
+    pub fn to_json_string(&self) -> String {
+        let offsets = OffsetsJson::from_fn(|role| {
+            let offset = &self.offsets[role.index()];
+            OffsetJson {
+                pos_local_m: offset.pos_local.to_array(),
+                rot_local_xyzw: offset.rot_local.to_array(),
+            }
+        });
+        let file = CalibrationJson {
+            format: Some(CALIBRATION_FORMAT.to_owned()),
+            version: CALIBRATION_VERSION,
+            scale: self.scale,
+            offsets,
+        };
+        // Plain structs of numbers and strings always serialise.
+        serde_json::to_string_pretty(&file).unwrap_or_default()
+    }
+
     /// Writes the calibration as JSON (atomically).
     pub fn save(&self, path: &Path) -> Result<(), CalibrationError> {
-        let offsets: serde_json::Map<String, serde_json::Value> = TrackerRole::ALL
-            .iter()
-            .map(|r| {
-                let o = &self.offsets[r.index()];
-                (r.name().to_string(), serde_json::json!({ "pos_local_m": o.pos_local.to_array(), "rot_local_xyzw": o.rot_local.to_array() }))
-            })
-            .collect();
-        let value = serde_json::json!({ "format": "tracksuit calibration", "version": CALIBRATION_VERSION, "scale": self.scale, "offsets": offsets });
-        let text = serde_json::to_string_pretty(&value).map_err(|e| file_error(path, e))?;
-        tracksuit_fs::write_atomically(path, text.as_bytes()).map_err(|e| file_error(path, e))
+        tracksuit_fs::write_atomically(path, self.to_json_string().as_bytes())
+            .map_err(|e| file_error(&path.display().to_string(), e))
     }
 
-    /// Reads a calibration file written by [`Calibration::save`].
+    /// Reads a calibration file written by [`Calibration::save`], at most
+    /// [`MAX_CALIBRATION_BYTES`], checked as [`Calibration::from_json_str`] does.
     pub fn load(path: &Path) -> Result<Self, CalibrationError> {
-        let text = std::fs::read_to_string(path).map_err(|e| file_error(path, e))?;
-        let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| file_error(path, e))?;
-        if value["version"].as_u64() != Some(u64::from(CALIBRATION_VERSION)) {
-            return Err(file_error(path, format!("not a version {CALIBRATION_VERSION} tracksuit calibration")));
+        let name = path.display().to_string();
+        let file = std::fs::File::open(path).map_err(|e| file_error(&name, e))?;
+        let mut bytes = Vec::new();
+        file.take(MAX_CALIBRATION_BYTES as u64 + 1)
+            .read_to_end(&mut bytes)
+            .map_err(|e| file_error(&name, e))?;
+        if bytes.len() > MAX_CALIBRATION_BYTES {
+            return Err(file_error(
+                &name,
+                format!("larger than {MAX_CALIBRATION_BYTES} bytes: not a tracksuit calibration"),
+            ));
         }
-        let scale = value["scale"].as_f64().filter(|s| s.is_finite() && *s > 0.1 && *s < 10.0).ok_or_else(|| file_error(path, "bad scale"))? as f32;
+        let text = std::str::from_utf8(&bytes)
+            .map_err(|_| file_error(&name, "not UTF-8 text: not a tracksuit calibration"))?;
+        Self::from_json_str(text, &name)
+    }
+
+    /// Parses the JSON text of a calibration file; `source_name` names it in errors.
+    ///
+    /// Unknown fields are refused, `version` must be [`CALIBRATION_VERSION`], `format` (if
+    /// present) `"tracksuit calibration"`, every role's offset present, every number finite, the
+    /// scale within [`CALIBRATION_SCALE_RANGE`], offsets at most [`MAX_CALIBRATION_OFFSET_M`]
+    /// long and rotations of a length within [`CALIBRATION_QUAT_LENGTH_RANGE`] (normalised).
+    pub fn from_json_str(text: &str, source_name: &str) -> Result<Self, CalibrationError> {
+        if text.len() > MAX_CALIBRATION_BYTES {
+            return Err(file_error(
+                source_name,
+                format!("larger than {MAX_CALIBRATION_BYTES} bytes: not a tracksuit calibration"),
+            ));
+        }
+        let file: CalibrationJson =
+            serde_json::from_str(text.strip_prefix('\u{feff}').unwrap_or(text))
+                .map_err(|e| file_error(source_name, e))?;
+        file.into_calibration()
+            .map_err(|reason| file_error(source_name, reason))
+    }
+}
+
+/// A calibration file as stored: `{"format", "version", "scale", "offsets": {role: ...}}`.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CalibrationJson {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    format: Option<String>,
+    version: u32,
+    scale: f32,
+    offsets: OffsetsJson,
+}
+
+/// The six offsets, by role name.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct OffsetsJson {
+    head: OffsetJson,
+    pelvis: OffsetJson,
+    left_wrist: OffsetJson,
+    right_wrist: OffsetJson,
+    left_ankle: OffsetJson,
+    right_ankle: OffsetJson,
+}
+
+/// One tracker's offset from its joint, in the joint's frame.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct OffsetJson {
+    pos_local_m: [f32; 3],
+    rot_local_xyzw: [f32; 4],
+}
+
+impl OffsetsJson {
+    fn from_fn(mut offset: impl FnMut(TrackerRole) -> OffsetJson) -> Self {
+        Self {
+            head: offset(TrackerRole::Head),
+            pelvis: offset(TrackerRole::Pelvis),
+            left_wrist: offset(TrackerRole::LeftWrist),
+            right_wrist: offset(TrackerRole::RightWrist),
+            left_ankle: offset(TrackerRole::LeftAnkle),
+            right_ankle: offset(TrackerRole::RightAnkle),
+        }
+    }
+
+    fn get(&self, role: TrackerRole) -> &OffsetJson {
+        match role {
+            TrackerRole::Head => &self.head,
+            TrackerRole::Pelvis => &self.pelvis,
+            TrackerRole::LeftWrist => &self.left_wrist,
+            TrackerRole::RightWrist => &self.right_wrist,
+            TrackerRole::LeftAnkle => &self.left_ankle,
+            TrackerRole::RightAnkle => &self.right_ankle,
+        }
+    }
+}
+
+impl CalibrationJson {
+    /// The calibration, if every field is plausible; otherwise why not.
+    fn into_calibration(self) -> Result<Calibration, String> {
+        if let Some(format) = self.format.as_deref().filter(|f| *f != CALIBRATION_FORMAT) {
+            return Err(format!(
+                "format is '{}', expected '{CALIBRATION_FORMAT}'",
+                escaped(&format.chars().take(60).collect::<String>())
+            ));
+        }
+        if self.version != CALIBRATION_VERSION {
+            return Err(format!(
+                "version {} is not understood (this reader reads version {CALIBRATION_VERSION})",
+                self.version
+            ));
+        }
+        let (min_scale, max_scale) = CALIBRATION_SCALE_RANGE;
+        if !(self.scale.is_finite() && self.scale > min_scale && self.scale < max_scale) {
+            return Err(format!(
+                "scale {} is outside {min_scale} .. {max_scale}",
+                shown(self.scale.into())
+            ));
+        }
         let mut offsets = [TrackerOffset::IDENTITY; TrackerRole::COUNT];
         for role in TrackerRole::ALL {
-            let entry = &value["offsets"][role.name()];
-            let pos = floats::<3>(&entry["pos_local_m"]).ok_or_else(|| file_error(path, format!("bad offset of {role}")))?;
-            let rot = floats::<4>(&entry["rot_local_xyzw"]).ok_or_else(|| file_error(path, format!("bad rotation of {role}")))?;
-            let q = Quat::from_array(rot);
-            if q.length_squared() < 0.5 {
-                return Err(file_error(path, format!("bad rotation of {role}")));
-            }
-            offsets[role.index()] = TrackerOffset::new(Vec3::from_array(pos), q.normalize());
+            offsets[role.index()] = offset_from_json(role, self.offsets.get(role))?;
         }
-        Ok(Self { scale, offsets })
+        Ok(Calibration {
+            scale: self.scale,
+            offsets,
+        })
     }
 }
 
-fn file_error(path: &Path, error: impl std::fmt::Display) -> CalibrationError {
-    CalibrationError::File { path: path.display().to_string(), error: error.to_string() }
+/// One role's offset, if plausible.
+fn offset_from_json(role: TrackerRole, json: &OffsetJson) -> Result<TrackerOffset, String> {
+    let pos = Vec3::from_array(json.pos_local_m);
+    // Lengths in f64, so that 1e30 is reported as 1e30, not as an overflow.
+    let pos_length = pos.as_dvec3().length();
+    if !(pos.is_finite() && pos_length <= f64::from(MAX_CALIBRATION_OFFSET_M)) {
+        return Err(format!(
+            "offset of {role} is {} m long, more than {MAX_CALIBRATION_OFFSET_M} m",
+            shown(pos_length)
+        ));
+    }
+    let rot = Quat::from_array(json.rot_local_xyzw);
+    let (min_length, max_length) = CALIBRATION_QUAT_LENGTH_RANGE;
+    let length = glam::DVec4::from_array(json.rot_local_xyzw.map(f64::from)).length();
+    if !(rot.is_finite() && (f64::from(min_length)..=f64::from(max_length)).contains(&length)) {
+        return Err(format!(
+            "rotation of {role} has length {}, expected {min_length} .. {max_length}",
+            shown(length)
+        ));
+    }
+    Ok(TrackerOffset::new(pos, rot.normalize()))
 }
 
-fn floats<const N: usize>(value: &serde_json::Value) -> Option<[f32; N]> {
-    let list = value.as_array().filter(|a| a.len() == N)?;
-    let mut out = [0.0; N];
-    for (slot, v) in out.iter_mut().zip(list) {
-        *slot = v.as_f64().filter(|x| x.is_finite())? as f32;
+/// `x` as plain digits for everyday magnitudes, `1e30` style for huge and tiny ones.
+fn shown(x: f64) -> String {
+    // As f32 (the stored precision), so that 1e30 reads as written.
+    let y = x as f32;
+    if !y.is_finite() {
+        format!("{x:.3e}")
+    } else if y == 0.0 || (1e-3..1e6).contains(&y.abs()) {
+        format!("{y}")
+    } else {
+        format!("{y:e}")
     }
-    Some(out)
+}
+
+fn file_error(source_name: &str, error: impl std::fmt::Display) -> CalibrationError {
+    CalibrationError::File {
+        path: escaped(source_name),
+        error: escaped(&error.to_string()),
+    }
 }
 
 /// The mean pose of every role over the capture.
-fn average_poses(frames: &[TrackerFrame]) -> Result<[TrackerPose; TrackerRole::COUNT], CalibrationError> {
+fn average_poses(
+    frames: &[TrackerFrame],
+) -> Result<[TrackerPose; TrackerRole::COUNT], CalibrationError> {
     let mut out = [TrackerPose::IDENTITY; TrackerRole::COUNT];
     for role in TrackerRole::ALL {
-        let poses: Vec<TrackerPose> = frames.iter().filter_map(|f| f.poses[role.index()]).filter(|p| p.is_finite()).collect();
+        let poses: Vec<TrackerPose> = frames
+            .iter()
+            .filter_map(|f| f.poses[role.index()])
+            .filter(|p| p.is_finite())
+            .collect();
         if poses.len() * 2 < frames.len().max(1) || poses.is_empty() {
             return Err(CalibrationError::MissingTracker(role.name()));
         }
         let pos = poses.iter().map(|p| p.pos_world).sum::<Vec3>() / poses.len() as f32;
         let first = poses[0].rot_world;
-        let sum = poses.iter().map(|p| if p.rot_world.dot(first) < 0.0 { -p.rot_world } else { p.rot_world }).fold(Quat::from_xyzw(0.0, 0.0, 0.0, 0.0), |a, b| a + b);
+        let sum = poses
+            .iter()
+            .map(|p| {
+                if p.rot_world.dot(first) < 0.0 {
+                    -p.rot_world
+                } else {
+                    p.rot_world
+                }
+            })
+            .fold(Quat::from_xyzw(0.0, 0.0, 0.0, 0.0), |a, b| a + b);
         out[role.index()] = TrackerPose::new(pos, sum.normalize());
     }
     Ok(out)
 }
 
-
 /// Height of the skeleton's top (its highest rest joint).
 fn rest_height(base: &Skeleton) -> Result<f32, CalibrationError> {
-    let top = base.rest_positions_world().iter().map(|p| p.y).fold(0.0, f32::max);
-    if top > 0.1 { Ok(top) } else { Err(CalibrationError::Skeleton("any joint above the floor".into())) }
+    let top = base
+        .rest_positions_world()
+        .iter()
+        .map(|p| p.y)
+        .fold(0.0, f32::max);
+    if top > 0.1 {
+        Ok(top)
+    } else {
+        Err(CalibrationError::Skeleton(
+            "any joint above the floor".into(),
+        ))
+    }
 }
 
 /// The heading of a T-pose: the wrists span the body's left-right axis.
 fn heading_of(trackers: &[TrackerPose; TrackerRole::COUNT]) -> Result<f32, CalibrationError> {
-    let left = trackers[TrackerRole::LeftWrist.index()].pos_world - trackers[TrackerRole::RightWrist.index()].pos_world;
+    let left = trackers[TrackerRole::LeftWrist.index()].pos_world
+        - trackers[TrackerRole::RightWrist.index()].pos_world;
     let left = Vec3::new(left.x, 0.0, left.z);
     if left.length() < 0.5 {
-        return Err(CalibrationError::NotATPose(format!("the wrists are only {:.2} m apart", left.length())));
+        return Err(CalibrationError::NotATPose(format!(
+            "the wrists are only {:.2} m apart",
+            left.length()
+        )));
     }
     let forward = left.cross(Vec3::Y);
     Ok(forward.x.atan2(forward.z))
@@ -225,36 +434,58 @@ fn anchor_on_head(
         None => return Err(CalibrationError::Skeleton("a head above the floor".into())),
     };
     if !(0.3..3.0).contains(&scale) {
-        return Err(CalibrationError::NotATPose(format!("implied body scale {scale:.2}")));
+        return Err(CalibrationError::NotATPose(format!(
+            "implied body scale {scale:.2}"
+        )));
     }
     let root = pos - turn * rest[k] * scale;
     Ok((scale, Vec3::new(root.x, 0.0, root.z), turn))
 }
 
 /// The floor point under the root, given the scale: the mean horizontal residual.
-fn fit_root(trackers: &[TrackerPose; TrackerRole::COUNT], rest: &[Vec3; TrackerRole::COUNT], scale: f32) -> Vec3 {
-    let mean = trackers.iter().zip(rest).map(|(t, r)| t.pos_world - *r * scale).sum::<Vec3>() / TrackerRole::COUNT as f32;
+fn fit_root(
+    trackers: &[TrackerPose; TrackerRole::COUNT],
+    rest: &[Vec3; TrackerRole::COUNT],
+    scale: f32,
+) -> Vec3 {
+    let mean = trackers
+        .iter()
+        .zip(rest)
+        .map(|(t, r)| t.pos_world - *r * scale)
+        .sum::<Vec3>()
+        / TrackerRole::COUNT as f32;
     Vec3::new(mean.x, 0.0, mean.z)
 }
 
 /// Least squares for `tracker = (x0, 0, z0) + scale * rest` over every tracker and axis.
-fn fit_scale_and_root(trackers: &[TrackerPose; TrackerRole::COUNT], rest: &[Vec3; TrackerRole::COUNT]) -> Result<(f32, Vec3), CalibrationError> {
+fn fit_scale_and_root(
+    trackers: &[TrackerPose; TrackerRole::COUNT],
+    rest: &[Vec3; TrackerRole::COUNT],
+) -> Result<(f32, Vec3), CalibrationError> {
     // Unknowns (scale, x0, z0); rows: x = x0 + s rx, y = s ry, z = z0 + s rz.
     let mut ata = Mat3::ZERO;
     let mut atb = Vec3::ZERO;
     for (t, r) in trackers.iter().zip(rest) {
-        for (row, b) in [(Vec3::new(r.x, 1.0, 0.0), t.pos_world.x), (Vec3::new(r.y, 0.0, 0.0), t.pos_world.y), (Vec3::new(r.z, 0.0, 1.0), t.pos_world.z)] {
+        for (row, b) in [
+            (Vec3::new(r.x, 1.0, 0.0), t.pos_world.x),
+            (Vec3::new(r.y, 0.0, 0.0), t.pos_world.y),
+            (Vec3::new(r.z, 0.0, 1.0), t.pos_world.z),
+        ] {
             ata += Mat3::from_cols(row * row.x, row * row.y, row * row.z);
             atb += row * b;
         }
     }
     if ata.determinant().abs() < 1e-9 {
-        return Err(CalibrationError::NotATPose("the trackers do not fix the body's size".into()));
+        return Err(CalibrationError::NotATPose(
+            "the trackers do not fix the body's size".into(),
+        ));
     }
     let solution = ata.inverse() * atb;
     let scale = solution.x;
     if !(0.3..3.0).contains(&scale) {
-        return Err(CalibrationError::NotATPose(format!("implied body scale {scale:.2}")));
+        return Err(CalibrationError::NotATPose(format!(
+            "implied body scale {scale:.2}"
+        )));
     }
     Ok((scale, Vec3::new(solution.y, 0.0, solution.z)))
 }

@@ -1,0 +1,157 @@
+//! The calibration JSON reader (issue 12): the saved format still reads, and hostile files get
+//! a clear, escaped error (unknown fields, implausible numbers, huge or endless input).
+
+use glam::{Quat, Vec3};
+use tracksuit_engine::{Calibration, CalibrationError};
+use tracksuit_trackers::{TrackerOffset, TrackerRole};
+
+/// A file as `Calibration::save` wrote it before the serde structs (keys sorted by serde_json).
+const SAVED_V1: &str = r#"{
+  "format": "tracksuit calibration",
+  "offsets": {
+    "head": { "pos_local_m": [0.0, 0.1, 0.08], "rot_local_xyzw": [0.0, 0.0, 0.0, 1.0] },
+    "left_ankle": { "pos_local_m": [0.0, 0.05, 0.1], "rot_local_xyzw": [0.0, 0.7071068, 0.0, 0.7071068] },
+    "left_wrist": { "pos_local_m": [0.02, 0.0, 0.0], "rot_local_xyzw": [0.0, 0.0, 0.0, 1.0] },
+    "pelvis": { "pos_local_m": [0.0, 0.0, 0.12], "rot_local_xyzw": [0.0, 0.0, 0.0, 1.0] },
+    "right_ankle": { "pos_local_m": [0.0, 0.05, 0.1], "rot_local_xyzw": [0.0, 0.0, 0.0, 1.0] },
+    "right_wrist": { "pos_local_m": [-0.02, 0.0, 0.0], "rot_local_xyzw": [0.0, 0.0, 0.0, 1.0] }
+  },
+  "scale": 1.07,
+  "version": 1
+}"#;
+
+fn error_of(text: &str) -> String {
+    match Calibration::from_json_str(text, "me.json") {
+        Err(error @ CalibrationError::File { .. }) => error.to_string(),
+        Err(other) => panic!("unexpected error {other}"),
+        Ok(_) => panic!("accepted:\n{text}"),
+    }
+}
+
+#[test]
+fn the_saved_format_still_reads_and_round_trips() {
+    let c = Calibration::from_json_str(SAVED_V1, "old.json").unwrap();
+    assert_eq!(c.scale, 1.07);
+    let ankle = c.offsets[TrackerRole::LeftAnkle.index()];
+    assert!((ankle.pos_local - Vec3::new(0.0, 0.05, 0.1)).length() < 1e-7);
+    assert!(
+        ankle
+            .rot_local
+            .dot(Quat::from_rotation_y(std::f32::consts::FRAC_PI_2))
+            > 1.0 - 1e-6
+    );
+
+    let text = c.to_json_string();
+    assert!(
+        text.contains("\"format\": \"tracksuit calibration\""),
+        "{text}"
+    );
+    assert!(text.contains("\"version\": 1"), "{text}");
+    assert_eq!(Calibration::from_json_str(&text, "new.json").unwrap(), c);
+
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("me.calibration.json");
+    let moved = Calibration {
+        offsets: [TrackerOffset::new(Vec3::X * 0.1, Quat::IDENTITY); 6],
+        ..c
+    };
+    moved.save(&path).unwrap();
+    assert_eq!(Calibration::load(&path).unwrap(), moved);
+}
+
+#[test]
+fn unknown_and_missing_fields_are_refused() {
+    let message = error_of(&SAVED_V1.replace("\"scale\"", "\"sclae\": 1, \"scale\""));
+    assert!(
+        message.starts_with("me.json: unknown field `sclae`"),
+        "{message}"
+    );
+    let message = error_of(&SAVED_V1.replace("\"pelvis\"", "\"nose\""));
+    assert!(message.contains("unknown field `nose`"), "{message}");
+    let without_head = SAVED_V1.replace(
+        "\"head\": { \"pos_local_m\": [0.0, 0.1, 0.08], \"rot_local_xyzw\": [0.0, 0.0, 0.0, 1.0] },",
+        "",
+    );
+    assert!(error_of(&without_head).contains("missing field `head`"));
+    assert!(error_of("{\"version\": 1, \"scale\": 1.0}").contains("missing field `offsets`"));
+    assert!(
+        error_of(&SAVED_V1.replace("\"version\": 1", "\"version\": 2"))
+            .contains("version 2 is not understood")
+    );
+    assert!(
+        error_of(&SAVED_V1.replace("tracksuit calibration", "other")).contains("format is 'other'")
+    );
+    assert!(error_of("not json").starts_with("me.json: "));
+}
+
+#[test]
+fn implausible_numbers_are_refused() {
+    let cases = [
+        (
+            SAVED_V1.replace("1.07", "1e300"),
+            "scale inf is outside 0.1 .. 10",
+        ),
+        (SAVED_V1.replace("1.07", "50"), "scale 50 is outside"),
+        (SAVED_V1.replace("1.07", "-1"), "scale -1 is outside"),
+        (
+            SAVED_V1.replace("[0.0, 0.1, 0.08]", "[0.0, 1e30, 0.0]"),
+            "offset of head is 1e30 m long, more than 2 m",
+        ),
+        (
+            SAVED_V1.replace("[0.0, 0.1, 0.08]", "[0.0, 1e39, 0.0]"),
+            "offset of head is inf m long",
+        ),
+        (
+            SAVED_V1.replace("[0.0, 0.0, 0.12]", "[3.0, 0.0, 0.0]"),
+            "offset of pelvis is 3 m long",
+        ),
+        (
+            SAVED_V1.replace(
+                "[0.0, 0.0, 0.0, 1.0] },\n    \"left_ankle\"",
+                "[0.0, 0.0, 0.0, 0.0] },\n    \"left_ankle\"",
+            ),
+            "rotation of head has length 0,",
+        ),
+        (
+            SAVED_V1.replace(
+                "[0.0, 0.0, 0.0, 1.0] },\n    \"left_ankle\"",
+                "[0.0, 0.0, 0.0, 1e20] },\n    \"left_ankle\"",
+            ),
+            "rotation of head has length 1e20",
+        ),
+    ];
+    for (text, needle) in cases {
+        let message = error_of(&text);
+        assert!(message.contains(needle), "{needle}: {message}");
+    }
+}
+
+#[test]
+fn quoted_input_is_escaped() {
+    let evil = SAVED_V1.replace(
+        "\"scale\"",
+        "\"\\u001b]0;PWNED\\u0007\\u001b[2J\": 1, \"scale\"",
+    );
+    let message = error_of(&evil);
+    assert!(!message.chars().any(char::is_control), "{message:?}");
+    assert!(message.contains("\\x1b]0;PWNED\\x07"), "{message}");
+    let evil = SAVED_V1.replace("tracksuit calibration", "\\u001b[2J");
+    let message = error_of(&evil);
+    assert!(!message.chars().any(char::is_control), "{message:?}");
+    let message = Calibration::from_json_str("{", "a\u{1b}[2J.json")
+        .unwrap_err()
+        .to_string();
+    assert!(message.starts_with("a\\x1b[2J.json: "), "{message}");
+}
+
+#[test]
+fn size_is_bounded() {
+    let padded = format!("{SAVED_V1}{}", " ".repeat(64 * 1024));
+    assert!(error_of(&padded).contains("larger than 65536 bytes"));
+    let start = std::time::Instant::now();
+    let error = Calibration::load("/dev/zero".as_ref())
+        .unwrap_err()
+        .to_string();
+    assert!(start.elapsed().as_secs() < 2);
+    assert!(error.contains("larger than 65536 bytes"), "{error}");
+}
