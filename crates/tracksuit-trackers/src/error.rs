@@ -150,7 +150,7 @@ pub enum RowError {
         limit_secs: f64,
     },
     /// A position component (in metres) beyond [`crate::MAX_POSITION_M`].
-    #[error("column '{column}': position {} m is beyond the accepted ±{} m", Number(f64::from(*.position_m)), Number(f64::from(*.limit_m)))]
+    #[error("column '{column}': position {} m is beyond the accepted ±{} m", Number::of_f32(*.position_m), Number::of_f32(*.limit_m))]
     PositionOutOfRange {
         /// Column name from the header.
         column: &'static str,
@@ -274,6 +274,13 @@ pub(crate) fn shorten_bytes(bytes: &[u8]) -> String {
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Number(pub f64);
 
+impl Number {
+    /// An `f32` shown as written (`1e30`, not the `1.0000000150474662e30` of its f64 value).
+    pub(crate) fn of_f32(value: f32) -> Self {
+        Self(value.to_string().parse().unwrap_or(f64::from(value)))
+    }
+}
+
 impl std::fmt::Display for Number {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let magnitude = self.0.abs();
@@ -299,6 +306,8 @@ mod tests {
         assert_eq!(Number(3600.0).to_string(), "3600");
         assert_eq!(Number(0.25).to_string(), "0.25");
         assert_eq!(Number(0.0).to_string(), "0");
+        assert_eq!(Number::of_f32(1e30).to_string(), "1e30");
+        assert_eq!(Number::of_f32(-10001.0).to_string(), "-10001");
     }
 
     #[test]

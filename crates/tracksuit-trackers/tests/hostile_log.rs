@@ -258,6 +258,10 @@ fn implausible_positions_are_refused() {
             message.contains("beyond the accepted ±10000 m"),
             "{message}"
         );
+        assert!(
+            !message.contains("00000001"),
+            "a recognisable number: {message}"
+        );
         let read = read_lenient(&text);
         assert_eq!((read.samples.len(), read.skipped), (89, 1));
     }
