@@ -21,4 +21,4 @@ $PY -m tracksuit_train.export --config configs/body_paper.toml   # models/body_p
 $PY -m tracksuit_train.export --config configs/body_aware_fk.toml   # models/body.onnx (see models/README.md)
 $PY -m tracksuit_train.export --config configs/hand_reg.toml     # models/hand.onnx
 $PY -m tracksuit_train.export --config configs/hand_paper.toml   # models/hand_paper.onnx
-$PY -m tracksuit_train.quantize --src ../models/body.onnx --dst ../models/body_int8.onnx --fixture-name body_int8 --per-channel   # the int8 fast path
+$PY -m tracksuit_train.quantize --src ../models/body.onnx --dst ../models/body_int8.onnx --fixture-name body_int8   # the int8 fast path: per-row activation scales, u8u8 weights (models/README.md)
