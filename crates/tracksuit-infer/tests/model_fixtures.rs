@@ -9,7 +9,26 @@ use tracksuit_infer::{
     fixture_check_output,
 };
 
+/// Float models against their PyTorch fixtures (measured: at most 6.3e-7).
 const TOLERANCE: f32 = 1e-4;
+
+/// The int8 model against its own onnxruntime fixture, made on another machine. Its integer
+/// sums are exact on every CPU (u8u8 weights: no saturating u8s8 kernel; measured on an AVX2
+/// EPYC without VNNI, onnxruntime equals the onnx reference evaluator bit for bit,
+/// `training/tests/test_quantize.py`), so a CPU can only differ in float rounding (Elu's exp,
+/// the scale products), by an ulp here and there. Measured how far an ulp moves the output:
+/// nudging every input by one ulp changed the fixture rows by at most 0.0023 and 264 rows by at
+/// most 0.011 (a rounding flip to the next uint8 code, carried through the layers). Twice that
+/// worst case; the old batch-scaled model's saturation gave 0.030 here, full-range int8 codes 0.22.
+const INT8_TOLERANCE: f32 = 0.02;
+
+fn tolerance(name: &str) -> f32 {
+    if name.ends_with("_int8") {
+        INT8_TOLERANCE
+    } else {
+        TOLERANCE
+    }
+}
 
 fn models_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models")
@@ -50,7 +69,15 @@ fn parity(name: &str) {
         return;
     }
     let check = fixture_run(name, &model_path, &input, &output).unwrap_or_else(|e| panic!("{e}"));
-    report(name, if name.starts_with("hand") { "finger_pose_6d" } else { "body_pose_6d" }, &check);
+    report(
+        name,
+        if name.starts_with("hand") {
+            "finger_pose_6d"
+        } else {
+            "body_pose_6d"
+        },
+        &check,
+    );
     if !name.starts_with("hand") {
         root_parity(name, &model_path, &input);
     }
@@ -61,9 +88,10 @@ fn report(name: &str, output: &str, check: &FixtureCheck) {
         "models/{name}.onnx {output}: {} rows, max abs diff {:e}",
         check.rows, check.max_abs_diff
     );
+    let tolerance = tolerance(name);
     assert!(
-        check.max_abs_diff <= TOLERANCE,
-        "models/{name}.onnx {output}: max abs diff {} > {TOLERANCE}",
+        check.max_abs_diff <= tolerance,
+        "models/{name}.onnx {output}: max abs diff {} > {tolerance}",
         check.max_abs_diff
     );
 }
@@ -72,13 +100,23 @@ fn report(name: &str, output: &str, check: &FixtureCheck) {
 /// it must not ship a root fixture (a stale one would mean the files do not belong together).
 fn root_parity(name: &str, model_path: &Path, input: &Path) {
     let root_fixture = models_dir().join(format!("fixtures/{name}_root_output.npy"));
-    let mut body = BodyModel::load(model_path, &ModelOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+    let mut body =
+        BodyModel::load(model_path, &ModelOptions::default()).unwrap_or_else(|e| panic!("{e}"));
     if !body.has_root() {
-        assert!(!root_fixture.is_file(), "models/{name}.onnx has no root output but {} exists", root_fixture.display());
+        assert!(
+            !root_fixture.is_file(),
+            "models/{name}.onnx has no root output but {} exists",
+            root_fixture.display()
+        );
         return;
     }
-    assert!(root_fixture.is_file(), "models/{name}.onnx has a root output but no {}", root_fixture.display());
-    let check = fixture_check_output(body.model(), input, &root_fixture, 1).unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        root_fixture.is_file(),
+        "models/{name}.onnx has a root output but no {}",
+        root_fixture.display()
+    );
+    let check = fixture_check_output(body.model(), input, &root_fixture, 1)
+        .unwrap_or_else(|e| panic!("{e}"));
     report(name, "root_pose", &check);
 }
 
