@@ -151,3 +151,14 @@ def test_quantize_per_row_is_batch_independent_and_close(tmp_path, weights):
     relative = np.abs(got - exact).max(axis=1) / np.abs(exact).max(axis=1)
     assert relative.mean() < 0.03 and relative.max() < 0.15, relative
     assert max_diff(session(dst).run(None, {"features": x}), ReferenceEvaluator(quantized).run(None, {"features": x})) <= REFERENCE_TOLERANCE
+
+
+def test_quantize_reproduces_the_shipped_model(model, tmp_path):
+    """The committed body_int8.onnx is what quantize.py makes of body.onnx, byte for byte (the
+    script and the model belong together)."""
+    src = REPO_DIR / "models" / "body.onnx"
+    if not src.exists():
+        pytest.skip(f"{src} not exported")
+    dst = tmp_path / "body_int8.onnx"
+    quantize(src, dst)
+    assert dst.read_bytes() == MODEL.read_bytes()

@@ -1,19 +1,26 @@
-"""Int8 fast path: static quantisation of an exported body model (onnxruntime quantize_static, QDQ).
+"""Int8 fast path: per-row quantisation of an exported body model.
 
-    python -m tracksuit_train.quantize --src ../models/body.onnx --dst ../models/body_int8.onnx \\
-        --config configs/body_aware_fk.toml --fixture-name body_int8
+    python -m tracksuit_train.quantize --src ../models/body.onnx --dst ../models/body_int8.onnx --fixture-name body_int8
 
-Weights become int8 per output channel; activations become uint8 with **static** scales taken
-once from calibration windows of the config's *training* split (never its validation clips,
-never a test split), so a window's output does not depend on the other windows of its batch
-(``DynamicQuantizeLinear``, the earlier scheme, took the scale over the whole batch).
+Every dense layer (Gemm / MatMul with constant weights) becomes a ``MatMulInteger`` whose input
+is quantised **per row**: each window gets its own uint8 scale and zero point from its own min
+and max (0 included, as ``DynamicQuantizeLinear`` does for a whole tensor), so a window's output
+does not depend on the other windows of its batch (the earlier ``quantize_dynamic`` model took
+one scale over the whole batch). The zero point is taken out afterwards in float
+(``z_row * colsum(W_q)``), so the integer product has no zero points on the activation side.
 
-The weights use 7 bits (``reduce_range``: codes in [-64, 64]), so ONNX Runtime's u8s8 kernels
-on x86 CPUs without AVX-512 VNNI / AVX-VNNI, which add pairs of u8 x s8 products into saturating
-16-bit sums (VPMADDUBSW), cannot saturate: 2 x 255 x 64 = 32,640 <= 32,767. The integer sums are
-then exact on every CPU and the model gives the same numbers everywhere up to float rounding in
-the requantisation (``check_no_saturation`` refuses a model that could saturate;
-``training/tests/test_quantize.py`` measures the rest).
+Weights are per output channel and cannot saturate any x86 kernel: ``--weights u8`` (the
+default) stores 8-bit codes as uint8 around 128, which ONNX Runtime multiplies with its u8u8
+kernels (16-bit operands, exact int32 sums); ``--weights s7`` keeps int8 codes within +-64, so
+the u8s8 kernels of CPUs without AVX-512 VNNI / AVX-VNNI, which add pairs of u8 x s8 products
+into saturating 16-bit sums (VPMADDUBSW), cannot saturate: 2 x 255 x 64 = 32,640 <= 32,767.
+``check_no_saturation`` refuses any other model; ``training/tests/test_quantize.py`` compares
+onnxruntime with the ONNX reference evaluator.
+
+``--scheme static`` makes the onnxruntime ``quantize_static`` (QDQ) variant instead, with static
+activation scales calibrated on windows of the config's *training* split (never its validation
+clips, never a test split); it was measured on the validation clips and not chosen
+(models/README.md, "int8").
 
 The model's metadata is kept, with ``tracksuit.quantized`` added. Fixtures: the source model's
 fixture input and the int8 model's own onnxruntime output, for the Rust parity test. Its
@@ -45,7 +52,7 @@ CALIBRATION_BATCH = 256
 
 @dataclass(frozen=True)
 class Scheme:
-    """How to quantise: the weights' type and range, the calibration method and its windows."""
+    """How to quantise: per row or static, the weights' codes, and (static) the calibration."""
 
     kind: str = "per_row"  # "per_row": per-window activation scales; "static": calibrated scales (QDQ)
     weights: str = "u8"  # "u8": 8-bit codes as uint8 (u8u8 kernels); "s7": int8 with 7-bit codes (u8s8 kernels)
@@ -54,6 +61,7 @@ class Scheme:
     fp32_output_layer: bool = False
 
     def describe(self, windows: int) -> str:
+        """What was done, for ``tracksuit.quantized`` (``windows``: calibration windows, static)."""
         if self.kind == "per_row":
             weights = {"s7": "int8 weights with 7-bit codes", "u8": "8-bit weights stored as uint8 around 128 (u8u8)"}[self.weights]
             text = (
@@ -193,19 +201,14 @@ def dense_weight(node: onnx.NodeProto, inits: dict[str, onnx.TensorProto]) -> tu
     return weight, bias
 
 
-def row_quantized_nodes(node: onnx.NodeProto, weight: np.ndarray, bias: np.ndarray | None, weights: str = "u8") -> tuple[list, list]:
-    """Nodes and initializers computing ``node``'s result with its input quantised per row (one
-    uint8 scale and zero point per window, from that row's own min and max, 0 included, as
-    DynamicQuantizeLinear does per tensor) and its weights as 7-bit int8 codes per output
-    channel (``weights`` "s7"), or as 8-bit codes stored as uint8 around 128 ("u8": u8u8
-    kernels): ``y = s_row * w_col * (q @ W_q - z_row * colsum(W_q)) + bias``."""
-    h = onnx.helper
-    p = f"{node.name}/rowq"
+def weight_initializers(p: str, weight: np.ndarray, weights: str) -> list[onnx.TensorProto]:
+    """The ``[K, N]`` ``weight`` as codes per output channel (``p/weight_code``: int8 within
+    +-64 for "s7", 8-bit codes stored as uint8 around 128 for "u8"), their scales, the codes'
+    column sums (for the zero-point correction) and the constants of ``row_quantized_nodes``."""
     top = SATURATION_FREE_WEIGHT_CODE if weights == "s7" else 127
     scale = np.maximum(np.abs(weight).max(axis=0), np.float32(1e-30)) / top
     code = np.clip(np.round(weight / scale), -top, top).astype(np.int8)
     stored = code if weights == "s7" else (code.astype(np.int16) + 128).astype(np.uint8)
-    matmul_inputs = [f"{p}/x_code", f"{p}/weight_code"] + ([] if weights == "s7" else ["", f"{p}/weight_zero_point"])
     inits = [
         numpy_helper.from_array(stored, f"{p}/weight_code"),
         numpy_helper.from_array(scale.astype(np.float32), f"{p}/weight_scale"),
@@ -216,8 +219,14 @@ def row_quantized_nodes(node: onnx.NodeProto, weight: np.ndarray, bias: np.ndarr
     ]
     if weights != "s7":
         inits.append(numpy_helper.from_array(np.array(128, np.uint8), f"{p}/weight_zero_point"))
-    x, y = node.input[0], node.output[0]
-    nodes = [
+    return inits
+
+
+def row_code_nodes(p: str, x: str) -> list[onnx.NodeProto]:
+    """Nodes quantising ``x`` per row: ``p/scale`` and ``p/zp`` (float, ``[rows, 1]``) from each
+    row's min and max with 0 included, and the codes ``p/x_code`` (uint8)."""
+    h = onnx.helper
+    return [
         h.make_node("ReduceMin", [x], [f"{p}/min"], axes=[-1], keepdims=1),
         h.make_node("ReduceMax", [x], [f"{p}/max"], axes=[-1], keepdims=1),
         h.make_node("Min", [f"{p}/min", f"{p}/zero"], [f"{p}/lo"]),
@@ -234,16 +243,37 @@ def row_quantized_nodes(node: onnx.NodeProto, weight: np.ndarray, bias: np.ndarr
         h.make_node("Add", [f"{p}/x_round", f"{p}/zp"], [f"{p}/x_shift"]),
         h.make_node("Clip", [f"{p}/x_shift", f"{p}/zero", f"{p}/u8_max"], [f"{p}/x_clip"]),
         h.make_node("Cast", [f"{p}/x_clip"], [f"{p}/x_code"], to=onnx.TensorProto.UINT8),
+    ]
+
+
+def product_nodes(p: str, y: str, weights: str, bias: bool) -> list[onnx.NodeProto]:
+    """Nodes from the codes to ``y``: the integer product, the zero-point correction, both
+    scales and the bias (``p/bias``, when ``bias``)."""
+    h = onnx.helper
+    matmul_inputs = [f"{p}/x_code", f"{p}/weight_code"] + ([] if weights == "s7" else ["", f"{p}/weight_zero_point"])
+    nodes = [
         h.make_node("MatMulInteger", matmul_inputs, [f"{p}/acc"]),
         h.make_node("Cast", [f"{p}/acc"], [f"{p}/acc_f"], to=onnx.TensorProto.FLOAT),
         h.make_node("Mul", [f"{p}/zp", f"{p}/weight_code_colsum"], [f"{p}/zp_term"]),
         h.make_node("Sub", [f"{p}/acc_f", f"{p}/zp_term"], [f"{p}/centred"]),
         h.make_node("Mul", [f"{p}/centred", f"{p}/scale"], [f"{p}/row_scaled"]),
-        h.make_node("Mul", [f"{p}/row_scaled", f"{p}/weight_scale"], [f"{p}/product" if bias is not None else y]),
+        h.make_node("Mul", [f"{p}/row_scaled", f"{p}/weight_scale"], [f"{p}/product" if bias else y]),
     ]
+    if bias:
+        nodes.append(h.make_node("Add", [f"{p}/product", f"{p}/bias"], [y]))
+    return nodes
+
+
+def row_quantized_nodes(node: onnx.NodeProto, weight: np.ndarray, bias: np.ndarray | None, weights: str = "u8") -> tuple[list, list]:
+    """Nodes and initializers computing ``node``'s result with its input quantised per row (one
+    uint8 scale and zero point per window, from that row's own min and max, 0 included, as
+    DynamicQuantizeLinear does per tensor) and its weights as codes per output channel
+    (``weight_initializers``): ``y = s_row * w_col * (q @ W_q - z_row * colsum(W_q)) + bias``."""
+    p = f"{node.name}/rowq"
+    inits = weight_initializers(p, weight, weights)
+    nodes = row_code_nodes(p, node.input[0]) + product_nodes(p, node.output[0], weights, bias is not None)
     if bias is not None:
         inits.append(numpy_helper.from_array(bias, f"{p}/bias"))
-        nodes.append(h.make_node("Add", [f"{p}/product", f"{p}/bias"], [y]))
     return nodes, inits
 
 
