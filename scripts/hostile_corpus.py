@@ -210,7 +210,11 @@ def bvh_cases(rng: random.Random) -> Corpus:
     # Structure.
     hierarchy = base[:motion_at]
     second_root = hierarchy.replace("HIERARCHY\n", "", 1).replace("ROOT pelvis", "ROOT pelvis2", 1)
-    c.add("two_roots", hierarchy + second_root + base[motion_at:], "error", "two ROOT blocks (the hierarchy twice)")
+    c.add("two_roots", hierarchy + second_root + base[motion_at:], "error", "two ROOT blocks (the hierarchy twice), frames for one")
+    renamed = "".join(line.replace("JOINT ", "JOINT b_", 1) + "\n" for line in second_root.splitlines())
+    head, frames = bvh_frame_lines(base)
+    c.add("two_roots_consistent", hierarchy + renamed + head[motion_at:] + "".join(f"{f} {f}\n" for f in frames), "error",
+          "two ROOT blocks with distinct joint names and frames carrying both")
     c.add("missing_close_brace", hierarchy[:hierarchy.rindex("}")] + base[motion_at:], "error", "one '}' missing")
     c.add("extra_close_brace", hierarchy + "}\n" + base[motion_at:], "error", "one '}' too many")
     c.add("missing_hierarchy_word", base.replace("HIERARCHY\n", "", 1), "error", "no HIERARCHY line")
@@ -249,13 +253,13 @@ def bvh_cases(rng: random.Random) -> Corpus:
     c.add("escapes_in_value", with_frame_value(base, 1, 3, ESCAPES), "error", "terminal escape sequences as a channel value")
     c.add("latin1_joint_name", base.encode().replace(b"JOINT spine", b"JOINT sp\xe9ine", 1), "ok_or_error",
           "a joint name in Latin-1 (not UTF-8)")
-    c.add("utf8_bom", "\ufeff" + base, "ok_or_error", "a UTF-8 byte-order mark")
+    c.add("utf8_bom", "\ufeff" + base, "ok_or_error", "a UTF-8 byte-order mark", error_mentions=["bom", "byte-order", "byte order"])
     c.add("utf16_le", "\ufeff".encode("utf-16-le") + base.encode("utf-16-le"), "error", "UTF-16 LE with a BOM",
           error_mentions=["utf-16", "utf16"])
     c.add("utf16_be", "\ufeff".encode("utf-16-be") + base.encode("utf-16-be"), "error", "UTF-16 BE with a BOM",
           error_mentions=["utf-16", "utf16"])
     c.add("crlf", base.replace("\n", "\r\n"), "ok", "CRLF line endings")
-    c.add("cr_only", base.replace("\n", "\r"), "ok_or_error", "CR-only line endings (classic Mac)")
+    c.add("cr_only", base.replace("\n", "\r"), "ok_or_error", "CR-only line endings (classic Mac)", error_mentions=["carriage return", "cr-only", "cr only", "\\r", "line ending"])
     c.add("mixed_endings", "".join(line + ("\r\n" if k % 2 else "\n") for k, line in enumerate(base.split("\n")[:-1])), "ok",
           "LF and CRLF line endings mixed")
     c.add("lowercase_keywords", base.replace("HIERARCHY", "hierarchy").replace("ROOT", "root").replace("OFFSET", "offset"), "ok",
@@ -407,13 +411,13 @@ def csv_cases(rng: random.Random) -> Corpus:
     c.add("bvh_given", SAMPLE_BVH.read_bytes()[:4096], "error", "a BVH where a tracker log belongs")
 
     # Encodings and line endings.
-    c.add("utf8_bom", "\ufeff" + base, "ok_or_error", "a UTF-8 byte-order mark")
+    c.add("utf8_bom", "\ufeff" + base, "ok_or_error", "a UTF-8 byte-order mark", error_mentions=["bom", "byte-order", "byte order"])
     c.add("utf16_le", "\ufeff".encode("utf-16-le") + base.encode("utf-16-le"), "error", "UTF-16 LE with a BOM",
           error_mentions=["utf-16", "utf16"])
     c.add("utf16_be", "\ufeff".encode("utf-16-be") + base.encode("utf-16-be"), "error", "UTF-16 BE with a BOM",
           error_mentions=["utf-16", "utf16"])
     c.add("crlf", base.replace("\n", "\r\n"), "ok", "CRLF line endings (documented as accepted)")
-    c.add("cr_only", base.replace("\n", "\r"), "ok_or_error", "CR-only line endings (classic Mac)")
+    c.add("cr_only", base.replace("\n", "\r"), "ok_or_error", "CR-only line endings (classic Mac)", error_mentions=["carriage return", "cr-only", "cr only", "\\r", "line ending"])
     c.add("no_final_newline", base.rstrip("\n"), "ok", "no newline after the last row")
     return c
 
@@ -533,7 +537,7 @@ def calibration_cases(rng: random.Random) -> Corpus:
           "bytes that are not UTF-8 inside a string")
     c.add("nul_bytes_only", b"\x00" * 65536, "error", "64 KiB of NUL bytes")
     c.add("binary_garbage", rng.randbytes(65536), "error", "64 KiB of random bytes")
-    c.add("utf8_bom", "\ufeff" + base, "ok_or_error", "a UTF-8 byte-order mark")
+    c.add("utf8_bom", "\ufeff" + base, "ok_or_error", "a UTF-8 byte-order mark", error_mentions=["bom", "byte-order", "byte order"])
     c.add("utf16_le", "\ufeff".encode("utf-16-le") + base.encode("utf-16-le"), "error", "UTF-16 LE with a BOM",
           error_mentions=["utf-16", "utf16"])
     c.add("utf16_be", "\ufeff".encode("utf-16-be") + base.encode("utf-16-be"), "error", "UTF-16 BE with a BOM",
