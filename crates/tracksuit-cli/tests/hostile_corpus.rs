@@ -16,6 +16,7 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
+use tracksuit_fs::escape::escaped;
 use tracksuit_testkit::repo_root;
 
 /// Address space a command may use (ONNX Runtime's threads reserve a lot of it).
@@ -406,10 +407,15 @@ fn control_characters(bytes: &[u8]) -> Vec<u8> {
     found
 }
 
+/// A line of output fit for the failure table: its first 200 characters, escaped.
+fn quoted(line: &str) -> String {
+    escaped(&line.chars().take(200).collect::<String>())
+}
+
 fn first_line_with(text: &str, words: &[&str]) -> Option<String> {
     text.lines()
         .find(|line| words.iter().any(|w| line.contains(w)))
-        .map(|line| line.chars().take(200).collect())
+        .map(quoted)
 }
 
 /// Everything wrong with `outcome` for `entry` read by `run`; empty when it behaved.
@@ -484,13 +490,12 @@ fn expectation(entry: &Entry, run: Run) -> (Expect, Vec<String>) {
 }
 
 fn last_line(text: &str) -> String {
-    text.lines()
-        .rev()
-        .find(|l| !l.trim().is_empty())
-        .unwrap_or("(no message)")
-        .chars()
-        .take(200)
-        .collect()
+    quoted(
+        text.lines()
+            .rev()
+            .find(|l| !l.trim().is_empty())
+            .unwrap_or("(no message)"),
+    )
 }
 
 /// A success must write its output, only that, and report any repair it made.
@@ -807,6 +812,12 @@ fn the_checks_catch_panics_hangs_escapes_and_leftovers() {
     for (outcome, word) in cases {
         let found = problems(&entry, Run::ConvertGlb, &outcome, timeout);
         assert!(found.iter().any(|p| p.contains(word)), "{word}: {found:?}");
+        assert!(
+            found
+                .iter()
+                .all(|p| control_characters(p.as_bytes()).is_empty()),
+            "the table quotes escaped: {found:?}"
+        );
     }
     let silent_repair = Outcome {
         code: Some(0),
