@@ -46,8 +46,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let offsets = (offset_m > 0.0 || offset_rad > 0.0).then(|| std::array::from_fn(|_| TrackerOffset::random(offset_m, offset_rad, &mut rng)));
     let reading = args.noise.noise();
     let noise = (reading.pos_sigma_m > 0.0 || reading.rot_sigma_rad > 0.0).then_some(reading);
-    let frames = tracker_frames(&clip, args.rate, &VirtualTrackerOptions { offsets, noise }, &mut rng)
-        .map_err(|joint| anyhow::anyhow!("the motion's skeleton lacks the tracked joint {joint}"))?;
+    let frames = tracker_frames(&clip, args.rate, &VirtualTrackerOptions { offsets, noise }, &mut rng)?;
     let mut writer = TrackerLogWriter::create(&args.output)?;
     for sample in frames_to_samples(&frames) {
         writer.write_sample(&sample)?;

@@ -44,11 +44,9 @@ pub fn body_clip_arrays(clip: &Clip, clip_id: usize, copy: usize, options: &Data
         .then(|| std::array::from_fn(|_| TrackerOffset::random(aug.offset_sigma_m, aug.offset_sigma_rad, &mut rng)));
     let noise = (aug.noise.pos_sigma_m > 0.0 || aug.noise.rot_sigma_rad > 0.0).then_some(aug.noise);
     let vt = VirtualTrackerOptions { offsets, noise };
-    let trackers = tracker_frames(clip, options.fps, &vt, &mut rng)
-        .map_err(|joint| DatasetError::Options(format!("the clip skeleton lacks the tracked joint {joint}")))?;
-    let measurements = BodyMeasurements::of_skeleton(&clip.skeleton)
-        .map_err(|joint| DatasetError::Options(format!("the clip skeleton lacks the tracked joint {joint}")))?;
-    let encoding = PoseEncoding::body(&clip.skeleton).map_err(|j| DatasetError::Options(format!("no body joint {j}")))?;
+    let trackers = tracker_frames(clip, options.fps, &vt, &mut rng).map_err(|e| DatasetError::Options(e.to_string()))?;
+    let measurements = BodyMeasurements::of_skeleton(&clip.skeleton).map_err(|e| DatasetError::Options(e.to_string()))?;
+    let encoding = PoseEncoding::body(&clip.skeleton).map_err(|e| DatasetError::Options(e.to_string()))?;
     let poses: Vec<[TrackerPose; TrackerRole::COUNT]> = trackers
         .iter()
         .map(|f| std::array::from_fn(|k| f.poses[k].unwrap_or(TrackerPose::IDENTITY)))

@@ -30,7 +30,7 @@ fn json_error(path: &Path, e: serde_json::Error) -> DatasetError {
 /// Writes `skeleton.json`: the character, the encodings and the feature layout.
 pub fn write_skeleton(out: &Path) -> Result<(), DatasetError> {
     let skeleton = character::skeleton();
-    let missing = |j: String| DatasetError::Options(format!("character lacks {j}"));
+    let missing = |e: tracksuit_math::MissingJoint| DatasetError::Options(e.to_string());
     let body = PoseEncoding::body(&skeleton).map_err(missing)?;
     let fingers = PoseEncoding::fingers(&skeleton).map_err(missing)?;
     let value = json!({

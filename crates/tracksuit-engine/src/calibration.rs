@@ -93,7 +93,7 @@ impl Calibration {
     /// offsets' own spread.
     pub fn from_tpose(frames: &[TrackerFrame], base: &Skeleton, options: &CalibrationOptions) -> Result<Self, CalibrationError> {
         let trackers = average_poses(frames)?;
-        let rest = tracked_rest_positions(base).map_err(CalibrationError::Skeleton)?;
+        let rest = tracked_rest_positions(base).map_err(|e| CalibrationError::Skeleton(e.to_string()))?;
         let height_scale = match options.height_m {
             Some(h) => Some(h / rest_height(base)?),
             None => None,

@@ -64,7 +64,7 @@ pub struct Engine {
 const RESAMPLER_MAX_GAP_SECS: f64 = 0.1;
 
 fn rest_trackers_in_pelvis(skeleton: &Skeleton) -> Result<[TrackerPose; TrackerRole::COUNT], EngineError> {
-    let rest = tracked_rest_positions(skeleton).map_err(EngineError::Skeleton)?;
+    let rest = tracked_rest_positions(skeleton)?;
     let pelvis = rest[TrackerRole::Pelvis.index()];
     Ok(rest.map(|p| TrackerPose::new(p - pelvis, glam::Quat::IDENTITY)))
 }
@@ -84,7 +84,7 @@ impl Engine {
     /// training set's mean pose) by IK alone, at delay 1 (it has no window to look into).
     pub fn ik_only(neutral: Pose, base: &Skeleton, calibration: Calibration, config: EngineConfig) -> Result<Self, EngineError> {
         let skeleton = calibration.skeleton(base);
-        let ik = IkOnly::new(skeleton, neutral).map_err(|e| EngineError::Skeleton(e.to_string()))?;
+        let ik = IkOnly::new(skeleton, neutral)?;
         Self::build(Solver::IkOnly(Box::new(ik)), base, calibration, config)
     }
 
@@ -92,12 +92,12 @@ impl Engine {
         config.validate()?;
         let skeleton = calibration.skeleton(base);
         if let Solver::Network(models) = &mut solver {
-            let measurements = BodyMeasurements::of_skeleton(&skeleton).map_err(EngineError::Skeleton)?;
+            let measurements = BodyMeasurements::of_skeleton(&skeleton)?;
             models.body.set_body_measurements(measurements.values());
         }
         let limbs = Limbs::of(&skeleton)?;
-        let body = PoseEncoding::body(&skeleton).map_err(EngineError::Skeleton)?;
-        let fingers = PoseEncoding::fingers(&skeleton).map_err(EngineError::Skeleton)?;
+        let body = PoseEncoding::body(&skeleton)?;
+        let fingers = PoseEncoding::fingers(&skeleton)?;
         let resampler = resampler_for(&config)?;
         let guard = TrackerGuard::new(rest_trackers_in_pelvis(&skeleton)?, config.max_jump_m, config.hold_secs);
         let root_output = matches!(&solver, Solver::Network(m) if m.body.has_root()).then(|| vec![0.0; BODY_ROOT_OUTPUT_SIZE]);

@@ -10,6 +10,9 @@ pub enum EngineError {
     #[error(transparent)]
     Model(#[from] tracksuit_infer::InferError),
     /// The skeleton lacks a joint the engine needs.
-    #[error("the skeleton lacks joint {0}")]
-    Skeleton(String),
+    #[error(transparent)]
+    MissingJoint(#[from] tracksuit_math::MissingJoint),
+    /// The skeleton cannot be posed the way the engine needs (IK chains).
+    #[error("unusable skeleton: {0}")]
+    Skeleton(#[from] tracksuit_ik::IkError),
 }

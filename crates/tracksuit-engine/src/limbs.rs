@@ -16,10 +16,9 @@ pub struct Limbs {
 impl Limbs {
     /// The chains of `skeleton` (the character's joint names).
     pub fn of(skeleton: &Skeleton) -> Result<Self, EngineError> {
-        let err = |e: tracksuit_ik::IkError| EngineError::Skeleton(e.to_string());
         Ok(Self {
-            legs: [(LimbChain::left_leg(skeleton).map_err(err)?, TrackerRole::LeftAnkle), (LimbChain::right_leg(skeleton).map_err(err)?, TrackerRole::RightAnkle)],
-            arms: [(LimbChain::left_arm(skeleton).map_err(err)?, TrackerRole::LeftWrist), (LimbChain::right_arm(skeleton).map_err(err)?, TrackerRole::RightWrist)],
+            legs: [(LimbChain::left_leg(skeleton)?, TrackerRole::LeftAnkle), (LimbChain::right_leg(skeleton)?, TrackerRole::RightAnkle)],
+            arms: [(LimbChain::left_arm(skeleton)?, TrackerRole::LeftWrist), (LimbChain::right_arm(skeleton)?, TrackerRole::RightWrist)],
         })
     }
 

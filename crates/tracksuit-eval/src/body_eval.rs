@@ -221,7 +221,7 @@ fn evaluate_clip(
 ) -> Result<bool, EvalError> {
     let mut rng = StdRng::seed_from_u64(options.seed ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
     let vt = options.condition.options(&mut rng);
-    let mut trackers = tracker_frames(clip, options.fps, &vt, &mut rng).map_err(|j| EvalError::Input(format!("no tracked joint {j}")))?;
+    let mut trackers = tracker_frames(clip, options.fps, &vt, &mut rng)?;
     if let Some(template) = &options.filter {
         let mut filter = template.clone();
         filter.reset();
@@ -236,10 +236,10 @@ fn evaluate_clip(
     let scored = prepare(clip, trackers, first, last, options.fps)?;
     let n = last - first;
     data.add(&data_metrics(&scored), n);
-    let measurements = BodyMeasurements::of_skeleton(&clip.skeleton).map_err(|j| EvalError::Input(format!("no tracked joint {j}")))?;
+    let measurements = BodyMeasurements::of_skeleton(&clip.skeleton)?;
     model.set_body_measurements(measurements.values());
     let windows = model_windows(model, &scored.trackers, options.fps)?;
-    let body = PoseEncoding::body(&clip.skeleton).map_err(|j| EvalError::Input(format!("no body joint {j}")))?;
+    let body = PoseEncoding::body(&clip.skeleton)?;
     let limbs = Limbs::of(&clip.skeleton).map_err(|e| EvalError::Input(e.to_string()))?;
     let ik_only = match &options.neutral {
         Some(neutral) => {
@@ -276,9 +276,9 @@ fn evaluate_clip(
 }
 
 fn prepare(clip: &Clip, trackers: Vec<TrackerFrame>, first: usize, last: usize, fps: f32) -> Result<Scored<'_>, EvalError> {
-    let joints = character::indices_of(&clip.skeleton, &character::BODY_JOINTS).map_err(EvalError::Input)?;
-    let feet = character::indices_of(&clip.skeleton, &["left_toes", "right_toes"]).map_err(EvalError::Input)?;
-    let tracked = tracked_joint_indices(&clip.skeleton).map_err(EvalError::Input)?;
+    let joints = character::indices_of(&clip.skeleton, &character::BODY_JOINTS)?;
+    let feet = character::indices_of(&clip.skeleton, &["left_toes", "right_toes"])?;
+    let tracked = tracked_joint_indices(&clip.skeleton)?;
     let truth_poses = &clip.poses[first..last];
     Ok(Scored {
         clip,

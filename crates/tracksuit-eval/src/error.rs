@@ -9,6 +9,9 @@ pub enum EvalError {
     /// The model could not run.
     #[error(transparent)]
     Model(#[from] tracksuit_infer::InferError),
+    /// The clip's skeleton lacks a joint the evaluation needs.
+    #[error(transparent)]
+    MissingJoint(#[from] tracksuit_math::MissingJoint),
     /// The options make no sense, or the input is unusable.
     #[error("{0}")]
     Input(String),

@@ -40,15 +40,15 @@ pub struct HandReport {
 }
 
 fn encodings(clip: &Clip) -> Result<(PoseEncoding, PoseEncoding), EvalError> {
-    let body = PoseEncoding::body(&clip.skeleton).map_err(|j| EvalError::Input(format!("no body joint {j}")))?;
-    let fingers = PoseEncoding::fingers(&clip.skeleton).map_err(|j| EvalError::Input(format!("no finger joint {j}")))?;
+    let body = PoseEncoding::body(&clip.skeleton)?;
+    let fingers = PoseEncoding::fingers(&clip.skeleton)?;
     Ok((body, fingers))
 }
 
 /// The mean finger pose of `files` (see [`mean_pose`]) as the hand model's 6D output.
 pub fn mean_finger_pose(files: &[PathBuf], fps: f32) -> Result<Vec<f32>, EvalError> {
     let pose = mean_pose(files, fps)?;
-    let fingers = PoseEncoding::fingers(&tracksuit_math::character::skeleton()).map_err(|j| EvalError::Input(format!("no finger joint {j}")))?;
+    let fingers = PoseEncoding::fingers(&tracksuit_math::character::skeleton())?;
     let mut out = vec![0.0; fingers.len()];
     fingers.encode(&pose, &mut out);
     Ok(out)

@@ -1,7 +1,7 @@
 //! [`PoseEncoding`]: a set of joints' local rotations as 6D vectors.
 
 use tracksuit_math::rotation::{quat_from_rot6d, rot6d_from_quat, ROT6D_LEN};
-use tracksuit_math::{character, Pose, Skeleton};
+use tracksuit_math::{character, MissingJoint, Pose, Skeleton};
 
 /// Which joints a model reads or writes, as 6D local rotations in this order.
 #[derive(Debug, Clone, PartialEq)]
@@ -13,17 +13,17 @@ pub struct PoseEncoding {
 impl PoseEncoding {
     /// The body model's output: every body joint of the character but the root
     /// (the root's rotation and position come from the pelvis tracker).
-    pub fn body(skeleton: &Skeleton) -> Result<Self, String> {
+    pub fn body(skeleton: &Skeleton) -> Result<Self, MissingJoint> {
         Self::of(skeleton, &character::BODY_JOINTS[1..])
     }
 
     /// The hand model's output: the 30 finger joints.
-    pub fn fingers(skeleton: &Skeleton) -> Result<Self, String> {
+    pub fn fingers(skeleton: &Skeleton) -> Result<Self, MissingJoint> {
         Self::of(skeleton, &character::finger_joint_names())
     }
 
     /// The joints called `names`, or the first name `skeleton` lacks.
-    pub fn of(skeleton: &Skeleton, names: &[impl AsRef<str>]) -> Result<Self, String> {
+    pub fn of(skeleton: &Skeleton, names: &[impl AsRef<str>]) -> Result<Self, MissingJoint> {
         let joints = character::indices_of(skeleton, names)?;
         let names = names.iter().map(|n| n.as_ref().to_string()).collect();
         Ok(Self { joints, names })

@@ -11,7 +11,7 @@
 //! the calibrated one (`Calibration::skeleton`) in the engine.
 
 use tracksuit_math::character::tracked_rest_positions;
-use tracksuit_math::Skeleton;
+use tracksuit_math::{MissingJoint, Skeleton};
 use tracksuit_trackers::TrackerRole;
 
 /// Numbers of [`BodyMeasurements`].
@@ -29,7 +29,7 @@ pub struct BodyMeasurements {
 
 impl BodyMeasurements {
     /// The measurements of `skeleton`, or the tracked joint it lacks.
-    pub fn of_skeleton(skeleton: &Skeleton) -> Result<Self, String> {
+    pub fn of_skeleton(skeleton: &Skeleton) -> Result<Self, MissingJoint> {
         let rest = tracked_rest_positions(skeleton)?;
         let pelvis = rest[TrackerRole::Pelvis.index()];
         let mut values = [0.0; BODY_MEASUREMENTS];

@@ -6,8 +6,8 @@
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum IkError {
     /// A joint the solver needs is not in the skeleton.
-    #[error("the skeleton has no joint named `{0}`")]
-    MissingJoint(String),
+    #[error(transparent)]
+    MissingJoint(#[from] tracksuit_math::MissingJoint),
     /// A joint index does not exist in the skeleton.
     #[error("joint index {index} is out of range for a skeleton of {len} joints")]
     JointOutOfRange {

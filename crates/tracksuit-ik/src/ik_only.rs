@@ -204,7 +204,7 @@ fn knee_pole(hip_to_ankle: Vec3, foot_rot_world: Quat) -> Vec3 {
 /// The arm of `side` with its clavicle (`{side}_shoulder`, the parent of the upper arm).
 fn arm(skeleton: &Skeleton, side: &str, chain: LimbChain) -> Result<Arm, IkError> {
     let name = format!("{side}_shoulder");
-    let clavicle = skeleton.index_of(&name).ok_or(IkError::MissingJoint(name.clone()))?;
+    let clavicle = skeleton.require(&name)?;
     let parent_of = |j: usize| skeleton.parents().get(j).copied().flatten();
     let not_chain = |ancestor: &str, descendant: &str| IkError::NotAChain {
         ancestor: ancestor.into(),

@@ -50,7 +50,7 @@ impl LimbChain {
         end: &str,
         default_pole_in_root: Vec3,
     ) -> Result<Self, IkError> {
-        let find = |name: &str| skeleton.index_of(name).ok_or_else(|| IkError::MissingJoint(name.to_string()));
+        let find = |name: &str| skeleton.require(name);
         Self::new(skeleton, find(root)?, find(mid)?, find(end)?, default_pole_in_root)
     }
 
@@ -110,7 +110,7 @@ mod tests {
         let s = character::skeleton();
         assert_eq!(
             LimbChain::from_names(&s, "left_upper_leg", "nope", "left_foot", Vec3::Z),
-            Err(IkError::MissingJoint("nope".into()))
+            Err(IkError::MissingJoint(tracksuit_math::MissingJoint::new("nope")))
         );
         assert!(matches!(
             LimbChain::from_names(&s, "left_upper_arm", "left_lower_leg", "left_foot", Vec3::Z),

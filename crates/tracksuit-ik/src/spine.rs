@@ -69,7 +69,7 @@ impl SpineChain {
     pub fn from_skeleton(skeleton: &Skeleton) -> Result<Self, IkError> {
         let mut joints = [0; 5];
         for (slot, name) in joints.iter_mut().zip(TRUNK_NAMES) {
-            *slot = skeleton.index_of(name).ok_or_else(|| IkError::MissingJoint(name.to_string()))?;
+            *slot = skeleton.require(name)?;
         }
         for pair in joints.windows(2) {
             if skeleton.parents().get(pair[1]).copied().flatten() != Some(pair[0]) {

@@ -10,7 +10,7 @@
 
 use glam::Vec3;
 
-use crate::Skeleton;
+use crate::{MissingJoint, Skeleton};
 
 /// Name of the five fingers, thumb first.
 pub const FINGERS: [&str; 5] = ["thumb", "index", "middle", "ring", "pinky"];
@@ -32,16 +32,16 @@ pub const BODY_JOINTS: [&str; 21] = [
 pub const TRACKED_JOINTS: [&str; 6] = ["head", "pelvis", "left_hand", "right_hand", "left_foot", "right_foot"];
 
 /// Indices of [`TRACKED_JOINTS`] in `skeleton`, or the first joint it lacks.
-pub fn tracked_joint_indices(skeleton: &Skeleton) -> Result<[usize; 6], String> {
+pub fn tracked_joint_indices(skeleton: &Skeleton) -> Result<[usize; 6], MissingJoint> {
     let mut out = [0; 6];
     for (slot, name) in out.iter_mut().zip(TRACKED_JOINTS) {
-        *slot = skeleton.index_of(name).ok_or_else(|| name.to_string())?;
+        *slot = skeleton.require(name)?;
     }
     Ok(out)
 }
 
 /// Rest positions (world, root at its rest offset) of [`TRACKED_JOINTS`] in `skeleton`.
-pub fn tracked_rest_positions(skeleton: &Skeleton) -> Result<[Vec3; 6], String> {
+pub fn tracked_rest_positions(skeleton: &Skeleton) -> Result<[Vec3; 6], MissingJoint> {
     let rest = skeleton.rest_positions_world();
     Ok(tracked_joint_indices(skeleton)?.map(|j| rest[j]))
 }
@@ -145,11 +145,8 @@ pub fn finger_joint_names() -> Vec<String> {
 }
 
 /// Indices into `skeleton` of `names`, or the first name it lacks.
-pub fn indices_of(skeleton: &Skeleton, names: &[impl AsRef<str>]) -> Result<Vec<usize>, String> {
-    names
-        .iter()
-        .map(|n| skeleton.index_of(n.as_ref()).ok_or_else(|| n.as_ref().to_string()))
-        .collect()
+pub fn indices_of(skeleton: &Skeleton, names: &[impl AsRef<str>]) -> Result<Vec<usize>, MissingJoint> {
+    names.iter().map(|n| skeleton.require(n.as_ref())).collect()
 }
 
 /// True for joints that only carry a length (head top, fingertips, toe tips).

@@ -5,14 +5,17 @@
 //! - [`Pose`]: local joint rotations plus the root translation; [`forward_kinematics`].
 //! - [`RootFrame`]: the pelvis projected to the floor, yaw only (METHOD.md).
 //! - [`character`]: the project's own humanoid with full hands.
+//! - [`MissingJoint`]: the one error for a joint looked up by name and not found.
 
 pub mod character;
+mod error;
 mod fk;
 mod pose;
 mod root_frame;
 pub mod rotation;
 mod skeleton;
 
+pub use error::MissingJoint;
 pub use fk::{forward_kinematics, forward_kinematics_into, JointTransform};
 pub use pose::Pose;
 pub use root_frame::RootFrame;

@@ -2,6 +2,8 @@
 
 use glam::Vec3;
 
+use crate::MissingJoint;
+
 /// Why a skeleton could not be built.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum SkeletonError {
@@ -116,6 +118,11 @@ impl Skeleton {
     /// Index of the joint called `name`.
     pub fn index_of(&self, name: &str) -> Option<usize> {
         self.names.iter().position(|n| n == name)
+    }
+
+    /// Index of the joint called `name`, or the typed error naming it.
+    pub fn require(&self, name: &str) -> Result<usize, MissingJoint> {
+        self.index_of(name).ok_or_else(|| MissingJoint::new(name))
     }
 
     /// Children of joint `index`, in joint order.

@@ -17,14 +17,14 @@ pub enum MocapError {
         root: String,
     },
     /// A joint the rig needs is missing from the file.
-    #[error("{source_name}: the {rig} rig needs joint {joint:?}, which the file lacks")]
+    #[error("{source_name}: the {rig} rig needs a joint the file lacks: {joint}")]
     MissingJoint {
         /// The file or stream.
         source_name: String,
         /// The rig.
         rig: &'static str,
         /// The missing source joint.
-        joint: String,
+        joint: tracksuit_math::MissingJoint,
     },
     /// The clip has no frames.
     #[error("{0}: the motion has no frames")]

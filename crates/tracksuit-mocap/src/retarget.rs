@@ -14,7 +14,7 @@
 use glam::{Quat, Vec3};
 
 use tracksuit_bvh::Bvh;
-use tracksuit_math::{character, Pose, Skeleton};
+use tracksuit_math::{character, MissingJoint, Pose, Skeleton};
 
 use crate::rig::{strip_namespace, SourceRig};
 use crate::{Clip, MocapError};
@@ -167,7 +167,7 @@ fn map_joints(rig: &SourceRig, bvh: &Bvh, canonical: &Skeleton, source_name: &st
         let found = candidates.iter().find_map(|c| find(c));
         if found.is_none() && character::BODY_JOINTS.contains(&name.as_str()) {
             let joint = candidates.first().cloned().unwrap_or_else(|| name.clone());
-            return Err(MocapError::MissingJoint { source_name: source_name.to_string(), rig: rig.kind.name(), joint });
+            return Err(MocapError::MissingJoint { source_name: source_name.to_string(), rig: rig.kind.name(), joint: MissingJoint::new(joint) });
         }
         out.push(found);
     }

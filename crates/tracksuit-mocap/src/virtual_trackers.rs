@@ -6,7 +6,7 @@
 
 use rand::Rng;
 
-use tracksuit_math::{forward_kinematics, JointTransform};
+use tracksuit_math::{forward_kinematics, JointTransform, MissingJoint};
 use tracksuit_trackers::{TrackerFrame, TrackerNoise, TrackerOffset, TrackerPose, TrackerRole, TrackerSample};
 
 use crate::Clip;
@@ -36,7 +36,7 @@ pub fn tracker_frames(
     rate_hz: f32,
     options: &VirtualTrackerOptions,
     rng: &mut impl Rng,
-) -> Result<Vec<TrackerFrame>, String> {
+) -> Result<Vec<TrackerFrame>, MissingJoint> {
     let tracked = tracked_joint_indices(&clip.skeleton)?;
     let clip = clip.resampled(rate_hz);
     let frames = clip
