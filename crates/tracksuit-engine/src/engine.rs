@@ -13,6 +13,7 @@ use tracksuit_ik::{IkOnly, JointTarget, LimbTargets};
 use crate::guard::TrackerGuard;
 use crate::history::PoseHistory;
 use crate::limbs::Limbs;
+use crate::recovery::Recovery;
 use crate::{Calibration, FootLock, EngineConfig, EngineError, EngineFrame, EngineStats, SmoothDelay, StageTimes, TrackerStatus};
 
 /// The networks the engine runs.
@@ -48,6 +49,7 @@ pub struct Engine {
     window: FeatureWindow,
     history: PoseHistory,
     previous: Option<[TrackerPose; TrackerRole::COUNT]>,
+    recovery: Recovery,
     stats: EngineStats,
     /// Batch rows of window features, body outputs and hand inputs/outputs (grown to the
     /// largest batch seen, reused every frame).
@@ -117,6 +119,7 @@ impl Engine {
             window: FeatureWindow::new(),
             history: PoseHistory::default(),
             previous: None,
+            recovery: Recovery::default(),
             stats: EngineStats::default(),
             window_input: vec![0.0; WINDOW_FEATURES],
             body_output: vec![0.0; BODY_OUTPUT_SIZE],
@@ -210,6 +213,7 @@ impl Engine {
         self.window = FeatureWindow::new();
         self.history = PoseHistory::default();
         self.previous = None;
+        self.recovery.reset();
         self.foot_lock.reset();
         self.stats = EngineStats::default();
         Ok(())
@@ -222,11 +226,18 @@ impl Engine {
         let dt = (1.0 / self.config.model_rate_hz) as f32;
         let joints = self.calibration.joints_from_trackers(frame);
         let (poses, status) = self.guard.apply(&joints, dt, &mut self.stats);
+        let returned = self.recovery.observe(&status);
+        if returned {
+            self.restart_window();
+        }
         let poses = if self.config.filter { self.smooth(frame.time_secs, poses, dt) } else { poses };
         let previous = self.previous.unwrap_or(poses);
         self.window.push(&frame_features(&previous, &poses, dt));
         self.previous = Some(poses);
         self.history.push(frame.time_secs, poses);
+        if returned {
+            self.history.fill_poses(poses);
+        }
         let delay = match self.solver {
             Solver::Network(_) => self.delay.step(),
             Solver::IkOnly(_) => 1.0,
@@ -238,7 +249,16 @@ impl Engine {
                 self.window.write_to(input);
             }
         }
-        PendingFrame { time_secs: frame.time_secs, shown_time_secs, delay, targets, status, features_us: micros(started) }
+        PendingFrame { time_secs: frame.time_secs, shown_time_secs, delay, targets, status, returned, features_us: micros(started) }
+    }
+
+    /// Trackers are back after a dropout: the window, the filter and the velocities start
+    /// again from this frame, as at the start of a stream, so the network never sees the held
+    /// frames next to the returned ones (`Recovery`).
+    fn restart_window(&mut self) {
+        self.window.clear();
+        self.filter.reset();
+        self.previous = None;
     }
 
     /// The body model on every pending window, then the hand model on the decoded frames
@@ -274,7 +294,11 @@ impl Engine {
     fn complete(&mut self, row: usize, pending: PendingFrame, shares: NetworkShares) -> Result<EngineFrame, EngineError> {
         let started = Instant::now();
         let mut times = StageTimes { features_us: pending.features_us, body_us: shares.body_us, hands_us: shares.hands_us, ..StageTimes::default() };
+        if pending.returned {
+            self.foot_lock.release();
+        }
         let pose = self.solve(row, pending.delay, &pending.targets, &mut times);
+        let pose = self.recovery.ease(pose, pending.returned);
         let fk_started = Instant::now();
         let joints_world = forward_kinematics(&self.skeleton, &pose);
         times.fk_us = micros(fk_started);
@@ -363,6 +387,8 @@ struct PendingFrame {
     delay: f32,
     targets: [TrackerPose; TrackerRole::COUNT],
     status: [TrackerStatus; TrackerRole::COUNT],
+    /// Trackers came back after a dropout this frame.
+    returned: bool,
     features_us: f32,
 }
 

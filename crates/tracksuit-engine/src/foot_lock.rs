@@ -46,6 +46,13 @@ impl FootLock {
         *self = Self::default();
     }
 
+    /// Lets both feet go at once, keeping the floor: after a dropout the returned ankles are
+    /// elsewhere, and the pose's own recovery (`Recovery`) glides the feet there, so a lock's
+    /// release glide on top of it would move them twice.
+    pub fn release(&mut self) {
+        self.feet = Default::default();
+    }
+
     /// `targets` with each ankle held while planted; call once per frame, in order.
     pub fn apply(&mut self, targets: &[TrackerPose; TrackerRole::COUNT], dt_secs: f32) -> [TrackerPose; TrackerRole::COUNT] {
         let lowest = ANKLES.iter().map(|r| targets[r.index()].pos_world.y).fold(self.lowest_y.unwrap_or(f32::INFINITY), f32::min);
@@ -130,6 +137,21 @@ mod tests {
         }
         let live = start + Vec3::new(0.3, 0.5, 0.0);
         assert!((previous - live).length() < 1e-5, "back on the tracker after the release");
+    }
+
+    #[test]
+    fn release_lets_go_at_once_and_keeps_the_floor() {
+        let mut lock = FootLock::default();
+        let dt = 1.0 / 30.0;
+        let start = Vec3::new(0.0, 0.07, 0.0);
+        for _ in 0..3 {
+            lock.apply(&frame(start), dt);
+        }
+        lock.release();
+        let far = start + Vec3::new(1.0, 0.0, 0.0);
+        let out = lock.apply(&frame(far), dt)[TrackerRole::LeftAnkle.index()].pos_world;
+        assert!((out - far).length() < 1e-6, "on the tracker at once, no glide from the old lock");
+        assert_eq!(lock.lowest_y, Some(0.07), "the floor is kept");
     }
 
     #[test]

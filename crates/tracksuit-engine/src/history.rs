@@ -18,6 +18,14 @@ impl PoseHistory {
         self.frames.push((time_secs, poses));
     }
 
+    /// Every frame held posed as `poses`, their times kept: after a dropout the held frames
+    /// are stale, and the pose shown at a delay must not go back to them.
+    pub fn fill_poses(&mut self, poses: [TrackerPose; TrackerRole::COUNT]) {
+        for (_, held) in &mut self.frames {
+            *held = poses;
+        }
+    }
+
     /// Forgets everything.
     pub fn clear(&mut self) {
         self.frames.clear();
@@ -57,5 +65,8 @@ mod tests {
         assert!((p[0].pos_world.x - 11.5).abs() < 1e-6);
         assert_eq!(h.at(30.0).unwrap().0, 5.0, "clamped to the oldest held");
         assert!(PoseHistory::default().at(0.0).is_none());
+        h.fill_poses([TrackerPose::new(Vec3::splat(-1.0), Quat::IDENTITY); 6]);
+        let (t, p) = h.at(3.0).unwrap();
+        assert_eq!((t, p[0].pos_world.x), (11.0, -1.0), "poses replaced, times kept");
     }
 }

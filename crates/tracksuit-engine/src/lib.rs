@@ -17,6 +17,7 @@ mod frame;
 mod guard;
 mod history;
 mod limbs;
+mod recovery;
 
 pub use limbs::Limbs;
 
@@ -30,3 +31,4 @@ pub use error::EngineError;
 pub use foot_lock::FootLock;
 pub use frame::{EngineFrame, EngineStats, StageTimes, TrackerStatus};
 pub use guard::TrackerGuard;
+pub use recovery::{Recovery, RECOVERY_FRAMES};
