@@ -55,6 +55,8 @@ pub struct Engine {
     /// largest batch seen, reused every frame).
     window_input: Vec<f32>,
     body_output: Vec<f32>,
+    /// Frames in the last batch the body model ran on.
+    last_batch: usize,
     /// The body model's root output per batch row; `None` for models without one.
     root_output: Option<Vec<f32>>,
     hand_input: Vec<f32>,
@@ -123,6 +125,7 @@ impl Engine {
             stats: EngineStats::default(),
             window_input: vec![0.0; WINDOW_FEATURES],
             body_output: vec![0.0; BODY_OUTPUT_SIZE],
+            last_batch: 0,
             root_output,
             hand_input: vec![0.0; HAND_INPUT_SIZE],
             hand_output: vec![0.0; HAND_OUTPUT_SIZE],
@@ -152,6 +155,14 @@ impl Engine {
     /// Turns the hand model on or off (it only runs when loaded).
     pub fn set_hands(&mut self, on: bool) {
         self.config.hands = on;
+    }
+
+    /// The body network's raw output (`BODY_OUTPUT_SIZE` numbers a frame: ten 6D poses) for
+    /// each frame of the last batch it ran on, in order: one frame after [`Engine::poll`] or
+    /// [`Engine::process`], the whole batch after [`Engine::poll_batch`]. For checks that every
+    /// path gives the same numbers for the same window; empty for the IK-only baseline.
+    pub fn last_body_output(&self) -> &[f32] {
+        self.body_output.get(..self.last_batch * BODY_OUTPUT_SIZE).unwrap_or(&[])
     }
 
     /// Repair counts so far.
@@ -277,6 +288,7 @@ impl Engine {
             None => &mut [],
         };
         models.body.run_with_root_into(input, batch, body_output, root_output)?;
+        self.last_batch = batch;
         let body_us = micros(body_started) / batch as f32;
         let hands_started = Instant::now();
         if let (true, Some(hand)) = (self.config.hands, models.hand.as_mut()) {

@@ -17,7 +17,7 @@ use tracksuit_mocap::virtual_trackers::{tracked_joint_indices, tracker_frames};
 use tracksuit_mocap::{load_clip, Clip};
 use tracksuit_trackers::{TrackerFilter, TrackerFrame, TrackerPose, TrackerRole};
 
-use crate::windows::{model_windows, pose_from_window, ModelWindows};
+use crate::windows::{engine_tracker_frames, model_windows, pose_from_window, ModelWindows};
 use crate::{EvalError, TrackerCondition};
 
 /// The methods compared, as named in `metrics.json`.
@@ -221,12 +221,7 @@ fn evaluate_clip(
 ) -> Result<bool, EvalError> {
     let mut rng = StdRng::seed_from_u64(options.seed ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
     let vt = options.condition.options(&mut rng);
-    let mut trackers = tracker_frames(clip, options.fps, &vt, &mut rng)?;
-    if let Some(template) = &options.filter {
-        let mut filter = template.clone();
-        filter.reset();
-        trackers = trackers.iter().map(|f| filter.apply(f, 1.0 / options.fps)).collect();
-    }
+    let trackers = engine_tracker_frames(&tracker_frames(clip, options.fps, &vt, &mut rng)?, options.filter.as_ref(), options.fps);
     let max_delay = options.delays.iter().copied().max().unwrap_or(1);
     let first = WINDOW_FRAMES;
     let last = trackers.len().min(clip.len()).saturating_sub(max_delay - 1);

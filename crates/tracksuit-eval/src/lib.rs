@@ -18,4 +18,4 @@ pub use condition::TrackerCondition;
 pub use error::EvalError;
 pub use mean_pose::mean_pose;
 pub use hand_eval::{evaluate_hands, mean_finger_pose, HandMetrics, HandReport};
-pub use windows::{model_windows, pose_from_window, ModelWindows};
+pub use windows::{engine_tracker_frames, model_windows, pose_from_window, ModelWindows};

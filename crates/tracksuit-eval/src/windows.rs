@@ -1,9 +1,10 @@
 //! [`model_windows`]: a clip's tracker windows through the body model, offline and batched.
 
+use tracksuit_engine::Calibration;
 use tracksuit_features::{frame_features, FeatureWindow, PoseEncoding, RootPose, FRAME_FEATURES, WINDOW_FEATURES, WINDOW_FRAMES};
 use tracksuit_infer::{BodyModel, BODY_OUTPUT_SIZE, BODY_ROOT_OUTPUT_SIZE};
 use tracksuit_math::{Pose, Skeleton};
-use tracksuit_trackers::{TrackerFrame, TrackerPose, TrackerRole};
+use tracksuit_trackers::{TrackerFilter, TrackerFrame, TrackerPose, TrackerRole};
 
 use crate::EvalError;
 
@@ -24,6 +25,27 @@ pub struct ModelWindows {
 /// The six poses of a frame (a missing tracker holds identity).
 fn poses(frame: &TrackerFrame) -> [TrackerPose; TrackerRole::COUNT] {
     std::array::from_fn(|k| frame.poses[k].unwrap_or(TrackerPose::IDENTITY))
+}
+
+/// `trackers` as the engine's tracker stages hand them to the features: each reading mapped to
+/// its joint by the engine's own calibration (the identity one the engine uses without a
+/// calibration file: it renormalises the rotation), then, with `filter`, smoothed by a fresh
+/// copy of it at `fps`. The engine's guard passes virtual trackers as they are (never missing,
+/// never jumping), so a window built from these is bit for bit the engine's.
+pub fn engine_tracker_frames(trackers: &[TrackerFrame], filter: Option<&TrackerFilter>, fps: f32) -> Vec<TrackerFrame> {
+    let calibration = Calibration::default();
+    let mut filter = filter.cloned();
+    filter.iter_mut().for_each(TrackerFilter::reset);
+    trackers
+        .iter()
+        .map(|f| {
+            let joints = calibration.joints_from_trackers(f);
+            match filter.as_mut() {
+                Some(filter) => filter.apply(&joints, 1.0 / fps),
+                None => joints,
+            }
+        })
+        .collect()
 }
 
 /// Runs every full window of `trackers` (the clip's frames at the model rate) through `model`.
