@@ -77,11 +77,6 @@ pub fn model_windows(model: &mut BodyModel, trackers: &[TrackerFrame], fps: f32)
 }
 
 impl ModelWindows {
-    /// The tracker frame window `w` ends at.
-    pub fn end_frame(w: usize) -> usize {
-        w + WINDOW_FRAMES
-    }
-
     /// Decoded 6D body pose of frame `frame` as seen with `delay` (1: the newest frame of the
     /// window ending at `frame`; `d`: slot `10 - d` of the window ending at `frame + d - 1`).
     pub fn body_6d(&self, frame: usize, delay: usize) -> Option<&[f32]> {

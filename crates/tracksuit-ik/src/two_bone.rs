@@ -72,13 +72,6 @@ impl TwoBoneSolution {
     pub fn mid_rot_world(&self, mid_rot_world_old: Quat) -> Quat {
         (self.mid_delta_world * self.root_delta_world * mid_rot_world_old).normalize()
     }
-
-    /// The end joint's local rotation that gives it `end_rot_world_desired` (e.g. the foot at
-    /// its tracker's orientation), when its parent is the mid joint whose old world rotation was
-    /// `mid_rot_world_old`.
-    pub fn end_rot_local(&self, mid_rot_world_old: Quat, end_rot_world_desired: Quat) -> Quat {
-        (self.mid_rot_world(mid_rot_world_old).inverse() * end_rot_world_desired).normalize()
-    }
 }
 
 impl TwoBoneChain {

@@ -63,11 +63,6 @@ pub fn geodesic_angle(a: Quat, b: Quat) -> f32 {
     2.0 * dot.acos()
 }
 
-/// The rotation about +Y (yaw) by `yaw` radians.
-pub fn quat_from_yaw(yaw: f32) -> Quat {
-    Quat::from_rotation_y(yaw)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
