@@ -1,9 +1,9 @@
 //! `tracksuit`: full-body motion from six trackers. This binary is a thin layer over the
 //! library crates; each subcommand lives in its own module.
 
+mod arg_bounds;
 mod cmd_bench;
 mod cmd_convert;
-mod convert_summary;
 mod cmd_dataset;
 mod cmd_doctor;
 mod cmd_eval;
@@ -12,6 +12,7 @@ mod cmd_info;
 mod cmd_retarget;
 mod cmd_run_model;
 mod cmd_trackers;
+mod convert_summary;
 mod interrupt;
 mod model_path;
 mod noise_args;
@@ -67,10 +68,15 @@ fn default_sigpipe() {
 fn main() -> ExitCode {
     default_sigpipe();
     tracing_subscriber::fmt()
-        .with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()))
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()),
+        )
         .with_writer(std::io::stderr)
         .init();
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(error) => return usage_error(&error),
+    };
     let result = match cli.command {
         Command::Convert(args) => cmd_convert::run(args),
         Command::Trackers(args) => cmd_trackers::run(args),
@@ -92,11 +98,34 @@ fn main() -> ExitCode {
     }
 }
 
-/// The error and its causes, leaving out causes the message already quotes.
+/// Prints clap's message (help and version on stdout as they are; errors on stderr with the
+/// arguments they quote escaped, as every message quoting input) and returns its exit status
+/// (2 for a usage error, 0 for help).
+fn usage_error(error: &clap::Error) -> ExitCode {
+    let code = ExitCode::from(u8::try_from(error.exit_code()).unwrap_or(2));
+    if !error.use_stderr() {
+        let _ = error.print();
+        return code;
+    }
+    let text = error.render().to_string();
+    let lines: Vec<String> = text.lines().map(tracksuit_fs::escape::escaped).collect();
+    eprintln!("{}", lines.join("\n"));
+    code
+}
+
+/// The error and its causes, leaving out causes the message already quotes, with every
+/// control character escaped (a cause may quote a hostile file; escaping twice changes
+/// nothing, so causes that escaped their own quotes are fine). Line breaks between lines of a
+/// message are kept.
 pub(crate) fn error_message(error: &anyhow::Error) -> String {
     let mut message = String::new();
     for cause in error.chain() {
-        let text = cause.to_string();
+        let text: Vec<String> = cause
+            .to_string()
+            .lines()
+            .map(tracksuit_fs::escape::escaped)
+            .collect();
+        let text = text.join("\n");
         if !message.contains(&text) {
             if !message.is_empty() {
                 message.push_str(": ");
