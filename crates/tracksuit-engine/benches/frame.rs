@@ -4,12 +4,12 @@
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{Criterion, criterion_group, criterion_main};
 use tracksuit_engine::{Engine, EngineConfig, Limbs, Models};
 use tracksuit_features::BodyMeasurements;
 use tracksuit_infer::{BodyModel, HandModel, ModelOptions, Runtime};
-use tracksuit_math::{character, forward_kinematics, Pose};
-use tracksuit_trackers::{resample, ReadMode, TrackerFrame, TrackerLogReader, TrackerPose};
+use tracksuit_math::{Pose, character, forward_kinematics};
+use tracksuit_trackers::{ReadMode, TrackerFrame, TrackerLogReader, TrackerPose, resample};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -17,12 +17,20 @@ fn root() -> PathBuf {
 
 fn model(name: &str, stand_in: &str) -> PathBuf {
     let trained = root().join("models").join(name);
-    if trained.is_file() { trained } else { root().join("crates/tracksuit-infer/tests/data").join(stand_in) }
+    if trained.is_file() {
+        trained
+    } else {
+        root()
+            .join("crates/tracksuit-infer/tests/data")
+            .join(stand_in)
+    }
 }
 
 fn frames() -> Vec<TrackerFrame> {
     let log = root().join("assets/samples/procedural_walk_trackers.csv");
-    let samples: Vec<_> = TrackerLogReader::open(&log, ReadMode::Strict).and_then(|r| r.collect()).unwrap_or_default();
+    let samples: Vec<_> = TrackerLogReader::open(&log, ReadMode::Strict)
+        .and_then(|r| r.collect())
+        .unwrap_or_default();
     resample(samples, 30.0).unwrap_or_default()
 }
 
@@ -32,7 +40,10 @@ fn bench_stages(c: &mut Criterion) {
         return;
     }
     let options = ModelOptions::default();
-    let (Ok(mut body), Ok(mut hand)) = (BodyModel::load(&model("body.onnx", "body_like.onnx"), &options), HandModel::load(&model("hand.onnx", "hand_like.onnx"), &options)) else {
+    let (Ok(mut body), Ok(mut hand)) = (
+        BodyModel::load(&model("body.onnx", "body_like.onnx"), &options),
+        HandModel::load(&model("hand.onnx", "hand_like.onnx"), &options),
+    ) else {
         eprintln!("skipping: models do not load");
         return;
     };
@@ -41,17 +52,24 @@ fn bench_stages(c: &mut Criterion) {
     }
     let window = vec![0.1f32; 900];
     let mut body_out = vec![0.0; 1200];
-    c.bench_function("stage/body_model", |b| b.iter(|| body.run_into(black_box(&window), 1, &mut body_out)));
+    c.bench_function("stage/body_model", |b| {
+        b.iter(|| body.run_into(black_box(&window), 1, &mut body_out))
+    });
     let context = vec![0.1f32; 360];
     let mut hand_out = vec![0.0; 180];
-    c.bench_function("stage/hand_model", |b| b.iter(|| hand.run_into(black_box(&context), 1, &mut hand_out)));
+    c.bench_function("stage/hand_model", |b| {
+        b.iter(|| hand.run_into(black_box(&context), 1, &mut hand_out))
+    });
 
     let skeleton = character::skeleton();
     let pose = Pose::rest(skeleton.len(), glam::Vec3::new(0.0, 0.95, 0.0));
     let world = forward_kinematics(&skeleton, &pose);
     let targets: [TrackerPose; 6] = std::array::from_fn(|k| {
         let j = skeleton.index_of(character::TRACKED_JOINTS[k]).unwrap_or(0);
-        TrackerPose::new(world[j].pos_world + glam::Vec3::new(0.02, -0.03, 0.01), world[j].rot_world)
+        TrackerPose::new(
+            world[j].pos_world + glam::Vec3::new(0.02, -0.03, 0.01),
+            world[j].rot_world,
+        )
     });
     let limbs = Limbs::of(&skeleton).expect("character limbs");
     let config = EngineConfig::default();
@@ -62,11 +80,18 @@ fn bench_stages(c: &mut Criterion) {
             p
         })
     });
-    c.bench_function("stage/fk", |b| b.iter(|| forward_kinematics(&skeleton, black_box(&pose))));
+    c.bench_function("stage/fk", |b| {
+        b.iter(|| forward_kinematics(&skeleton, black_box(&pose)))
+    });
 
     let frames = frames();
-    let models = Models { body, hand: Some(hand) };
-    let Ok(mut engine) = Engine::new(models, skeleton, EngineConfig::default()) else { return };
+    let models = Models {
+        body,
+        hand: Some(hand),
+    };
+    let Ok(mut engine) = Engine::new(models, skeleton, EngineConfig::default()) else {
+        return;
+    };
     let span = frames.last().map_or(1.0, |f| f.time_secs + 1.0 / 30.0);
     let mut k = 0usize;
     c.bench_function("frame/whole", |b| {

@@ -21,14 +21,21 @@
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 
-use gungraun::{library_benchmark, library_benchmark_group, main, Callgrind, LibraryBenchmarkConfig};
+use gungraun::{
+    Callgrind, LibraryBenchmarkConfig, library_benchmark, library_benchmark_group, main,
+};
 use tracksuit_engine::{Engine, EngineConfig, EngineFrame, Limbs, Models};
-use tracksuit_features::{frame_features, BodyMeasurements, FeatureWindow, PoseEncoding, WINDOW_FEATURES, WINDOW_FRAMES};
-use tracksuit_infer::{BodyModel, HandModel, ModelOptions, BODY_OUTPUT_SIZE, BODY_POSE_6D, HAND_CONTEXT, HAND_OUTPUT_SIZE};
+use tracksuit_features::{
+    BodyMeasurements, FeatureWindow, PoseEncoding, WINDOW_FEATURES, WINDOW_FRAMES, frame_features,
+};
+use tracksuit_infer::{
+    BODY_OUTPUT_SIZE, BODY_POSE_6D, BodyModel, HAND_CONTEXT, HAND_OUTPUT_SIZE, HandModel,
+    ModelOptions,
+};
 use tracksuit_math::character::tracked_joint_indices;
-use tracksuit_math::{character, forward_kinematics, Pose, Skeleton};
+use tracksuit_math::{Pose, Skeleton, character, forward_kinematics};
 use tracksuit_mocap::virtual_trackers::trackers_at_joints;
-use tracksuit_mocap::{load_clip, Clip};
+use tracksuit_mocap::{Clip, load_clip};
 use tracksuit_trackers::{TrackerFrame, TrackerPose, TrackerRole};
 
 /// Frames measured per benchmark (the counts in the baseline are for this many frames).
@@ -84,31 +91,43 @@ fn root() -> PathBuf {
 /// The sample walk on the character at the model's rate.
 fn walk() -> Clip {
     let path = root().join("assets/samples/procedural_walk.bvh");
-    let clip = load_clip(&path).unwrap_or_else(|e| fail("loading the sample walk", e)).resampled(RATE_HZ);
+    let clip = load_clip(&path)
+        .unwrap_or_else(|e| fail("loading the sample walk", e))
+        .resampled(RATE_HZ);
     if clip.len() < 2 * WINDOW_FRAMES + FRAMES + WARMUP_RUNS + 2 {
-        fail("the sample walk", format!("{} frames is too short", clip.len()));
+        fail(
+            "the sample walk",
+            format!("{} frames is too short", clip.len()),
+        );
     }
     clip
 }
 
 /// The six trackers at the joints, every frame of `clip`.
 fn walk_trackers(clip: &Clip) -> Vec<Trackers> {
-    let tracked = tracked_joint_indices(&clip.skeleton).unwrap_or_else(|e| fail("tracked joints", e));
-    clip.poses.iter().map(|pose| trackers_at_joints(&forward_kinematics(&clip.skeleton, pose), &tracked)).collect()
+    let tracked =
+        tracked_joint_indices(&clip.skeleton).unwrap_or_else(|e| fail("tracked joints", e));
+    clip.poses
+        .iter()
+        .map(|pose| trackers_at_joints(&forward_kinematics(&clip.skeleton, pose), &tracked))
+        .collect()
 }
 
 /// The body model, told the character's body (a body-aware model reads it after every window).
 fn load_body(name: &str) -> BodyModel {
     let path = root().join("models").join(name);
-    let mut body = BodyModel::load(&path, &ModelOptions::default()).unwrap_or_else(|e| fail(&format!("loading {}", path.display()), e));
-    let measurements = BodyMeasurements::of_skeleton(&character::skeleton()).unwrap_or_else(|e| fail("body measurements", e));
+    let mut body = BodyModel::load(&path, &ModelOptions::default())
+        .unwrap_or_else(|e| fail(&format!("loading {}", path.display()), e));
+    let measurements = BodyMeasurements::of_skeleton(&character::skeleton())
+        .unwrap_or_else(|e| fail("body measurements", e));
     body.set_body_measurements(measurements.values());
     body
 }
 
 fn load_hand() -> HandModel {
     let path = root().join("models/hand.onnx");
-    HandModel::load(&path, &ModelOptions::default()).unwrap_or_else(|e| fail(&format!("loading {}", path.display()), e))
+    HandModel::load(&path, &ModelOptions::default())
+        .unwrap_or_else(|e| fail(&format!("loading {}", path.display()), e))
 }
 
 /// Features stage: the trackers of consecutive frames, a window already full.
@@ -126,7 +145,11 @@ fn setup_features() -> FeaturesInput {
     }
     let measured = trackers[WINDOW_FRAMES..=WINDOW_FRAMES + FRAMES].to_vec();
     callgrind_start_instrumentation();
-    FeaturesInput { trackers: measured, window, window_input: Box::new([0.0; WINDOW_FEATURES]) }
+    FeaturesInput {
+        trackers: measured,
+        window,
+        window_input: Box::new([0.0; WINDOW_FEATURES]),
+    }
 }
 
 // The 90 features of each frame, pushed into the 10-frame window and written out as the body
@@ -135,7 +158,11 @@ fn setup_features() -> FeaturesInput {
 #[bench::walk(setup = setup_features)]
 fn features(mut input: FeaturesInput) -> FeaturesInput {
     for pair in input.trackers.windows(2) {
-        input.window.push(&frame_features(black_box(&pair[0]), black_box(&pair[1]), 1.0 / RATE_HZ));
+        input.window.push(&frame_features(
+            black_box(&pair[0]),
+            black_box(&pair[1]),
+            1.0 / RATE_HZ,
+        ));
         input.window.write_to(&mut input.window_input);
         black_box(&input.window_input);
     }
@@ -170,11 +197,17 @@ fn setup_body(name: &str) -> BodyInput {
     let windows = walk_windows(FRAMES + WARMUP_RUNS);
     let mut output = vec![0.0; BODY_OUTPUT_SIZE];
     for window in &windows[..WARMUP_RUNS] {
-        model.run_into(&window[..], 1, &mut output).unwrap_or_else(|e| fail("body model warm-up", e));
+        model
+            .run_into(&window[..], 1, &mut output)
+            .unwrap_or_else(|e| fail("body model warm-up", e));
     }
     let windows = windows[WARMUP_RUNS..].to_vec();
     callgrind_start_instrumentation();
-    BodyInput { model, windows, output }
+    BodyInput {
+        model,
+        windows,
+        output,
+    }
 }
 
 // One run of the body model per frame (batch 1), int8 (the default fast path) and fp32.
@@ -183,7 +216,10 @@ fn setup_body(name: &str) -> BodyInput {
 #[bench::fp32(args = ("body.onnx"), setup = setup_body)]
 fn body_model(mut input: BodyInput) -> BodyInput {
     for window in &input.windows {
-        if let Err(e) = input.model.run_into(black_box(&window[..]), 1, &mut input.output) {
+        if let Err(e) = input
+            .model
+            .run_into(black_box(&window[..]), 1, &mut input.output)
+        {
             fail("body model", e);
         }
     }
@@ -214,11 +250,17 @@ fn setup_hand() -> HandInput {
     let mut model = load_hand();
     let mut output = vec![0.0; HAND_OUTPUT_SIZE];
     for context in &contexts[..WARMUP_RUNS] {
-        model.run_into(context, 1, &mut output).unwrap_or_else(|e| fail("hand model warm-up", e));
+        model
+            .run_into(context, 1, &mut output)
+            .unwrap_or_else(|e| fail("hand model warm-up", e));
     }
     let contexts = contexts[WARMUP_RUNS..].to_vec();
     callgrind_start_instrumentation();
-    HandInput { model, contexts, output }
+    HandInput {
+        model,
+        contexts,
+        output,
+    }
 }
 
 // One run of the hand model per frame (batch 1).
@@ -226,7 +268,10 @@ fn setup_hand() -> HandInput {
 #[bench::walk(setup = setup_hand)]
 fn hand_model(mut input: HandInput) -> HandInput {
     for context in &input.contexts {
-        if let Err(e) = input.model.run_into(black_box(context), 1, &mut input.output) {
+        if let Err(e) = input
+            .model
+            .run_into(black_box(context), 1, &mut input.output)
+        {
             fail("hand model", e);
         }
     }
@@ -263,7 +308,9 @@ fn setup_ik() -> IkInput {
 #[bench::walk(setup = setup_ik)]
 fn ik(mut input: IkInput) -> IkInput {
     for (pose, targets) in input.poses.iter_mut().zip(&input.targets) {
-        input.limbs.apply(&input.skeleton, pose, black_box(targets), &input.config);
+        input
+            .limbs
+            .apply(&input.skeleton, pose, black_box(targets), &input.config);
     }
     input
 }
@@ -292,16 +339,25 @@ struct FrameInput {
 }
 
 fn setup_frame(body: &str) -> FrameInput {
-    let models = Models { body: load_body(body), hand: Some(load_hand()) };
-    let mut engine = Engine::new(models, character::skeleton(), EngineConfig::default()).unwrap_or_else(|e| fail("engine", e));
+    let models = Models {
+        body: load_body(body),
+        hand: Some(load_hand()),
+    };
+    let mut engine = Engine::new(models, character::skeleton(), EngineConfig::default())
+        .unwrap_or_else(|e| fail("engine", e));
     let frames: Vec<TrackerFrame> = walk_trackers(&walk())
         .into_iter()
         .enumerate()
-        .map(|(k, poses)| TrackerFrame { time_secs: k as f64 / f64::from(RATE_HZ), poses: poses.map(Some) })
+        .map(|(k, poses)| TrackerFrame {
+            time_secs: k as f64 / f64::from(RATE_HZ),
+            poses: poses.map(Some),
+        })
         .collect();
     let warmup = 2 * WINDOW_FRAMES;
     for frame in &frames[..warmup] {
-        engine.process(frame).unwrap_or_else(|e| fail("engine warm-up", e));
+        engine
+            .process(frame)
+            .unwrap_or_else(|e| fail("engine warm-up", e));
     }
     let frames = frames[warmup..warmup + FRAMES].to_vec();
     callgrind_start_instrumentation();

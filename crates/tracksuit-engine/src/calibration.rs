@@ -124,7 +124,8 @@ impl Calibration {
         options: &CalibrationOptions,
     ) -> Result<Self, CalibrationError> {
         let trackers = average_poses(frames)?;
-        let rest = tracked_rest_positions(base).map_err(|e| CalibrationError::Skeleton(e.to_string()))?;
+        let rest =
+            tracked_rest_positions(base).map_err(|e| CalibrationError::Skeleton(e.to_string()))?;
         let height_scale = match options.height_m {
             Some(h) => Some(h / rest_height(base)?),
             None => None,

@@ -56,15 +56,26 @@ impl EngineConfig {
     /// Checks the settings.
     pub fn validate(&self) -> Result<(), EngineError> {
         if !(1..=WINDOW_FRAMES).contains(&self.delay) {
-            return Err(EngineError::Config(format!("delay must be 1..={WINDOW_FRAMES}, got {}", self.delay)));
+            return Err(EngineError::Config(format!(
+                "delay must be 1..={WINDOW_FRAMES}, got {}",
+                self.delay
+            )));
         }
-        if !(self.model_rate_hz.is_finite() && self.model_rate_hz > 0.0 && self.model_rate_hz <= 1000.0) {
-            return Err(EngineError::Config(format!("model rate must be in (0, 1000] Hz, got {}", self.model_rate_hz)));
+        if !(self.model_rate_hz.is_finite()
+            && self.model_rate_hz > 0.0
+            && self.model_rate_hz <= 1000.0)
+        {
+            return Err(EngineError::Config(format!(
+                "model rate must be in (0, 1000] Hz, got {}",
+                self.model_rate_hz
+            )));
         }
         let jump_ok = self.max_jump_m.is_finite() && self.max_jump_m > 0.0;
         let hold_ok = self.hold_secs.is_finite() && self.hold_secs >= 0.0;
         if !(jump_ok && hold_ok) {
-            return Err(EngineError::Config("max jump and hold time must be finite and positive".into()));
+            return Err(EngineError::Config(
+                "max jump and hold time must be finite and positive".into(),
+            ));
         }
         Ok(())
     }

@@ -17,7 +17,10 @@ impl SmoothDelay {
     /// Starts at `delay` (clamped to 1..=10).
     pub fn new(delay: usize) -> Self {
         let target = delay.clamp(1, WINDOW_FRAMES);
-        Self { target, effective: target as f32 }
+        Self {
+            target,
+            effective: target as f32,
+        }
     }
 
     /// Asks for a new delay (clamped to 1..=10); it takes effect gradually.
@@ -74,7 +77,10 @@ mod tests {
             }
             let shown = frame as f32 - (d.step() - 1.0);
             let advance = shown - last_shown;
-            assert!((0.5..=1.5).contains(&advance), "frame {frame}: advanced {advance}");
+            assert!(
+                (0.5..=1.5).contains(&advance),
+                "frame {frame}: advanced {advance}"
+            );
             last_shown = shown;
         }
     }

@@ -1,10 +1,19 @@
 //! [`Engine`]: tracker samples in, a posed character out, one frame per model frame.
 
-use tracksuit_features::{frame_features, BodyMeasurements, FeatureWindow, PoseEncoding, RootPose, WINDOW_FEATURES, WINDOW_FRAMES};
-use tracksuit_infer::{BodyModel, HandModel, BODY_OUTPUT_SIZE, BODY_POSE_6D, BODY_ROOT_OUTPUT_SIZE, BODY_ROOT_POSE, HAND_OUTPUT_SIZE};
+use tracksuit_features::{
+    BodyMeasurements, FeatureWindow, PoseEncoding, RootPose, WINDOW_FEATURES, WINDOW_FRAMES,
+    frame_features,
+};
+use tracksuit_infer::{
+    BODY_OUTPUT_SIZE, BODY_POSE_6D, BODY_ROOT_OUTPUT_SIZE, BODY_ROOT_POSE, BodyModel,
+    HAND_OUTPUT_SIZE, HandModel,
+};
 use tracksuit_math::character::tracked_rest_positions;
-use tracksuit_math::{forward_kinematics, Pose, Skeleton};
-use tracksuit_trackers::{Resampler, ResamplerConfig, TrackerFilter, TrackerFrame, TrackerPose, TrackerRole, TrackerSample};
+use tracksuit_math::{Pose, Skeleton, forward_kinematics};
+use tracksuit_trackers::{
+    Resampler, ResamplerConfig, TrackerFilter, TrackerFrame, TrackerPose, TrackerRole,
+    TrackerSample,
+};
 
 use std::time::Instant;
 
@@ -14,7 +23,10 @@ use crate::guard::TrackerGuard;
 use crate::history::PoseHistory;
 use crate::limbs::Limbs;
 use crate::recovery::Recovery;
-use crate::{Calibration, FootLock, EngineConfig, EngineError, EngineFrame, EngineStats, SmoothDelay, StageTimes, TrackerStatus};
+use crate::{
+    Calibration, EngineConfig, EngineError, EngineFrame, EngineStats, FootLock, SmoothDelay,
+    StageTimes, TrackerStatus,
+};
 
 /// The networks the engine runs.
 pub struct Models {
@@ -67,7 +79,9 @@ pub struct Engine {
 /// hold and flag, so a frame's status says whether its readings are fresh.
 const RESAMPLER_MAX_GAP_SECS: f64 = 0.1;
 
-fn rest_trackers_in_pelvis(skeleton: &Skeleton) -> Result<[TrackerPose; TrackerRole::COUNT], EngineError> {
+fn rest_trackers_in_pelvis(
+    skeleton: &Skeleton,
+) -> Result<[TrackerPose; TrackerRole::COUNT], EngineError> {
     let rest = tracked_rest_positions(skeleton)?;
     let pelvis = rest[TrackerRole::Pelvis.index()];
     Ok(rest.map(|p| TrackerPose::new(p - pelvis, glam::Quat::IDENTITY)))
@@ -75,24 +89,43 @@ fn rest_trackers_in_pelvis(skeleton: &Skeleton) -> Result<[TrackerPose; TrackerR
 
 impl Engine {
     /// An engine posing `skeleton` with trackers at the joints (no calibration).
-    pub fn new(models: Models, skeleton: Skeleton, config: EngineConfig) -> Result<Self, EngineError> {
+    pub fn new(
+        models: Models,
+        skeleton: Skeleton,
+        config: EngineConfig,
+    ) -> Result<Self, EngineError> {
         Self::with_calibration(models, &skeleton, Calibration::default(), config)
     }
 
     /// An engine posing `base` scaled by the calibration, mapping each tracker to its joint.
-    pub fn with_calibration(models: Models, base: &Skeleton, calibration: Calibration, config: EngineConfig) -> Result<Self, EngineError> {
+    pub fn with_calibration(
+        models: Models,
+        base: &Skeleton,
+        calibration: Calibration,
+        config: EngineConfig,
+    ) -> Result<Self, EngineError> {
         Self::build(Solver::Network(Box::new(models)), base, calibration, config)
     }
 
     /// The IK-only baseline behind the same API: every frame posed from `neutral` (e.g. the
     /// training set's mean pose) by IK alone, at delay 1 (it has no window to look into).
-    pub fn ik_only(neutral: Pose, base: &Skeleton, calibration: Calibration, config: EngineConfig) -> Result<Self, EngineError> {
+    pub fn ik_only(
+        neutral: Pose,
+        base: &Skeleton,
+        calibration: Calibration,
+        config: EngineConfig,
+    ) -> Result<Self, EngineError> {
         let skeleton = calibration.skeleton(base);
         let ik = IkOnly::new(skeleton, neutral)?;
         Self::build(Solver::IkOnly(Box::new(ik)), base, calibration, config)
     }
 
-    fn build(mut solver: Solver, base: &Skeleton, calibration: Calibration, config: EngineConfig) -> Result<Self, EngineError> {
+    fn build(
+        mut solver: Solver,
+        base: &Skeleton,
+        calibration: Calibration,
+        config: EngineConfig,
+    ) -> Result<Self, EngineError> {
         config.validate()?;
         let skeleton = calibration.skeleton(base);
         if let Solver::Network(models) = &mut solver {
@@ -103,8 +136,13 @@ impl Engine {
         let body = PoseEncoding::body(&skeleton)?;
         let fingers = PoseEncoding::fingers(&skeleton)?;
         let resampler = resampler_for(&config)?;
-        let guard = TrackerGuard::new(rest_trackers_in_pelvis(&skeleton)?, config.max_jump_m, config.hold_secs);
-        let root_output = matches!(&solver, Solver::Network(m) if m.body.has_root()).then(|| vec![0.0; BODY_ROOT_OUTPUT_SIZE]);
+        let guard = TrackerGuard::new(
+            rest_trackers_in_pelvis(&skeleton)?,
+            config.max_jump_m,
+            config.hold_secs,
+        );
+        let root_output = matches!(&solver, Solver::Network(m) if m.body.has_root())
+            .then(|| vec![0.0; BODY_ROOT_OUTPUT_SIZE]);
         Ok(Self {
             solver,
             calibration,
@@ -162,7 +200,9 @@ impl Engine {
     /// [`Engine::process`], the whole batch after [`Engine::poll_batch`]. For checks that every
     /// path gives the same numbers for the same window; empty for the IK-only baseline.
     pub fn last_body_output(&self) -> &[f32] {
-        self.body_output.get(..self.last_batch * BODY_OUTPUT_SIZE).unwrap_or(&[])
+        self.body_output
+            .get(..self.last_batch * BODY_OUTPUT_SIZE)
+            .unwrap_or(&[])
     }
 
     /// Repair counts so far.
@@ -196,29 +236,48 @@ impl Engine {
     /// Runs the whole pipeline for one resampled tracker frame.
     pub fn process(&mut self, frame: &TrackerFrame) -> Result<EngineFrame, EngineError> {
         let mut frames = self.process_batch(std::slice::from_ref(frame))?;
-        frames.pop().ok_or_else(|| EngineError::Config("no frame was produced".into()))
+        frames
+            .pop()
+            .ok_or_else(|| EngineError::Config("no frame was produced".into()))
     }
 
     /// Up to `max_frames` ready frames, their networks run as one batch (offline conversion:
     /// the same output as [`Engine::poll`] frame by frame, far fewer model calls).
     pub fn poll_batch(&mut self, max_frames: usize) -> Result<Vec<EngineFrame>, EngineError> {
-        let frames: Vec<TrackerFrame> = std::iter::from_fn(|| self.resampler.pop_frame()).take(max_frames).collect();
+        let frames: Vec<TrackerFrame> = std::iter::from_fn(|| self.resampler.pop_frame())
+            .take(max_frames)
+            .collect();
         self.process_batch(&frames)
     }
 
     /// Runs the pipeline for consecutive tracker frames, the body and hand networks once each
     /// for the whole batch. Frame for frame the same as calling [`Engine::process`] on each.
-    pub fn process_batch(&mut self, frames: &[TrackerFrame]) -> Result<Vec<EngineFrame>, EngineError> {
-        let pending: Vec<PendingFrame> = frames.iter().enumerate().map(|(row, f)| self.prepare(f, row)).collect();
+    pub fn process_batch(
+        &mut self,
+        frames: &[TrackerFrame],
+    ) -> Result<Vec<EngineFrame>, EngineError> {
+        let pending: Vec<PendingFrame> = frames
+            .iter()
+            .enumerate()
+            .map(|(row, f)| self.prepare(f, row))
+            .collect();
         let shares = self.run_networks(&pending)?;
-        pending.into_iter().enumerate().map(|(row, p)| self.complete(row, p, shares)).collect()
+        pending
+            .into_iter()
+            .enumerate()
+            .map(|(row, p)| self.complete(row, p, shares))
+            .collect()
     }
 
     /// Forgets the stream (resampler, tracker guard, filter, window, history, counts) but
     /// keeps the models, the calibration and the delay asked for: ready for another log.
     pub fn reset(&mut self) -> Result<(), EngineError> {
         self.resampler = resampler_for(&self.config)?;
-        self.guard = TrackerGuard::new(rest_trackers_in_pelvis(&self.skeleton)?, self.config.max_jump_m, self.config.hold_secs);
+        self.guard = TrackerGuard::new(
+            rest_trackers_in_pelvis(&self.skeleton)?,
+            self.config.max_jump_m,
+            self.config.hold_secs,
+        );
         self.filter = TrackerFilter::default();
         self.delay = SmoothDelay::new(self.delay.target());
         self.window = FeatureWindow::new();
@@ -241,7 +300,11 @@ impl Engine {
         if returned {
             self.restart_window();
         }
-        let poses = if self.config.filter { self.smooth(frame.time_secs, poses, dt) } else { poses };
+        let poses = if self.config.filter {
+            self.smooth(frame.time_secs, poses, dt)
+        } else {
+            poses
+        };
         let previous = self.previous.unwrap_or(poses);
         self.window.push(&frame_features(&previous, &poses, dt));
         self.previous = Some(poses);
@@ -253,14 +316,26 @@ impl Engine {
             Solver::Network(_) => self.delay.step(),
             Solver::IkOnly(_) => 1.0,
         };
-        let (shown_time_secs, targets) = self.history.at(delay - 1.0).unwrap_or((frame.time_secs, poses));
+        let (shown_time_secs, targets) = self
+            .history
+            .at(delay - 1.0)
+            .unwrap_or((frame.time_secs, poses));
         if let Solver::Network(_) = self.solver {
-            let (rows, _) = grown(&mut self.window_input, (row + 1) * WINDOW_FEATURES).as_chunks_mut::<WINDOW_FEATURES>();
+            let (rows, _) = grown(&mut self.window_input, (row + 1) * WINDOW_FEATURES)
+                .as_chunks_mut::<WINDOW_FEATURES>();
             if let Some(input) = rows.last_mut() {
                 self.window.write_to(input);
             }
         }
-        PendingFrame { time_secs: frame.time_secs, shown_time_secs, delay, targets, status, returned, features_us: micros(started) }
+        PendingFrame {
+            time_secs: frame.time_secs,
+            shown_time_secs,
+            delay,
+            targets,
+            status,
+            returned,
+            features_us: micros(started),
+        }
     }
 
     /// Trackers are back after a dropout: the window, the filter and the velocities start
@@ -276,7 +351,9 @@ impl Engine {
     /// around each shown slot; returns the time per frame of each.
     fn run_networks(&mut self, pending: &[PendingFrame]) -> Result<NetworkShares, EngineError> {
         let batch = pending.len();
-        let Solver::Network(models) = &mut self.solver else { return Ok(NetworkShares::default()) };
+        let Solver::Network(models) = &mut self.solver else {
+            return Ok(NetworkShares::default());
+        };
         if batch == 0 {
             return Ok(NetworkShares::default());
         }
@@ -287,25 +364,48 @@ impl Engine {
             Some(buffer) => grown(buffer, batch * BODY_ROOT_OUTPUT_SIZE),
             None => &mut [],
         };
-        models.body.run_with_root_into(input, batch, body_output, root_output)?;
+        models
+            .body
+            .run_with_root_into(input, batch, body_output, root_output)?;
         self.last_batch = batch;
         let body_us = micros(body_started) / batch as f32;
         let hands_started = Instant::now();
         if let (true, Some(hand)) = (self.config.hands, models.hand.as_mut()) {
             let hand_input = grown(&mut self.hand_input, batch * HAND_INPUT_SIZE);
             for (row, p) in pending.iter().enumerate() {
-                hand_context(&self.body_output[row * BODY_OUTPUT_SIZE..(row + 1) * BODY_OUTPUT_SIZE], shown_slot(p.delay), &mut hand_input[row * HAND_INPUT_SIZE..(row + 1) * HAND_INPUT_SIZE]);
+                hand_context(
+                    &self.body_output[row * BODY_OUTPUT_SIZE..(row + 1) * BODY_OUTPUT_SIZE],
+                    shown_slot(p.delay),
+                    &mut hand_input[row * HAND_INPUT_SIZE..(row + 1) * HAND_INPUT_SIZE],
+                );
             }
             let hand_output = grown(&mut self.hand_output, batch * HAND_OUTPUT_SIZE);
-            hand.run_into(&self.hand_input[..batch * HAND_INPUT_SIZE], batch, hand_output)?;
+            hand.run_into(
+                &self.hand_input[..batch * HAND_INPUT_SIZE],
+                batch,
+                hand_output,
+            )?;
         }
-        Ok(NetworkShares { body_us, hands_us: micros(hands_started) / batch as f32 })
+        Ok(NetworkShares {
+            body_us,
+            hands_us: micros(hands_started) / batch as f32,
+        })
     }
 
     /// Pose, IK and forward kinematics of pending frame `row`, after the networks ran.
-    fn complete(&mut self, row: usize, pending: PendingFrame, shares: NetworkShares) -> Result<EngineFrame, EngineError> {
+    fn complete(
+        &mut self,
+        row: usize,
+        pending: PendingFrame,
+        shares: NetworkShares,
+    ) -> Result<EngineFrame, EngineError> {
         let started = Instant::now();
-        let mut times = StageTimes { features_us: pending.features_us, body_us: shares.body_us, hands_us: shares.hands_us, ..StageTimes::default() };
+        let mut times = StageTimes {
+            features_us: pending.features_us,
+            body_us: shares.body_us,
+            hands_us: shares.hands_us,
+            ..StageTimes::default()
+        };
         if pending.returned {
             self.foot_lock.release();
         }
@@ -316,12 +416,32 @@ impl Engine {
         times.fk_us = micros(fk_started);
         times.frame_us = pending.features_us + shares.body_us + shares.hands_us + micros(started);
         self.stats.frames += 1;
-        let PendingFrame { time_secs, shown_time_secs, delay, status, .. } = pending;
-        Ok(EngineFrame { time_secs, shown_time_secs, delay, pose, joints_world, trackers: status, stats: self.stats(), times })
+        let PendingFrame {
+            time_secs,
+            shown_time_secs,
+            delay,
+            status,
+            ..
+        } = pending;
+        Ok(EngineFrame {
+            time_secs,
+            shown_time_secs,
+            delay,
+            pose,
+            joints_world,
+            trackers: status,
+            stats: self.stats(),
+            times,
+        })
     }
 
     /// The guarded poses through the One Euro filter.
-    fn smooth(&mut self, time_secs: f64, poses: [TrackerPose; TrackerRole::COUNT], dt: f32) -> [TrackerPose; TrackerRole::COUNT] {
+    fn smooth(
+        &mut self,
+        time_secs: f64,
+        poses: [TrackerPose; TrackerRole::COUNT],
+        dt: f32,
+    ) -> [TrackerPose; TrackerRole::COUNT] {
         let mut frame = TrackerFrame::empty(time_secs);
         frame.poses = poses.map(Some);
         let out = self.filter.apply(&frame, dt);
@@ -329,7 +449,13 @@ impl Engine {
     }
 
     /// The pose of the shown frame of batch row `row`: the networks' output then IK, or IK alone.
-    fn solve(&mut self, row: usize, delay: f32, targets: &[TrackerPose; TrackerRole::COUNT], times: &mut StageTimes) -> Pose {
+    fn solve(
+        &mut self,
+        row: usize,
+        delay: f32,
+        targets: &[TrackerPose; TrackerRole::COUNT],
+        times: &mut StageTimes,
+    ) -> Pose {
         let ik_started = Instant::now();
         if let Solver::IkOnly(ik) = &self.solver {
             let pose = ik.solve(&limb_targets(targets));
@@ -338,11 +464,20 @@ impl Engine {
         }
         let mut pose = self.pose_at_delay(row, delay, targets);
         if self.config.hands && matches!(&self.solver, Solver::Network(m) if m.hand.is_some()) {
-            self.fingers.decode(&self.hand_output[row * HAND_OUTPUT_SIZE..(row + 1) * HAND_OUTPUT_SIZE], &mut pose);
+            self.fingers.decode(
+                &self.hand_output[row * HAND_OUTPUT_SIZE..(row + 1) * HAND_OUTPUT_SIZE],
+                &mut pose,
+            );
         }
         let ik_started = Instant::now();
-        let targets = if self.config.foot_ik && self.config.foot_lock { self.foot_lock.apply(targets, (1.0 / self.config.model_rate_hz) as f32) } else { *targets };
-        self.limbs.apply(&self.skeleton, &mut pose, &targets, &self.config);
+        let targets = if self.config.foot_ik && self.config.foot_lock {
+            self.foot_lock
+                .apply(targets, (1.0 / self.config.model_rate_hz) as f32)
+        } else {
+            *targets
+        };
+        self.limbs
+            .apply(&self.skeleton, &mut pose, &targets, &self.config);
         times.ik_us = micros(ik_started);
         pose
     }
@@ -350,7 +485,12 @@ impl Engine {
     /// The body pose of the window slot `delay` frames from its end (fractional: slerped),
     /// with the root from the model's root output seen from that frame's pelvis tracker, or
     /// the pelvis tracker itself for models without one.
-    fn pose_at_delay(&self, row: usize, delay: f32, targets: &[TrackerPose; TrackerRole::COUNT]) -> Pose {
+    fn pose_at_delay(
+        &self,
+        row: usize,
+        delay: f32,
+        targets: &[TrackerPose; TrackerRole::COUNT],
+    ) -> Pose {
         let slot = (WINDOW_FRAMES as f32 - delay).clamp(0.0, (WINDOW_FRAMES - 1) as f32);
         let lower = slot.floor() as usize;
         let t = slot - lower as f32;
@@ -372,15 +512,28 @@ impl Engine {
 
     /// The root of batch row `row`, slots `lower`..`upper` blended by `t`, seen from `pelvis`;
     /// the tracker itself without a root output or when the output cannot be decoded.
-    fn root_at(&self, row: usize, lower: usize, upper: usize, t: f32, pelvis: &TrackerPose) -> RootPose {
+    fn root_at(
+        &self,
+        row: usize,
+        lower: usize,
+        upper: usize,
+        t: f32,
+        pelvis: &TrackerPose,
+    ) -> RootPose {
         let tracker = RootPose::from_tracker(pelvis);
-        let Some(out) = &self.root_output else { return tracker };
+        let Some(out) = &self.root_output else {
+            return tracker;
+        };
         let slot = |s: usize| {
             let start = row * BODY_ROOT_OUTPUT_SIZE + s * BODY_ROOT_POSE;
-            out.get(start..start + BODY_ROOT_POSE).and_then(|v| RootPose::decode(v, pelvis))
+            out.get(start..start + BODY_ROOT_POSE)
+                .and_then(|v| RootPose::decode(v, pelvis))
         };
         match (slot(lower), slot(upper)) {
-            (Some(a), Some(b)) if t > 0.0 => RootPose { pos_world: a.pos_world.lerp(b.pos_world, t), rot_world: a.rot_world.slerp(b.rot_world, t).normalize() },
+            (Some(a), Some(b)) if t > 0.0 => RootPose {
+                pos_world: a.pos_world.lerp(b.pos_world, t),
+                rot_world: a.rot_world.slerp(b.rot_world, t).normalize(),
+            },
             (Some(a), _) => a,
             _ => tracker,
         }
@@ -416,15 +569,22 @@ const HAND_INPUT_SIZE: usize = 3 * BODY_POSE_6D;
 
 /// The window slot (0 oldest) shown at `delay`, rounded for the hand model.
 fn shown_slot(delay: f32) -> usize {
-    (WINDOW_FRAMES as f32 - delay).round().clamp(0.0, (WINDOW_FRAMES - 1) as f32) as usize
+    (WINDOW_FRAMES as f32 - delay)
+        .round()
+        .clamp(0.0, (WINDOW_FRAMES - 1) as f32) as usize
 }
 
 /// The hand model's input for `slot` of one decoded window: its body 6D and its neighbours'
 /// (edge frames reused, METHOD.md).
 fn hand_context(window_6d: &[f32], slot: usize, out: &mut [f32]) {
-    let frames = [slot.saturating_sub(1), slot, (slot + 1).min(WINDOW_FRAMES - 1)];
+    let frames = [
+        slot.saturating_sub(1),
+        slot,
+        (slot + 1).min(WINDOW_FRAMES - 1),
+    ];
     for (k, s) in frames.iter().enumerate() {
-        out[k * BODY_POSE_6D..(k + 1) * BODY_POSE_6D].copy_from_slice(&window_6d[s * BODY_POSE_6D..(s + 1) * BODY_POSE_6D]);
+        out[k * BODY_POSE_6D..(k + 1) * BODY_POSE_6D]
+            .copy_from_slice(&window_6d[s * BODY_POSE_6D..(s + 1) * BODY_POSE_6D]);
     }
 }
 
@@ -437,7 +597,8 @@ fn grown(buffer: &mut Vec<f32>, len: usize) -> &mut [f32] {
 }
 
 fn resampler_for(config: &EngineConfig) -> Result<Resampler, EngineError> {
-    let resampler_config = ResamplerConfig::new(config.model_rate_hz).with_max_gap_secs(RESAMPLER_MAX_GAP_SECS);
+    let resampler_config =
+        ResamplerConfig::new(config.model_rate_hz).with_max_gap_secs(RESAMPLER_MAX_GAP_SECS);
     Resampler::with_config(resampler_config).map_err(|e| EngineError::Config(e.to_string()))
 }
 

@@ -54,12 +54,23 @@ impl FootLock {
     }
 
     /// `targets` with each ankle held while planted; call once per frame, in order.
-    pub fn apply(&mut self, targets: &[TrackerPose; TrackerRole::COUNT], dt_secs: f32) -> [TrackerPose; TrackerRole::COUNT] {
-        let lowest = ANKLES.iter().map(|r| targets[r.index()].pos_world.y).fold(self.lowest_y.unwrap_or(f32::INFINITY), f32::min);
+    pub fn apply(
+        &mut self,
+        targets: &[TrackerPose; TrackerRole::COUNT],
+        dt_secs: f32,
+    ) -> [TrackerPose; TrackerRole::COUNT] {
+        let lowest = ANKLES
+            .iter()
+            .map(|r| targets[r.index()].pos_world.y)
+            .fold(self.lowest_y.unwrap_or(f32::INFINITY), f32::min);
         self.lowest_y = Some(lowest);
         let mut out = *targets;
         for (foot, role) in self.feet.iter_mut().zip(ANKLES) {
-            out[role.index()] = foot.step(targets[role.index()], dt_secs, lowest + CONTACT_ABOVE_LOWEST_M);
+            out[role.index()] = foot.step(
+                targets[role.index()],
+                dt_secs,
+                lowest + CONTACT_ABOVE_LOWEST_M,
+            );
         }
         out
     }
@@ -67,10 +78,14 @@ impl FootLock {
 
 impl Foot {
     fn step(&mut self, live: TrackerPose, dt_secs: f32, contact_height_m: f32) -> TrackerPose {
-        let speed = self.previous_pos_world.map_or(f32::INFINITY, |p| horizontal(live.pos_world - p) / dt_secs.max(1e-6));
+        let speed = self.previous_pos_world.map_or(f32::INFINITY, |p| {
+            horizontal(live.pos_world - p) / dt_secs.max(1e-6)
+        });
         self.previous_pos_world = Some(live.pos_world);
         let planted = live.pos_world.y < contact_height_m && speed < CONTACT_SPEED_M_PER_S;
-        let drifted = self.locked.is_some_and(|l| horizontal(live.pos_world - l.pos_world) > MAX_DRIFT_M);
+        let drifted = self
+            .locked
+            .is_some_and(|l| horizontal(live.pos_world - l.pos_world) > MAX_DRIFT_M);
         match self.locked {
             Some(lock) if planted && !drifted => return held(lock, live),
             Some(lock) => {
@@ -88,7 +103,9 @@ impl Foot {
 
     /// The target gliding from the released lock back onto `live`.
     fn glide(&mut self, live: TrackerPose, dt_secs: f32) -> TrackerPose {
-        let Some((from, t)) = self.releasing else { return live };
+        let Some((from, t)) = self.releasing else {
+            return live;
+        };
         let t = (t + dt_secs / RELEASE_SECS).min(1.0);
         self.releasing = if t < 1.0 { Some((from, t)) } else { None };
         from.interpolate(&live, t)
@@ -97,7 +114,10 @@ impl Foot {
 
 /// The lock's horizontal position and rotation at the live height.
 fn held(lock: TrackerPose, live: TrackerPose) -> TrackerPose {
-    TrackerPose::new(Vec3::new(lock.pos_world.x, live.pos_world.y, lock.pos_world.z), lock.rot_world)
+    TrackerPose::new(
+        Vec3::new(lock.pos_world.x, live.pos_world.y, lock.pos_world.z),
+        lock.rot_world,
+    )
 }
 
 fn horizontal(v: Vec3) -> f32 {
@@ -112,7 +132,8 @@ mod tests {
     fn frame(left: Vec3) -> [TrackerPose; TrackerRole::COUNT] {
         let mut t = [TrackerPose::IDENTITY; TrackerRole::COUNT];
         t[TrackerRole::LeftAnkle.index()] = TrackerPose::new(left, Quat::IDENTITY);
-        t[TrackerRole::RightAnkle.index()] = TrackerPose::new(Vec3::new(0.2, 0.5, 0.0), Quat::IDENTITY);
+        t[TrackerRole::RightAnkle.index()] =
+            TrackerPose::new(Vec3::new(0.2, 0.5, 0.0), Quat::IDENTITY);
         t
     }
 
@@ -125,18 +146,25 @@ mod tests {
         let first = lock.apply(&frame(start), dt)[TrackerRole::LeftAnkle.index()].pos_world;
         for k in 0..20 {
             let jitter = Vec3::new(if k % 2 == 0 { 0.004 } else { -0.004 }, 0.0, 0.003);
-            let out = lock.apply(&frame(start + jitter), dt)[TrackerRole::LeftAnkle.index()].pos_world;
+            let out =
+                lock.apply(&frame(start + jitter), dt)[TrackerRole::LeftAnkle.index()].pos_world;
             assert!(horizontal(out - first) < 1e-6, "held at frame {k}");
         }
         let mut previous = first;
         for k in 1..=10 {
             let moved = start + Vec3::new(0.03 * k as f32, 0.05 * k as f32, 0.0);
             let out = lock.apply(&frame(moved), dt)[TrackerRole::LeftAnkle.index()].pos_world;
-            assert!((out - previous).length() < 0.12, "no jump when released (frame {k})");
+            assert!(
+                (out - previous).length() < 0.12,
+                "no jump when released (frame {k})"
+            );
             previous = out;
         }
         let live = start + Vec3::new(0.3, 0.5, 0.0);
-        assert!((previous - live).length() < 1e-5, "back on the tracker after the release");
+        assert!(
+            (previous - live).length() < 1e-5,
+            "back on the tracker after the release"
+        );
     }
 
     #[test]
@@ -150,7 +178,10 @@ mod tests {
         lock.release();
         let far = start + Vec3::new(1.0, 0.0, 0.0);
         let out = lock.apply(&frame(far), dt)[TrackerRole::LeftAnkle.index()].pos_world;
-        assert!((out - far).length() < 1e-6, "on the tracker at once, no glide from the old lock");
+        assert!(
+            (out - far).length() < 1e-6,
+            "on the tracker at once, no glide from the old lock"
+        );
         assert_eq!(lock.lowest_y, Some(0.07), "the floor is kept");
     }
 
@@ -160,7 +191,10 @@ mod tests {
         for k in 0..30 {
             let p = Vec3::new(0.05 * k as f32, 0.06, 0.0);
             let out = lock.apply(&frame(p), 1.0 / 30.0)[TrackerRole::LeftAnkle.index()].pos_world;
-            assert!((out - p).length() < 1e-6, "1.5 m/s is a step, not a contact");
+            assert!(
+                (out - p).length() < 1e-6,
+                "1.5 m/s is a step, not a contact"
+            );
         }
     }
 }

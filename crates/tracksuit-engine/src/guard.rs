@@ -31,26 +31,60 @@ pub struct TrackerGuard {
 
 fn in_pelvis(pelvis: &TrackerPose, pose: &TrackerPose) -> TrackerPose {
     let inv = pelvis.rot_world.inverse();
-    TrackerPose::new(inv * (pose.pos_world - pelvis.pos_world), (inv * pose.rot_world).normalize())
+    TrackerPose::new(
+        inv * (pose.pos_world - pelvis.pos_world),
+        (inv * pose.rot_world).normalize(),
+    )
 }
 
 fn from_pelvis(pelvis: &TrackerPose, local: &TrackerPose) -> TrackerPose {
-    TrackerPose::new(pelvis.pos_world + pelvis.rot_world * local.pos_world, (pelvis.rot_world * local.rot_world).normalize())
+    TrackerPose::new(
+        pelvis.pos_world + pelvis.rot_world * local.pos_world,
+        (pelvis.rot_world * local.rot_world).normalize(),
+    )
 }
 
 impl TrackerGuard {
     /// A guard with the trackers' rest poses relative to the pelvis (from the skeleton).
-    pub fn new(rest_in_pelvis: [TrackerPose; TrackerRole::COUNT], max_jump_m: f32, hold_secs: f32) -> Self {
-        let roles = rest_in_pelvis.map(|rest| RoleState { last_world: None, last_in_pelvis: rest, since_good_secs: f32::INFINITY });
-        Self { roles, max_jump_m, hold_secs }
+    pub fn new(
+        rest_in_pelvis: [TrackerPose; TrackerRole::COUNT],
+        max_jump_m: f32,
+        hold_secs: f32,
+    ) -> Self {
+        let roles = rest_in_pelvis.map(|rest| RoleState {
+            last_world: None,
+            last_in_pelvis: rest,
+            since_good_secs: f32::INFINITY,
+        });
+        Self {
+            roles,
+            max_jump_m,
+            hold_secs,
+        }
     }
 
     /// The six poses to use for `frame` (`dt_secs` after the previous one) and their status.
-    pub fn apply(&mut self, frame: &TrackerFrame, dt_secs: f32, stats: &mut EngineStats) -> ([TrackerPose; TrackerRole::COUNT], [TrackerStatus; TrackerRole::COUNT]) {
+    pub fn apply(
+        &mut self,
+        frame: &TrackerFrame,
+        dt_secs: f32,
+        stats: &mut EngineStats,
+    ) -> (
+        [TrackerPose; TrackerRole::COUNT],
+        [TrackerStatus; TrackerRole::COUNT],
+    ) {
         let mut status = [TrackerStatus::Ok; TrackerRole::COUNT];
         let pelvis_index = TrackerRole::Pelvis.index();
-        let pelvis = self.accept(pelvis_index, frame.poses[pelvis_index], dt_secs, stats, &mut status);
-        let pelvis_pose = pelvis.or(self.roles[pelvis_index].last_world).unwrap_or(TrackerPose::IDENTITY);
+        let pelvis = self.accept(
+            pelvis_index,
+            frame.poses[pelvis_index],
+            dt_secs,
+            stats,
+            &mut status,
+        );
+        let pelvis_pose = pelvis
+            .or(self.roles[pelvis_index].last_world)
+            .unwrap_or(TrackerPose::IDENTITY);
         let mut poses = [pelvis_pose; TrackerRole::COUNT];
         for role in TrackerRole::ALL {
             let k = role.index();
@@ -69,7 +103,14 @@ impl TrackerGuard {
     }
 
     /// The accepted reading of role `k` this frame, or `None` (status set to held or lost).
-    fn accept(&mut self, k: usize, reading: Option<TrackerPose>, dt_secs: f32, stats: &mut EngineStats, status: &mut [TrackerStatus]) -> Option<TrackerPose> {
+    fn accept(
+        &mut self,
+        k: usize,
+        reading: Option<TrackerPose>,
+        dt_secs: f32,
+        stats: &mut EngineStats,
+        status: &mut [TrackerStatus],
+    ) -> Option<TrackerPose> {
         let state = &mut self.roles[k];
         state.since_good_secs += dt_secs;
         let usable = reading.filter(|p| p.is_finite() && p.rot_world.length_squared() > 0.5);
@@ -95,7 +136,11 @@ impl TrackerGuard {
                 Some(pose)
             }
             None => {
-                status[k] = if state.since_good_secs > self.hold_secs { TrackerStatus::Lost } else { TrackerStatus::Held };
+                status[k] = if state.since_good_secs > self.hold_secs {
+                    TrackerStatus::Lost
+                } else {
+                    TrackerStatus::Held
+                };
                 None
             }
         }
@@ -110,10 +155,19 @@ mod tests {
     fn frame(pelvis: Vec3, wrist: Option<Vec3>) -> TrackerFrame {
         let mut f = TrackerFrame::empty(0.0);
         for role in TrackerRole::ALL {
-            f.set_pose(role, Some(TrackerPose::new(pelvis + Vec3::Y * 0.5, Quat::IDENTITY)));
+            f.set_pose(
+                role,
+                Some(TrackerPose::new(pelvis + Vec3::Y * 0.5, Quat::IDENTITY)),
+            );
         }
-        f.set_pose(TrackerRole::Pelvis, Some(TrackerPose::new(pelvis, Quat::IDENTITY)));
-        f.set_pose(TrackerRole::LeftWrist, wrist.map(|w| TrackerPose::new(w, Quat::IDENTITY)));
+        f.set_pose(
+            TrackerRole::Pelvis,
+            Some(TrackerPose::new(pelvis, Quat::IDENTITY)),
+        );
+        f.set_pose(
+            TrackerRole::LeftWrist,
+            wrist.map(|w| TrackerPose::new(w, Quat::IDENTITY)),
+        );
         f
     }
 
@@ -122,10 +176,17 @@ mod tests {
         let mut guard = TrackerGuard::new([TrackerPose::IDENTITY; 6], 0.5, 0.2);
         let mut stats = EngineStats::default();
         let dt = 1.0 / 30.0;
-        guard.apply(&frame(Vec3::ZERO, Some(Vec3::new(0.7, 0.4, 0.0))), dt, &mut stats);
+        guard.apply(
+            &frame(Vec3::ZERO, Some(Vec3::new(0.7, 0.4, 0.0))),
+            dt,
+            &mut stats,
+        );
         let (poses, status) = guard.apply(&frame(Vec3::new(0.1, 0.0, 0.0), None), dt, &mut stats);
         assert_eq!(status[TrackerRole::LeftWrist.index()], TrackerStatus::Held);
-        assert!((poses[TrackerRole::LeftWrist.index()].pos_world - Vec3::new(0.8, 0.4, 0.0)).length() < 1e-6);
+        assert!(
+            (poses[TrackerRole::LeftWrist.index()].pos_world - Vec3::new(0.8, 0.4, 0.0)).length()
+                < 1e-6
+        );
         for _ in 0..10 {
             guard.apply(&frame(Vec3::new(0.1, 0.0, 0.0), None), dt, &mut stats);
         }
@@ -139,30 +200,56 @@ mod tests {
         let mut guard = TrackerGuard::new([TrackerPose::IDENTITY; 6], 0.5, 0.1);
         let mut stats = EngineStats::default();
         let dt = 1.0 / 30.0;
-        guard.apply(&frame(Vec3::ZERO, Some(Vec3::new(0.7, 0.4, 0.0))), dt, &mut stats);
-        let (poses, status) = guard.apply(&frame(Vec3::ZERO, Some(Vec3::new(5.0, 0.4, 0.0))), dt, &mut stats);
+        guard.apply(
+            &frame(Vec3::ZERO, Some(Vec3::new(0.7, 0.4, 0.0))),
+            dt,
+            &mut stats,
+        );
+        let (poses, status) = guard.apply(
+            &frame(Vec3::ZERO, Some(Vec3::new(5.0, 0.4, 0.0))),
+            dt,
+            &mut stats,
+        );
         assert_eq!(status[TrackerRole::LeftWrist.index()], TrackerStatus::Held);
         assert!(poses[TrackerRole::LeftWrist.index()].pos_world.x < 1.0);
         assert_eq!(stats.rejected_jumps, 1);
         for _ in 0..5 {
-            guard.apply(&frame(Vec3::ZERO, Some(Vec3::new(5.0, 0.4, 0.0))), dt, &mut stats);
+            guard.apply(
+                &frame(Vec3::ZERO, Some(Vec3::new(5.0, 0.4, 0.0))),
+                dt,
+                &mut stats,
+            );
         }
-        assert_eq!(stats.relocks, 1, "accepted at the new place after the hold time");
-        let (poses, status) = guard.apply(&frame(Vec3::ZERO, Some(Vec3::new(f32::NAN, 0.0, 0.0))), dt, &mut stats);
+        assert_eq!(
+            stats.relocks, 1,
+            "accepted at the new place after the hold time"
+        );
+        let (poses, status) = guard.apply(
+            &frame(Vec3::ZERO, Some(Vec3::new(f32::NAN, 0.0, 0.0))),
+            dt,
+            &mut stats,
+        );
         assert_eq!(status[TrackerRole::LeftWrist.index()], TrackerStatus::Held);
         assert!(poses.iter().all(|p| p.is_finite()));
     }
 
     #[test]
     fn never_seen_trackers_use_the_rest_pose() {
-        let rest = std::array::from_fn(|k| TrackerPose::new(Vec3::new(0.0, k as f32 * 0.1, 0.0), Quat::IDENTITY));
+        let rest = std::array::from_fn(|k| {
+            TrackerPose::new(Vec3::new(0.0, k as f32 * 0.1, 0.0), Quat::IDENTITY)
+        });
         let mut guard = TrackerGuard::new(rest, 0.5, 0.1);
         let mut stats = EngineStats::default();
         let mut f = TrackerFrame::empty(0.0);
-        f.set_pose(TrackerRole::Pelvis, Some(TrackerPose::new(Vec3::new(1.0, 1.0, 1.0), Quat::IDENTITY)));
+        f.set_pose(
+            TrackerRole::Pelvis,
+            Some(TrackerPose::new(Vec3::new(1.0, 1.0, 1.0), Quat::IDENTITY)),
+        );
         let (poses, status) = guard.apply(&f, 1.0 / 30.0, &mut stats);
         assert_eq!(status[TrackerRole::Head.index()], TrackerStatus::Lost);
-        assert!((poses[TrackerRole::Head.index()].pos_world - Vec3::new(1.0, 1.0, 1.0)).length() < 1e-6);
+        assert!(
+            (poses[TrackerRole::Head.index()].pos_world - Vec3::new(1.0, 1.0, 1.0)).length() < 1e-6
+        );
         assert!((poses[TrackerRole::RightAnkle.index()].pos_world.y - 1.5).abs() < 1e-6);
     }
 }

@@ -57,7 +57,10 @@ mod tests {
     fn looks_back_with_interpolation_and_clamps() {
         let mut h = PoseHistory::default();
         for k in 0..15 {
-            h.push(k as f64, [TrackerPose::new(Vec3::splat(k as f32), Quat::IDENTITY); 6]);
+            h.push(
+                k as f64,
+                [TrackerPose::new(Vec3::splat(k as f32), Quat::IDENTITY); 6],
+            );
         }
         assert_eq!(h.at(0.0).unwrap().0, 14.0);
         let (t, p) = h.at(2.5).unwrap();
@@ -67,6 +70,10 @@ mod tests {
         assert!(PoseHistory::default().at(0.0).is_none());
         h.fill_poses([TrackerPose::new(Vec3::splat(-1.0), Quat::IDENTITY); 6]);
         let (t, p) = h.at(3.0).unwrap();
-        assert_eq!((t, p[0].pos_world.x), (11.0, -1.0), "poses replaced, times kept");
+        assert_eq!(
+            (t, p[0].pos_world.x),
+            (11.0, -1.0),
+            "poses replaced, times kept"
+        );
     }
 }

@@ -23,12 +23,12 @@ pub use limbs::Limbs;
 
 pub use history::PoseHistory;
 
-pub use calibration::{Calibration, CalibrationError, CalibrationOptions, CALIBRATION_VERSION};
+pub use calibration::{CALIBRATION_VERSION, Calibration, CalibrationError, CalibrationOptions};
 pub use config::EngineConfig;
 pub use delay::SmoothDelay;
-pub use engine::{limb_targets, Engine, Models};
+pub use engine::{Engine, Models, limb_targets};
 pub use error::EngineError;
 pub use foot_lock::FootLock;
 pub use frame::{EngineFrame, EngineStats, StageTimes, TrackerStatus};
 pub use guard::TrackerGuard;
-pub use recovery::{Recovery, RECOVERY_FRAMES};
+pub use recovery::{RECOVERY_FRAMES, Recovery};

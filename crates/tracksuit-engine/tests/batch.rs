@@ -8,7 +8,12 @@ use common::{engine, run, sample_log};
 use tracksuit_engine::{Engine, EngineConfig, EngineFrame};
 use tracksuit_trackers::TrackerSample;
 
-fn batched(engine: &mut Engine, samples: &[TrackerSample], chunk: usize, batch: usize) -> Vec<EngineFrame> {
+fn batched(
+    engine: &mut Engine,
+    samples: &[TrackerSample],
+    chunk: usize,
+    batch: usize,
+) -> Vec<EngineFrame> {
     let mut out = Vec::new();
     let drain = |engine: &mut Engine, out: &mut Vec<EngineFrame>| loop {
         let frames = engine.poll_batch(batch).expect("models run");
@@ -34,39 +39,62 @@ fn max_joint_difference_m(a: &[EngineFrame], b: &[EngineFrame]) -> f32 {
         .flat_map(|(fa, fb)| {
             assert_eq!(fa.time_secs, fb.time_secs);
             assert_eq!(fa.shown_time_secs, fb.shown_time_secs);
-            fa.joints_world.iter().zip(&fb.joints_world).map(|(ja, jb)| (ja.pos_world - jb.pos_world).length())
+            fa.joints_world
+                .iter()
+                .zip(&fb.joints_world)
+                .map(|(ja, jb)| (ja.pos_world - jb.pos_world).length())
         })
         .fold(0.0, f32::max)
 }
 
 #[test]
 fn batches_give_the_frames_of_the_per_frame_path() {
-    let config = EngineConfig { delay: 5, ..EngineConfig::default() };
-    let (Some(mut single), Some(mut batch)) = (engine(config.clone()), engine(config)) else { return };
+    let config = EngineConfig {
+        delay: 5,
+        ..EngineConfig::default()
+    };
+    let (Some(mut single), Some(mut batch)) = (engine(config.clone()), engine(config)) else {
+        return;
+    };
     let samples = sample_log();
     let expected = run(&mut single, &samples, |_, _| {});
     let got = batched(&mut batch, &samples, 500, 64);
     assert!(expected.len() > 200);
     let diff = max_joint_difference_m(&expected, &got);
     assert!(diff < 1e-4, "batched joints differ by {diff} m");
-    assert!(got.iter().any(|f| f.pose.rot_local.iter().skip(1).any(|q| q.w < 0.999)), "the pose is not the rest pose");
+    assert!(
+        got.iter()
+            .any(|f| f.pose.rot_local.iter().skip(1).any(|q| q.w < 0.999)),
+        "the pose is not the rest pose"
+    );
 }
 
 #[test]
 fn reset_starts_a_new_log_as_a_fresh_engine_would() {
-    let (Some(mut fresh), Some(mut reused)) = (engine(EngineConfig::default()), engine(EngineConfig::default())) else { return };
+    let (Some(mut fresh), Some(mut reused)) = (
+        engine(EngineConfig::default()),
+        engine(EngineConfig::default()),
+    ) else {
+        return;
+    };
     let samples = sample_log();
     let expected = batched(&mut fresh, &samples, 1000, 256);
     batched(&mut reused, &samples[..2000], 1000, 256);
     reused.reset().expect("reset");
     let got = batched(&mut reused, &samples, 1000, 256);
-    assert_eq!(got.last().map(|f| f.stats.frames), Some(expected.len() as u64), "counts start again");
+    assert_eq!(
+        got.last().map(|f| f.stats.frames),
+        Some(expected.len() as u64),
+        "counts start again"
+    );
     assert!(max_joint_difference_m(&expected, &got) < 1e-4);
 }
 
 #[test]
 fn an_empty_batch_is_no_frames() {
-    let Some(mut e) = engine(EngineConfig::default()) else { return };
+    let Some(mut e) = engine(EngineConfig::default()) else {
+        return;
+    };
     assert!(e.poll_batch(256).expect("nothing to run").is_empty());
     assert!(e.process_batch(&[]).expect("nothing to run").is_empty());
 }

@@ -1,22 +1,36 @@
 //! Calibration recovers random tracker offsets and the body scale from a T-pose capture.
 
 use glam::{Quat, Vec3};
-use rand::rngs::StdRng;
 use rand::SeedableRng;
+use rand::rngs::StdRng;
 use tracksuit_engine::{Calibration, CalibrationError, CalibrationOptions};
 use tracksuit_math::rotation::geodesic_angle;
-use tracksuit_math::{character, forward_kinematics, Pose, Skeleton};
+use tracksuit_math::{Pose, Skeleton, character, forward_kinematics};
 use tracksuit_trackers::{TrackerFrame, TrackerNoise, TrackerOffset, TrackerPose, TrackerRole};
-
 
 fn scaled(scale: f32) -> Skeleton {
     let base = character::skeleton();
-    base.with_offsets(base.offsets_in_parent().iter().map(|o| *o * scale).collect()).unwrap()
+    base.with_offsets(
+        base.offsets_in_parent()
+            .iter()
+            .map(|o| *o * scale)
+            .collect(),
+    )
+    .unwrap()
 }
 
 /// Frames of `skeleton` standing in the T-pose at `at`, turned by `yaw`, seen by trackers with `offsets` and noise.
-fn capture(skeleton: &Skeleton, at: Vec3, yaw: f32, offsets: &[TrackerOffset; 6], rng: &mut StdRng) -> Vec<TrackerFrame> {
-    let mut pose = Pose::rest(skeleton.len(), at + Vec3::new(0.0, skeleton.offsets_in_parent()[0].y, 0.0));
+fn capture(
+    skeleton: &Skeleton,
+    at: Vec3,
+    yaw: f32,
+    offsets: &[TrackerOffset; 6],
+    rng: &mut StdRng,
+) -> Vec<TrackerFrame> {
+    let mut pose = Pose::rest(
+        skeleton.len(),
+        at + Vec3::new(0.0, skeleton.offsets_in_parent()[0].y, 0.0),
+    );
     pose.rot_local[0] = Quat::from_rotation_y(yaw);
     let world = forward_kinematics(skeleton, &pose);
     let noise = TrackerNoise::new(0.001, 0.2f32.to_radians());
@@ -24,8 +38,11 @@ fn capture(skeleton: &Skeleton, at: Vec3, yaw: f32, offsets: &[TrackerOffset; 6]
         .map(|k| {
             let mut f = TrackerFrame::empty(k as f64 / 90.0);
             for role in TrackerRole::ALL {
-                let j = world[skeleton.index_of(character::TRACKED_JOINTS[role.index()]).unwrap()];
-                let tracker = offsets[role.index()].apply(TrackerPose::new(j.pos_world, j.rot_world));
+                let j = world[skeleton
+                    .index_of(character::TRACKED_JOINTS[role.index()])
+                    .unwrap()];
+                let tracker =
+                    offsets[role.index()].apply(TrackerPose::new(j.pos_world, j.rot_world));
                 f.set_pose(role, Some(noise.apply(tracker, rng)));
             }
             f
@@ -51,15 +68,33 @@ fn recovers_random_offsets_within_1cm_and_3deg_with_a_known_headset() {
     for trial in 0..20 {
         let scale = 0.9 + 0.01 * trial as f32;
         let skeleton = scaled(scale);
-        let mut truth: [TrackerOffset; 6] = std::array::from_fn(|_| TrackerOffset::random(0.03, 10f32.to_radians(), &mut rng));
+        let mut truth: [TrackerOffset; 6] =
+            std::array::from_fn(|_| TrackerOffset::random(0.03, 10f32.to_radians(), &mut rng));
         let headset = TrackerOffset::new(Vec3::new(0.0, 0.08, 0.11), Quat::from_rotation_x(-0.1));
         truth[TrackerRole::Head.index()] = headset;
-        let frames = capture(&skeleton, Vec3::new(1.5, 0.0, -2.0), 0.3 * trial as f32, &truth, &mut rng);
-        let options = CalibrationOptions { height_m: None, head_offset: Some(headset) };
+        let frames = capture(
+            &skeleton,
+            Vec3::new(1.5, 0.0, -2.0),
+            0.3 * trial as f32,
+            &truth,
+            &mut rng,
+        );
+        let options = CalibrationOptions {
+            height_m: None,
+            head_offset: Some(headset),
+        };
         let found = Calibration::from_tpose(&frames, &character::skeleton(), &options).unwrap();
         let (pos, rot) = worst_errors(&found, &truth);
-        assert!(pos < 0.01 && rot < 3.0, "trial {trial}: offsets off by {:.1} mm, {rot:.2} deg", pos * 1e3);
-        assert!((found.scale - scale).abs() < 0.005, "trial {trial}: scale {} vs {scale}", found.scale);
+        assert!(
+            pos < 0.01 && rot < 3.0,
+            "trial {trial}: offsets off by {:.1} mm, {rot:.2} deg",
+            pos * 1e3
+        );
+        assert!(
+            (found.scale - scale).abs() < 0.005,
+            "trial {trial}: scale {} vs {scale}",
+            found.scale
+        );
     }
 }
 
@@ -71,16 +106,35 @@ fn without_an_anchor_errors_stay_at_the_offsets_size() {
     let (mut worst_pos, mut worst_scale) = (0.0f32, 0.0f32);
     for trial in 0..20 {
         let scale = 0.9 + 0.01 * trial as f32;
-        let truth: [TrackerOffset; 6] = std::array::from_fn(|_| TrackerOffset::random(0.01, 3f32.to_radians(), &mut rng));
-        let frames = capture(&scaled(scale), Vec3::new(-0.5, 0.0, 0.7), -0.2 * trial as f32, &truth, &mut rng);
-        let found = Calibration::from_tpose(&frames, &character::skeleton(), &CalibrationOptions::default()).unwrap();
+        let truth: [TrackerOffset; 6] =
+            std::array::from_fn(|_| TrackerOffset::random(0.01, 3f32.to_radians(), &mut rng));
+        let frames = capture(
+            &scaled(scale),
+            Vec3::new(-0.5, 0.0, 0.7),
+            -0.2 * trial as f32,
+            &truth,
+            &mut rng,
+        );
+        let found = Calibration::from_tpose(
+            &frames,
+            &character::skeleton(),
+            &CalibrationOptions::default(),
+        )
+        .unwrap();
         let (pos, rot) = worst_errors(&found, &truth);
         assert!(rot < 3.0);
         worst_pos = worst_pos.max(pos);
         worst_scale = worst_scale.max((found.scale / scale - 1.0).abs());
     }
-    eprintln!("no anchor: worst offset error {:.1} mm, worst scale error {:.2} %", worst_pos * 1e3, worst_scale * 100.0);
-    assert!(worst_pos < 0.025 && worst_scale < 0.02, "offsets {worst_pos} m, scale {worst_scale}");
+    eprintln!(
+        "no anchor: worst offset error {:.1} mm, worst scale error {:.2} %",
+        worst_pos * 1e3,
+        worst_scale * 100.0
+    );
+    assert!(
+        worst_pos < 0.025 && worst_scale < 0.02,
+        "offsets {worst_pos} m, scale {worst_scale}"
+    );
 }
 
 #[test]
@@ -98,7 +152,10 @@ fn joint_from_tracker_undoes_the_offset() {
 fn save_load_round_trip_and_bad_files() {
     let dir = tempfile::tempdir().unwrap();
     let mut rng = StdRng::seed_from_u64(1);
-    let c = Calibration { scale: 1.07, offsets: std::array::from_fn(|_| TrackerOffset::random(0.02, 0.1, &mut rng)) };
+    let c = Calibration {
+        scale: 1.07,
+        offsets: std::array::from_fn(|_| TrackerOffset::random(0.02, 0.1, &mut rng)),
+    };
     let path = dir.path().join("me.calibration.json");
     c.save(&path).unwrap();
     let back = Calibration::load(&path).unwrap();
@@ -106,7 +163,10 @@ fn save_load_round_trip_and_bad_files() {
     let (pos, rot) = worst_errors(&back, &c.offsets);
     assert!(pos < 1e-6 && rot < 1e-3);
     std::fs::write(&path, "{\"version\": 1, \"scale\": 1.0}").unwrap();
-    assert!(matches!(Calibration::load(&path), Err(CalibrationError::File { .. })));
+    assert!(matches!(
+        Calibration::load(&path),
+        Err(CalibrationError::File { .. })
+    ));
     std::fs::write(&path, "not json").unwrap();
     assert!(Calibration::load(&path).is_err());
     assert!(Calibration::load(&dir.path().join("missing.json")).is_err());
@@ -116,13 +176,28 @@ fn save_load_round_trip_and_bad_files() {
 fn rejects_captures_that_are_not_a_tpose() {
     let mut rng = StdRng::seed_from_u64(2);
     let skeleton = character::skeleton();
-    let mut frames = capture(&skeleton, Vec3::ZERO, 0.0, &[TrackerOffset::IDENTITY; 6], &mut rng);
+    let mut frames = capture(
+        &skeleton,
+        Vec3::ZERO,
+        0.0,
+        &[TrackerOffset::IDENTITY; 6],
+        &mut rng,
+    );
     for f in &mut frames {
-        f.set_pose(TrackerRole::LeftWrist, f.pose(TrackerRole::RightWrist).copied());
+        f.set_pose(
+            TrackerRole::LeftWrist,
+            f.pose(TrackerRole::RightWrist).copied(),
+        );
     }
-    assert!(matches!(Calibration::from_tpose(&frames, &skeleton, &CalibrationOptions::default()), Err(CalibrationError::NotATPose(_))));
+    assert!(matches!(
+        Calibration::from_tpose(&frames, &skeleton, &CalibrationOptions::default()),
+        Err(CalibrationError::NotATPose(_))
+    ));
     for f in &mut frames {
         f.set_pose(TrackerRole::Head, None);
     }
-    assert!(matches!(Calibration::from_tpose(&frames, &skeleton, &CalibrationOptions::default()), Err(CalibrationError::MissingTracker("head"))));
+    assert!(matches!(
+        Calibration::from_tpose(&frames, &skeleton, &CalibrationOptions::default()),
+        Err(CalibrationError::MissingTracker("head"))
+    ));
 }

@@ -8,7 +8,7 @@
 mod common;
 
 use common::{engine, run, sample_log};
-use tracksuit_engine::{EngineConfig, EngineFrame, TrackerStatus, RECOVERY_FRAMES};
+use tracksuit_engine::{EngineConfig, EngineFrame, RECOVERY_FRAMES, TrackerStatus};
 use tracksuit_trackers::{TrackerRole, TrackerSample};
 
 /// The gap: every reading of the lost roles in `GAP_START_SECS..GAP_END_SECS` is removed.
@@ -49,12 +49,22 @@ struct Recovery {
 }
 
 fn without(samples: &[TrackerSample], roles: &[TrackerRole]) -> Vec<TrackerSample> {
-    samples.iter().filter(|s| !(roles.contains(&s.role) && (GAP_START_SECS..GAP_END_SECS).contains(&s.time_secs))).copied().collect()
+    samples
+        .iter()
+        .filter(|s| {
+            !(roles.contains(&s.role) && (GAP_START_SECS..GAP_END_SECS).contains(&s.time_secs))
+        })
+        .copied()
+        .collect()
 }
 
 /// Largest distance between the same joint of two frames, metres.
 fn joint_distance_m(a: &EngineFrame, b: &EngineFrame) -> f32 {
-    a.joints_world.iter().zip(&b.joints_world).map(|(x, y)| (x.pos_world - y.pos_world).length()).fold(0.0, f32::max)
+    a.joints_world
+        .iter()
+        .zip(&b.joints_world)
+        .map(|(x, y)| (x.pos_world - y.pos_world).length())
+        .fold(0.0, f32::max)
 }
 
 fn angle_deg((x, y): (&glam::Quat, &glam::Quat)) -> f32 {
@@ -63,19 +73,34 @@ fn angle_deg((x, y): (&glam::Quat, &glam::Quat)) -> f32 {
 
 /// Largest local rotation difference, degrees.
 fn rotation_difference_deg(a: &EngineFrame, b: &EngineFrame) -> f32 {
-    a.pose.rot_local.iter().zip(&b.pose.rot_local).map(angle_deg).fold(0.0, f32::max)
+    a.pose
+        .rot_local
+        .iter()
+        .zip(&b.pose.rot_local)
+        .map(angle_deg)
+        .fold(0.0, f32::max)
 }
 
 /// Mean local rotation difference over the joints (the MPJRE of one frame), degrees.
 fn mean_rotation_difference_deg(a: &EngineFrame, b: &EngineFrame) -> f32 {
-    a.pose.rot_local.iter().zip(&b.pose.rot_local).map(angle_deg).sum::<f32>() / a.pose.rot_local.len() as f32
+    a.pose
+        .rot_local
+        .iter()
+        .zip(&b.pose.rot_local)
+        .map(angle_deg)
+        .sum::<f32>()
+        / a.pose.rot_local.len() as f32
 }
 
 /// The worst excess, over the joints, of frame `k`'s one-frame step in `gap` over the same
 /// step in `intact`, metres.
 fn step_excess_m(intact: &[EngineFrame], gap: &[EngineFrame], k: usize) -> f32 {
-    let step = |frames: &[EngineFrame], j: usize| (frames[k].joints_world[j].pos_world - frames[k - 1].joints_world[j].pos_world).length();
-    (0..gap[k].joints_world.len()).map(|j| step(gap, j) - step(intact, j)).fold(f32::MIN, f32::max)
+    let step = |frames: &[EngineFrame], j: usize| {
+        (frames[k].joints_world[j].pos_world - frames[k - 1].joints_world[j].pos_world).length()
+    };
+    (0..gap[k].joints_world.len())
+        .map(|j| step(gap, j) - step(intact, j))
+        .fold(f32::MIN, f32::max)
 }
 
 /// The sample log through two engines, intact and with `lost` gone for the gap, compared.
@@ -85,50 +110,110 @@ fn measure(config: EngineConfig, lost: &[TrackerRole]) -> Option<Recovery> {
     let intact = run(&mut a, &samples, |_, _| {});
     let gap = run(&mut b, &without(&samples, lost), |_, _| {});
     assert_eq!(intact.len(), gap.len(), "the gap changes no frame count");
-    let gone = gap.iter().position(|f| f.time_secs >= GAP_START_SECS).expect("frames in the gap");
-    let back = gap.iter().position(|f| f.time_secs >= GAP_END_SECS).expect("frames after the gap");
+    let gone = gap
+        .iter()
+        .position(|f| f.time_secs >= GAP_START_SECS)
+        .expect("frames in the gap");
+    let back = gap
+        .iter()
+        .position(|f| f.time_secs >= GAP_END_SECS)
+        .expect("frames after the gap");
     let role = lost[0].index();
-    assert_eq!(gap[back - 1].trackers[role], TrackerStatus::Lost, "lost before the return");
-    assert_eq!(gap[back].trackers[role], TrackerStatus::Ok, "back on the first frame with readings");
+    assert_eq!(
+        gap[back - 1].trackers[role],
+        TrackerStatus::Lost,
+        "lost before the return"
+    );
+    assert_eq!(
+        gap[back].trackers[role],
+        TrackerStatus::Ok,
+        "back on the first frame with readings"
+    );
     let checked = back..(back + CHECKED_FRAMES).min(gap.len());
-    let worst_step_excess_m = checked.clone().map(|k| step_excess_m(&intact, &gap, k)).fold(f32::MIN, f32::max);
-    let close = |k: usize| joint_distance_m(&intact[k], &gap[k]) <= CONVERGED_M && mean_rotation_difference_deg(&intact[k], &gap[k]) <= CONVERGED_DEG;
-    let frames_to_converge = checked.clone().find(|&k| (k..checked.end).all(close)).map(|k| k - back);
+    let worst_step_excess_m = checked
+        .clone()
+        .map(|k| step_excess_m(&intact, &gap, k))
+        .fold(f32::MIN, f32::max);
+    let close = |k: usize| {
+        joint_distance_m(&intact[k], &gap[k]) <= CONVERGED_M
+            && mean_rotation_difference_deg(&intact[k], &gap[k]) <= CONVERGED_DEG
+    };
+    let frames_to_converge = checked
+        .clone()
+        .find(|&k| (k..checked.end).all(close))
+        .map(|k| k - back);
     let root_at = |k: usize| intact[k].joints_world[0].pos_world;
-    let unseen_m = if lost.contains(&TrackerRole::Pelvis) { (root_at(back) - root_at(gone)).length() } else { 0.0 };
-    let recovery = Recovery { unseen_m, worst_step_excess_m, frames_to_converge };
-    let (off_m, off_deg) = (joint_distance_m(&intact[back], &gap[back]), rotation_difference_deg(&intact[back], &gap[back]));
-    eprintln!("lost {lost:?}: {recovery:?}; the return frame is {off_m:.3} m and {off_deg:.1} deg from the intact pose");
+    let unseen_m = if lost.contains(&TrackerRole::Pelvis) {
+        (root_at(back) - root_at(gone)).length()
+    } else {
+        0.0
+    };
+    let recovery = Recovery {
+        unseen_m,
+        worst_step_excess_m,
+        frames_to_converge,
+    };
+    let (off_m, off_deg) = (
+        joint_distance_m(&intact[back], &gap[back]),
+        rotation_difference_deg(&intact[back], &gap[back]),
+    );
+    eprintln!(
+        "lost {lost:?}: {recovery:?}; the return frame is {off_m:.3} m and {off_deg:.1} deg from the intact pose"
+    );
     Some(recovery)
 }
 
 fn assert_recovers(recovery: &Recovery, label: &str) {
     let allowed_m = STEP_MARGIN_M + recovery.unseen_m / RECOVERY_FRAMES as f32;
-    assert!(recovery.worst_step_excess_m <= allowed_m, "{label}: a joint moved {} m further in one frame than the motion, allowed {allowed_m} ({recovery:?})", recovery.worst_step_excess_m);
+    assert!(
+        recovery.worst_step_excess_m <= allowed_m,
+        "{label}: a joint moved {} m further in one frame than the motion, allowed {allowed_m} ({recovery:?})",
+        recovery.worst_step_excess_m
+    );
     let frames = recovery.frames_to_converge.unwrap_or(usize::MAX);
-    assert!(frames <= CONVERGE_FRAMES, "{label}: back on the tracked motion only after {frames} frames ({recovery:?})");
+    assert!(
+        frames <= CONVERGE_FRAMES,
+        "{label}: back on the tracked motion only after {frames} frames ({recovery:?})"
+    );
 }
 
 #[test]
 fn all_six_trackers_lost_for_a_second_come_back_smoothly() {
-    let Some(r) = measure(EngineConfig::default(), &TrackerRole::ALL) else { return };
+    let Some(r) = measure(EngineConfig::default(), &TrackerRole::ALL) else {
+        return;
+    };
     assert_recovers(&r, "all six");
 }
 
 #[test]
 fn all_six_lost_at_a_longer_delay_come_back_smoothly() {
-    let Some(r) = measure(EngineConfig { delay: 5, ..EngineConfig::default() }, &TrackerRole::ALL) else { return };
+    let Some(r) = measure(
+        EngineConfig {
+            delay: 5,
+            ..EngineConfig::default()
+        },
+        &TrackerRole::ALL,
+    ) else {
+        return;
+    };
     assert_recovers(&r, "all six, delay 5");
 }
 
 #[test]
 fn a_wrist_lost_for_a_second_comes_back_smoothly() {
-    let Some(r) = measure(EngineConfig::default(), &[TrackerRole::LeftWrist]) else { return };
+    let Some(r) = measure(EngineConfig::default(), &[TrackerRole::LeftWrist]) else {
+        return;
+    };
     assert_recovers(&r, "left wrist");
 }
 
 #[test]
 fn the_ankles_lost_for_a_second_come_back_smoothly() {
-    let Some(r) = measure(EngineConfig::default(), &[TrackerRole::LeftAnkle, TrackerRole::RightAnkle]) else { return };
+    let Some(r) = measure(
+        EngineConfig::default(),
+        &[TrackerRole::LeftAnkle, TrackerRole::RightAnkle],
+    ) else {
+        return;
+    };
     assert_recovers(&r, "both ankles");
 }

@@ -3,21 +3,21 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use rand::rngs::StdRng;
 use rand::SeedableRng;
+use rand::rngs::StdRng;
 use serde::Serialize;
 
-use tracksuit_engine::{limb_targets, EngineConfig, FootLock, Limbs};
+use tracksuit_engine::{EngineConfig, FootLock, Limbs, limb_targets};
 use tracksuit_features::{BodyMeasurements, PoseEncoding, WINDOW_FRAMES};
 use tracksuit_ik::IkOnly;
 use tracksuit_infer::BodyModel;
-use tracksuit_math::{character, forward_kinematics, JointTransform, Pose};
+use tracksuit_math::{JointTransform, Pose, character, forward_kinematics};
 use tracksuit_metrics::{foot_skating, jitter, mpjpe_cm, mpjre_deg};
 use tracksuit_mocap::virtual_trackers::{tracked_joint_indices, tracker_frames};
-use tracksuit_mocap::{load_clip, Clip};
+use tracksuit_mocap::{Clip, load_clip};
 use tracksuit_trackers::{TrackerFilter, TrackerFrame, TrackerPose, TrackerRole};
 
-use crate::windows::{engine_tracker_frames, model_windows, pose_from_window, ModelWindows};
+use crate::windows::{ModelWindows, engine_tracker_frames, model_windows, pose_from_window};
 use crate::{EvalError, TrackerCondition};
 
 /// The methods compared, as named in `metrics.json`.
@@ -140,7 +140,10 @@ struct Scored<'a> {
 impl Scored<'_> {
     /// Metrics of `poses` (frames `first..`), shown `delay` frames late.
     fn score(&self, poses: &[Pose], delay: usize) -> BodyMetrics {
-        let pred: Vec<Vec<JointTransform>> = poses.iter().map(|p| forward_kinematics(&self.clip.skeleton, p)).collect();
+        let pred: Vec<Vec<JointTransform>> = poses
+            .iter()
+            .map(|p| forward_kinematics(&self.clip.skeleton, p))
+            .collect();
         let rot: Vec<Vec<glam::Quat>> = poses.iter().map(|p| p.rot_local.clone()).collect();
         let fs = foot_skating(&pred, &self.truth, &self.feet);
         BodyMetrics {
@@ -158,7 +161,9 @@ impl Scored<'_> {
         let mut sum = 0.0;
         let mut count = 0usize;
         for (k, joints) in pred.iter().enumerate() {
-            let Some(live) = self.trackers.get(self.first + k + delay - 1) else { continue };
+            let Some(live) = self.trackers.get(self.first + k + delay - 1) else {
+                continue;
+            };
             for (role, &j) in TrackerRole::ALL.iter().zip(&self.tracked) {
                 if let (Some(t), Some(joint)) = (live.poses[role.index()], joints.get(j)) {
                     sum += f64::from((t.pos_world - joint.pos_world).length()) * 100.0;
@@ -181,15 +186,29 @@ pub fn evaluate_body(
     options: &BodyEvalOptions,
     on_file: &mut dyn FnMut(),
 ) -> Result<BodyReport, EvalError> {
-    if options.delays.is_empty() || options.delays.iter().any(|d| !(1..=WINDOW_FRAMES).contains(d)) {
-        return Err(EvalError::Input(format!("delays must be in 1..={WINDOW_FRAMES}")));
+    if options.delays.is_empty()
+        || options
+            .delays
+            .iter()
+            .any(|d| !(1..=WINDOW_FRAMES).contains(d))
+    {
+        return Err(EvalError::Input(format!(
+            "delays must be in 1..={WINDOW_FRAMES}"
+        )));
     }
     let mut sums: BTreeMap<(usize, usize), Sums> = BTreeMap::new();
     let mut data = Sums::default();
     let (mut clips, mut skipped) = (0, Vec::new());
     for (index, path) in files.iter().enumerate() {
         match load_clip(path) {
-            Ok(clip) => match evaluate_clip(model, &clip.resampled(options.fps), index, options, &mut sums, &mut data)? {
+            Ok(clip) => match evaluate_clip(
+                model,
+                &clip.resampled(options.fps),
+                index,
+                options,
+                &mut sums,
+                &mut data,
+            )? {
                 true => clips += 1,
                 false => skipped.push((path.clone(), "too short for every delay".to_string())),
             },
@@ -199,11 +218,26 @@ pub fn evaluate_body(
     }
     let mut methods: BTreeMap<String, BTreeMap<usize, BodyMetrics>> = BTreeMap::new();
     for ((method, delay), s) in &sums {
-        methods.entry(METHODS[*method].to_string()).or_default().insert(*delay, s.mean());
+        methods
+            .entry(METHODS[*method].to_string())
+            .or_default()
+            .insert(*delay, s.mean());
     }
     let d = data.mean();
-    let data = DataMetrics { jitter: d.jitter, fs1: d.fs1, fs2: d.fs2 };
-    Ok(BodyReport { trackers: options.condition.name(), clips, frames: data_frames(&sums), fps: options.fps, methods, data, skipped })
+    let data = DataMetrics {
+        jitter: d.jitter,
+        fs1: d.fs1,
+        fs2: d.fs2,
+    };
+    Ok(BodyReport {
+        trackers: options.condition.name(),
+        clips,
+        frames: data_frames(&sums),
+        fps: options.fps,
+        methods,
+        data,
+        skipped,
+    })
 }
 
 fn data_frames(sums: &BTreeMap<(usize, usize), Sums>) -> usize {
@@ -219,9 +253,14 @@ fn evaluate_clip(
     sums: &mut BTreeMap<(usize, usize), Sums>,
     data: &mut Sums,
 ) -> Result<bool, EvalError> {
-    let mut rng = StdRng::seed_from_u64(options.seed ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    let mut rng =
+        StdRng::seed_from_u64(options.seed ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
     let vt = options.condition.options(&mut rng);
-    let trackers = engine_tracker_frames(&tracker_frames(clip, options.fps, &vt, &mut rng)?, options.filter.as_ref(), options.fps);
+    let trackers = engine_tracker_frames(
+        &tracker_frames(clip, options.fps, &vt, &mut rng)?,
+        options.filter.as_ref(),
+        options.fps,
+    );
     let max_delay = options.delays.iter().copied().max().unwrap_or(1);
     let first = WINDOW_FRAMES;
     let last = trackers.len().min(clip.len()).saturating_sub(max_delay - 1);
@@ -238,8 +277,11 @@ fn evaluate_clip(
     let limbs = Limbs::of(&clip.skeleton).map_err(|e| EvalError::Input(e.to_string()))?;
     let ik_only = match &options.neutral {
         Some(neutral) => {
-            let ik = IkOnly::new(clip.skeleton.clone(), neutral.clone()).map_err(|e| EvalError::Input(e.to_string()))?;
-            let poses: Vec<Pose> = (first..last).map(|f| ik.solve(&limb_targets(&scored.targets(f)))).collect();
+            let ik = IkOnly::new(clip.skeleton.clone(), neutral.clone())
+                .map_err(|e| EvalError::Input(e.to_string()))?;
+            let poses: Vec<Pose> = (first..last)
+                .map(|f| ik.solve(&limb_targets(&scored.targets(f))))
+                .collect();
             Some(poses)
         }
         None => None,
@@ -255,22 +297,36 @@ fn evaluate_clip(
             .map(|(p, f)| {
                 let mut pose = p.clone();
                 let targets = scored.targets(f);
-                let targets = lock.as_mut().map_or(targets, |l| l.apply(&targets, 1.0 / options.fps));
+                let targets = lock
+                    .as_mut()
+                    .map_or(targets, |l| l.apply(&targets, 1.0 / options.fps));
                 limbs.apply(&clip.skeleton, &mut pose, &targets, &ik_config);
                 pose
             })
             .collect();
-        sums.entry((1, delay)).or_default().add(&scored.score(&model_poses, delay), n);
-        sums.entry((2, delay)).or_default().add(&scored.score(&model_ik, delay), n);
+        sums.entry((1, delay))
+            .or_default()
+            .add(&scored.score(&model_poses, delay), n);
+        sums.entry((2, delay))
+            .or_default()
+            .add(&scored.score(&model_ik, delay), n);
         if let Some(poses) = &ik_only {
             // IK alone poses the live frame: it has no delay, whatever the others show.
-            sums.entry((0, delay)).or_default().add(&scored.score(poses, 1), n);
+            sums.entry((0, delay))
+                .or_default()
+                .add(&scored.score(poses, 1), n);
         }
     }
     Ok(true)
 }
 
-fn prepare(clip: &Clip, trackers: Vec<TrackerFrame>, first: usize, last: usize, fps: f32) -> Result<Scored<'_>, EvalError> {
+fn prepare(
+    clip: &Clip,
+    trackers: Vec<TrackerFrame>,
+    first: usize,
+    last: usize,
+    fps: f32,
+) -> Result<Scored<'_>, EvalError> {
     let joints = character::indices_of(&clip.skeleton, &character::BODY_JOINTS)?;
     let feet = character::indices_of(&clip.skeleton, &["left_toes", "right_toes"])?;
     let tracked = tracked_joint_indices(&clip.skeleton)?;
@@ -278,7 +334,10 @@ fn prepare(clip: &Clip, trackers: Vec<TrackerFrame>, first: usize, last: usize, 
     Ok(Scored {
         clip,
         trackers,
-        truth: truth_poses.iter().map(|p| forward_kinematics(&clip.skeleton, p)).collect(),
+        truth: truth_poses
+            .iter()
+            .map(|p| forward_kinematics(&clip.skeleton, p))
+            .collect(),
         truth_rot: truth_poses.iter().map(|p| p.rot_local.clone()).collect(),
         first,
         joints,
@@ -290,16 +349,36 @@ fn prepare(clip: &Clip, trackers: Vec<TrackerFrame>, first: usize, last: usize, 
 
 fn data_metrics(s: &Scored<'_>) -> BodyMetrics {
     let fs = foot_skating(&s.truth, &s.truth, &s.feet);
-    BodyMetrics { jitter: jitter(&s.truth, &s.joints, s.fps), fs1: fs.fs1_cm, fs2: fs.fs2_cm, ..BodyMetrics::default() }
+    BodyMetrics {
+        jitter: jitter(&s.truth, &s.joints, s.fps),
+        fs1: fs.fs1_cm,
+        fs2: fs.fs2_cm,
+        ..BodyMetrics::default()
+    }
 }
 
 /// The body model's poses of frames `first..last` at `delay`.
-fn model_poses(s: &Scored<'_>, windows: &ModelWindows, body: &PoseEncoding, delay: usize, first: usize, last: usize) -> Result<Vec<Pose>, EvalError> {
+fn model_poses(
+    s: &Scored<'_>,
+    windows: &ModelWindows,
+    body: &PoseEncoding,
+    delay: usize,
+    first: usize,
+    last: usize,
+) -> Result<Vec<Pose>, EvalError> {
     (first..last)
         .map(|f| {
-            let out = windows.body_6d(f, delay).ok_or_else(|| EvalError::Input(format!("no window for frame {f}")))?;
+            let out = windows
+                .body_6d(f, delay)
+                .ok_or_else(|| EvalError::Input(format!("no window for frame {f}")))?;
             let pelvis = s.trackers[f].poses[TrackerRole::Pelvis.index()].unwrap_or_default();
-            Ok(pose_from_window(&s.clip.skeleton, body, out, windows.root(f, delay), &pelvis))
+            Ok(pose_from_window(
+                &s.clip.skeleton,
+                body,
+                out,
+                windows.root(f, delay),
+                &pelvis,
+            ))
         })
         .collect()
 }

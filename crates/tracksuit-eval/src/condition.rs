@@ -17,7 +17,10 @@ pub enum TrackerCondition {
 }
 
 /// Noise of the `noisy` condition: 5 mm and 1 degree per axis.
-pub const NOISY_NOISE: TrackerNoise = TrackerNoise { pos_sigma_m: 0.005, rot_sigma_rad: 1.0 * std::f32::consts::PI / 180.0 };
+pub const NOISY_NOISE: TrackerNoise = TrackerNoise {
+    pos_sigma_m: 0.005,
+    rot_sigma_rad: 1.0 * std::f32::consts::PI / 180.0,
+};
 /// Per-clip offset of the `noisy` condition: 1 cm per axis.
 pub const NOISY_OFFSET_M: f32 = 0.01;
 /// Per-clip rotation offset of the `noisy` condition: 3 degrees per axis.

@@ -7,11 +7,11 @@ use serde::Serialize;
 use tracksuit_features::PoseEncoding;
 use tracksuit_infer::HandModel;
 use tracksuit_math::rotation::rot6d_from_quat;
-use tracksuit_math::{character, forward_kinematics, JointTransform, Pose};
+use tracksuit_math::{JointTransform, Pose, character, forward_kinematics};
 use tracksuit_metrics::{mpjre_deg, relative_position_error_cm};
-use tracksuit_mocap::{load_clip, Clip};
+use tracksuit_mocap::{Clip, load_clip};
 
-use crate::{mean_pose, EvalError};
+use crate::{EvalError, mean_pose};
 
 /// Errors of one method.
 #[derive(Debug, Clone, Default, Serialize)]
@@ -62,7 +62,13 @@ struct Sums {
 }
 
 /// Evaluates `model`, the `mean` finger pose (6D) and the flat hand on every file.
-pub fn evaluate_hands(model: &mut HandModel, files: &[PathBuf], mean: &[f32], fps: f32, on_file: &mut dyn FnMut()) -> Result<HandReport, EvalError> {
+pub fn evaluate_hands(
+    model: &mut HandModel,
+    files: &[PathBuf],
+    mean: &[f32],
+    fps: f32,
+    on_file: &mut dyn FnMut(),
+) -> Result<HandReport, EvalError> {
     let mut sums: [Sums; 3] = Default::default();
     let (mut clips, mut frames, mut skipped) = (0, 0usize, Vec::new());
     for path in files {
@@ -78,8 +84,18 @@ pub fn evaluate_hands(model: &mut HandModel, files: &[PathBuf], mean: &[f32], fp
         on_file();
     }
     let n = frames.max(1) as f64;
-    let metrics = |s: &Sums| HandMetrics { finger_rot_deg: s.rot / n, fingertip_cm: s.tip / n };
-    Ok(HandReport { clips, frames, model: metrics(&sums[0]), mean_pose: metrics(&sums[1]), flat_hand: metrics(&sums[2]), skipped })
+    let metrics = |s: &Sums| HandMetrics {
+        finger_rot_deg: s.rot / n,
+        fingertip_cm: s.tip / n,
+    };
+    Ok(HandReport {
+        clips,
+        frames,
+        model: metrics(&sums[0]),
+        mean_pose: metrics(&sums[1]),
+        flat_hand: metrics(&sums[2]),
+        skipped,
+    })
 }
 
 /// The hand model's input for every frame: body 6D of `t-1, t, t+1`, edges reused.
@@ -94,7 +110,10 @@ fn contexts(clip: &Clip, body: &PoseEncoding) -> Vec<f32> {
         })
         .collect();
     let last = rows.len().saturating_sub(1);
-    (0..rows.len()).flat_map(|t| [t.saturating_sub(1), t, (t + 1).min(last)]).flat_map(|k| rows[k].clone()).collect()
+    (0..rows.len())
+        .flat_map(|t| [t.saturating_sub(1), t, (t + 1).min(last)])
+        .flat_map(|k| rows[k].clone())
+        .collect()
 }
 
 fn with_fingers(pose: &Pose, fingers: &PoseEncoding, values: &[f32]) -> Pose {
@@ -104,7 +123,12 @@ fn with_fingers(pose: &Pose, fingers: &PoseEncoding, values: &[f32]) -> Pose {
 }
 
 /// Adds one clip's errors for the three methods; returns its frame count.
-fn evaluate_clip(model: &mut HandModel, clip: &Clip, mean: &[f32], sums: &mut [Sums; 3]) -> Result<usize, EvalError> {
+fn evaluate_clip(
+    model: &mut HandModel,
+    clip: &Clip,
+    mean: &[f32],
+    sums: &mut [Sums; 3],
+) -> Result<usize, EvalError> {
     let (body, fingers) = encodings(clip)?;
     let predicted = model.run(&contexts(clip, &body), clip.len())?;
     let finger_joints = fingers.joints().to_vec();
@@ -112,11 +136,17 @@ fn evaluate_clip(model: &mut HandModel, clip: &Clip, mean: &[f32], sums: &mut [S
         .iter()
         .flat_map(|side| {
             let wrist = clip.skeleton.index_of(&format!("{side}_hand"));
-            character::FINGERS.iter().filter_map(move |f| Some((clip.skeleton.index_of(&format!("{side}_{f}_tip"))?, wrist?)))
+            character::FINGERS.iter().filter_map(move |f| {
+                Some((clip.skeleton.index_of(&format!("{side}_{f}_tip"))?, wrist?))
+            })
         })
         .collect();
     let flat = vec![rot6d_from_quat(glam::Quat::IDENTITY); finger_joints.len()].concat();
-    let truth_fk: Vec<Vec<JointTransform>> = clip.poses.iter().map(|p| forward_kinematics(&clip.skeleton, p)).collect();
+    let truth_fk: Vec<Vec<JointTransform>> = clip
+        .poses
+        .iter()
+        .map(|p| forward_kinematics(&clip.skeleton, p))
+        .collect();
     let truth_rot: Vec<_> = clip.poses.iter().map(|p| p.rot_local.clone()).collect();
     let size = fingers.len();
     for (method, sum) in sums.iter_mut().enumerate() {
@@ -130,7 +160,10 @@ fn evaluate_clip(model: &mut HandModel, clip: &Clip, mean: &[f32], sums: &mut [S
                 _ => with_fingers(p, &fingers, &flat),
             })
             .collect();
-        let fk: Vec<Vec<JointTransform>> = poses.iter().map(|p| forward_kinematics(&clip.skeleton, p)).collect();
+        let fk: Vec<Vec<JointTransform>> = poses
+            .iter()
+            .map(|p| forward_kinematics(&clip.skeleton, p))
+            .collect();
         let rot: Vec<_> = poses.into_iter().map(|p| p.rot_local).collect();
         let n = clip.len() as f64;
         sum.rot += mpjre_deg(&rot, &truth_rot, &finger_joints) * n;
@@ -138,8 +171,14 @@ fn evaluate_clip(model: &mut HandModel, clip: &Clip, mean: &[f32], sums: &mut [S
             .iter()
             .filter_map(|side| {
                 let wrist = clip.skeleton.index_of(&format!("{side}_hand"))?;
-                let side_tips: Vec<usize> = tips.iter().filter(|(_, w)| *w == wrist).map(|(t, _)| *t).collect();
-                Some(relative_position_error_cm(&fk, &truth_fk, &side_tips, wrist))
+                let side_tips: Vec<usize> = tips
+                    .iter()
+                    .filter(|(_, w)| *w == wrist)
+                    .map(|(t, _)| *t)
+                    .collect();
+                Some(relative_position_error_cm(
+                    &fk, &truth_fk, &side_tips, wrist,
+                ))
             })
             .sum::<f64>()
             / 2.0;

@@ -13,9 +13,11 @@ mod hand_eval;
 mod mean_pose;
 mod windows;
 
-pub use body_eval::{evaluate_body, BodyEvalOptions, BodyMetrics, BodyReport, DataMetrics, METHODS};
+pub use body_eval::{
+    BodyEvalOptions, BodyMetrics, BodyReport, DataMetrics, METHODS, evaluate_body,
+};
 pub use condition::TrackerCondition;
 pub use error::EvalError;
+pub use hand_eval::{HandMetrics, HandReport, evaluate_hands, mean_finger_pose};
 pub use mean_pose::mean_pose;
-pub use hand_eval::{evaluate_hands, mean_finger_pose, HandMetrics, HandReport};
-pub use windows::{engine_tracker_frames, model_windows, pose_from_window, ModelWindows};
+pub use windows::{ModelWindows, engine_tracker_frames, model_windows, pose_from_window};

@@ -5,8 +5,8 @@ use std::path::PathBuf;
 
 use glam::Vec3;
 
-use tracksuit_math::rotation::{quat_from_rot6d, rot6d_from_quat};
 use tracksuit_math::Pose;
+use tracksuit_math::rotation::{quat_from_rot6d, rot6d_from_quat};
 use tracksuit_mocap::load_clip;
 
 use crate::EvalError;
@@ -38,7 +38,10 @@ pub fn mean_pose(files: &[PathBuf], fps: f32) -> Result<Pose, EvalError> {
             quat_from_rot6d(&mean)
         })
         .collect();
-    let mut pose = Pose { rot_local, root_pos_world: Vec3::ZERO };
+    let mut pose = Pose {
+        rot_local,
+        root_pos_world: Vec3::ZERO,
+    };
     if let Some(root) = pose.rot_local.first_mut() {
         *root = glam::Quat::IDENTITY;
     }

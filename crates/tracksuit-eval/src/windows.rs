@@ -1,8 +1,11 @@
 //! [`model_windows`]: a clip's tracker windows through the body model, offline and batched.
 
 use tracksuit_engine::Calibration;
-use tracksuit_features::{frame_features, FeatureWindow, PoseEncoding, RootPose, FRAME_FEATURES, WINDOW_FEATURES, WINDOW_FRAMES};
-use tracksuit_infer::{BodyModel, BODY_OUTPUT_SIZE, BODY_ROOT_OUTPUT_SIZE};
+use tracksuit_features::{
+    FRAME_FEATURES, FeatureWindow, PoseEncoding, RootPose, WINDOW_FEATURES, WINDOW_FRAMES,
+    frame_features,
+};
+use tracksuit_infer::{BODY_OUTPUT_SIZE, BODY_ROOT_OUTPUT_SIZE, BodyModel};
 use tracksuit_math::{Pose, Skeleton};
 use tracksuit_trackers::{TrackerFilter, TrackerFrame, TrackerPose, TrackerRole};
 
@@ -32,7 +35,11 @@ fn poses(frame: &TrackerFrame) -> [TrackerPose; TrackerRole::COUNT] {
 /// calibration file: it renormalises the rotation), then, with `filter`, smoothed by a fresh
 /// copy of it at `fps`. The engine's guard passes virtual trackers as they are (never missing,
 /// never jumping), so a window built from these is bit for bit the engine's.
-pub fn engine_tracker_frames(trackers: &[TrackerFrame], filter: Option<&TrackerFilter>, fps: f32) -> Vec<TrackerFrame> {
+pub fn engine_tracker_frames(
+    trackers: &[TrackerFrame],
+    filter: Option<&TrackerFilter>,
+    fps: f32,
+) -> Vec<TrackerFrame> {
     let calibration = Calibration::default();
     let mut filter = filter.cloned();
     filter.iter_mut().for_each(TrackerFilter::reset);
@@ -50,12 +57,17 @@ pub fn engine_tracker_frames(trackers: &[TrackerFrame], filter: Option<&TrackerF
 
 /// Runs every full window of `trackers` (the clip's frames at the model rate) through `model`.
 /// Features of frame `k` use frame `k - 1` for velocities, so the first window ends at frame 10.
-pub fn model_windows(model: &mut BodyModel, trackers: &[TrackerFrame], fps: f32) -> Result<ModelWindows, EvalError> {
+pub fn model_windows(
+    model: &mut BodyModel,
+    trackers: &[TrackerFrame],
+    fps: f32,
+) -> Result<ModelWindows, EvalError> {
     let mut window = FeatureWindow::new();
     let mut inputs: Vec<f32> = Vec::new();
     let mut buffer = [0.0; WINDOW_FEATURES];
     for k in 1..trackers.len() {
-        let features: [f32; FRAME_FEATURES] = frame_features(&poses(&trackers[k - 1]), &poses(&trackers[k]), 1.0 / fps);
+        let features: [f32; FRAME_FEATURES] =
+            frame_features(&poses(&trackers[k - 1]), &poses(&trackers[k]), 1.0 / fps);
         window.push(&features);
         if window.is_full() {
             window.write_to(&mut buffer);
@@ -64,16 +76,27 @@ pub fn model_windows(model: &mut BodyModel, trackers: &[TrackerFrame], fps: f32)
     }
     let windows = inputs.len() / WINDOW_FEATURES;
     let mut outputs = vec![0.0; windows * BODY_OUTPUT_SIZE];
-    let root_row = if model.has_root() { BODY_ROOT_OUTPUT_SIZE } else { 0 };
+    let root_row = if model.has_root() {
+        BODY_ROOT_OUTPUT_SIZE
+    } else {
+        0
+    };
     let mut roots = vec![0.0; windows * root_row];
-    for (start, chunk) in (0..).step_by(BATCH).zip(inputs.chunks(BATCH * WINDOW_FEATURES)) {
+    for (start, chunk) in (0..)
+        .step_by(BATCH)
+        .zip(inputs.chunks(BATCH * WINDOW_FEATURES))
+    {
         let rows = start..start + chunk.len() / WINDOW_FEATURES;
         let out = &mut outputs[rows.start * BODY_OUTPUT_SIZE..rows.end * BODY_OUTPUT_SIZE];
         let root = &mut roots[rows.start * root_row..rows.end * root_row];
         model.run_with_root_into(chunk, rows.len(), out, root)?;
     }
     let roots = model.has_root().then_some(roots);
-    Ok(ModelWindows { outputs, roots, windows })
+    Ok(ModelWindows {
+        outputs,
+        roots,
+        windows,
+    })
 }
 
 impl ModelWindows {
@@ -107,8 +130,16 @@ impl ModelWindows {
 /// The character pose of one frame: the body joints from the model's 6D output, the root from
 /// the model's root output seen from the frame's pelvis tracker (`root`, when the model has
 /// one) or else the pelvis tracker itself, everything else at rest.
-pub fn pose_from_window(skeleton: &Skeleton, body: &PoseEncoding, body_6d: &[f32], root: Option<&[f32]>, pelvis: &TrackerPose) -> Pose {
-    let root = root.and_then(|r| RootPose::decode(r, pelvis)).unwrap_or_else(|| RootPose::from_tracker(pelvis));
+pub fn pose_from_window(
+    skeleton: &Skeleton,
+    body: &PoseEncoding,
+    body_6d: &[f32],
+    root: Option<&[f32]>,
+    pelvis: &TrackerPose,
+) -> Pose {
+    let root = root
+        .and_then(|r| RootPose::decode(r, pelvis))
+        .unwrap_or_else(|| RootPose::from_tracker(pelvis));
     let mut pose = Pose::rest(skeleton.len(), root.pos_world);
     pose.rot_local[0] = root.rot_world;
     body.decode(body_6d, &mut pose);
@@ -131,7 +162,11 @@ mod tests {
                 outputs[w * BODY_OUTPUT_SIZE + s * size] = (w * 100 + s) as f32;
             }
         }
-        ModelWindows { outputs, roots: None, windows }
+        ModelWindows {
+            outputs,
+            roots: None,
+            windows,
+        }
     }
 
     #[test]
@@ -143,7 +178,10 @@ mod tests {
         assert_eq!(m.body_6d(10, 5).unwrap()[0], 405.0);
         // Frame 12 at delay 10: the window ending at 21 (window 11), oldest slot 0.
         assert_eq!(m.body_6d(12, 10).unwrap()[0], 1100.0);
-        assert!(m.body_6d(9, 1).is_none(), "no full window ends before frame 10");
+        assert!(
+            m.body_6d(9, 1).is_none(),
+            "no full window ends before frame 10"
+        );
         assert!(m.body_6d(29, 2).is_none(), "past the last window");
         assert!(m.body_6d(10, 0).is_none() && m.body_6d(10, 11).is_none());
     }
@@ -153,7 +191,9 @@ mod tests {
         let skeleton = character::skeleton();
         let body = PoseEncoding::body(&skeleton).unwrap();
         let bend = Quat::from_rotation_x(0.4);
-        let values: Vec<f32> = (0..body.joints().len()).flat_map(|_| rot6d_from_quat(bend)).collect();
+        let values: Vec<f32> = (0..body.joints().len())
+            .flat_map(|_| rot6d_from_quat(bend))
+            .collect();
         let pelvis = TrackerPose::new(Vec3::new(1.0, 0.9, 2.0), Quat::from_rotation_y(1.0));
         let pose = pose_from_window(&skeleton, &body, &values, None, &pelvis);
         assert_eq!(pose.root_pos_world, pelvis.pos_world);
@@ -167,15 +207,27 @@ mod tests {
     fn pose_takes_the_root_from_the_root_output_when_there_is_one() {
         let skeleton = character::skeleton();
         let body = PoseEncoding::body(&skeleton).unwrap();
-        let values: Vec<f32> = (0..body.joints().len()).flat_map(|_| rot6d_from_quat(Quat::IDENTITY)).collect();
-        let pelvis = TrackerPose::new(Vec3::new(1.0, 0.9, 2.0), Quat::from_rotation_y(1.0) * Quat::from_rotation_x(0.05));
-        let truth = RootPose { pos_world: Vec3::new(1.01, 0.88, 2.02), rot_world: Quat::from_rotation_y(1.0) };
+        let values: Vec<f32> = (0..body.joints().len())
+            .flat_map(|_| rot6d_from_quat(Quat::IDENTITY))
+            .collect();
+        let pelvis = TrackerPose::new(
+            Vec3::new(1.0, 0.9, 2.0),
+            Quat::from_rotation_y(1.0) * Quat::from_rotation_x(0.05),
+        );
+        let truth = RootPose {
+            pos_world: Vec3::new(1.01, 0.88, 2.02),
+            rot_world: Quat::from_rotation_y(1.0),
+        };
         let root = truth.encode(&pelvis);
         let pose = pose_from_window(&skeleton, &body, &values, Some(&root), &pelvis);
         assert!((pose.root_pos_world - truth.pos_world).length() < 1e-5);
         assert!(pose.rot_local[0].dot(truth.rot_world).abs() > 1.0 - 1e-6);
         let bad = [f32::NAN; 9];
-        assert_eq!(pose_from_window(&skeleton, &body, &values, Some(&bad), &pelvis).root_pos_world, pelvis.pos_world, "undecodable: the tracker");
+        assert_eq!(
+            pose_from_window(&skeleton, &body, &values, Some(&bad), &pelvis).root_pos_world,
+            pelvis.pos_world,
+            "undecodable: the tracker"
+        );
     }
 
     #[test]

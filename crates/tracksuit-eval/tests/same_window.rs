@@ -9,11 +9,14 @@
 use std::path::PathBuf;
 
 use tracksuit_engine::{Engine, EngineConfig, Models};
-use tracksuit_eval::{engine_tracker_frames, model_windows, ModelWindows};
+use tracksuit_eval::{ModelWindows, engine_tracker_frames, model_windows};
 use tracksuit_features::{BodyMeasurements, WINDOW_FRAMES};
-use tracksuit_infer::{BodyModel, ModelOptions, Runtime, BODY_OUTPUT_SIZE};
+use tracksuit_infer::{BODY_OUTPUT_SIZE, BodyModel, ModelOptions, Runtime};
 use tracksuit_math::character;
-use tracksuit_trackers::{ReadMode, Resampler, ResamplerConfig, TrackerFilter, TrackerFrame, TrackerLogReader, TrackerSample};
+use tracksuit_trackers::{
+    ReadMode, Resampler, ResamplerConfig, TrackerFilter, TrackerFrame, TrackerLogReader,
+    TrackerSample,
+};
 
 /// Largest difference allowed between two paths' outputs for one window (the issue's
 /// "to 1e-4 in the network's outputs").
@@ -30,7 +33,10 @@ fn repo_root() -> PathBuf {
 
 fn sample_log() -> Vec<TrackerSample> {
     let path = repo_root().join("assets/samples/procedural_walk_trackers.csv");
-    TrackerLogReader::open(&path, ReadMode::Strict).expect("sample opens").collect::<Result<_, _>>().expect("sample parses")
+    TrackerLogReader::open(&path, ReadMode::Strict)
+        .expect("sample opens")
+        .collect::<Result<_, _>>()
+        .expect("sample parses")
 }
 
 /// The default model, `None` (with a message) when it or ONNX Runtime is missing.
@@ -49,13 +55,17 @@ fn default_model() -> Option<BodyModel> {
 
 /// An engine on the character with `body`, hands off (only the body network is compared).
 fn engine(body: BodyModel) -> Engine {
-    let config = EngineConfig { hands: false, ..EngineConfig::default() };
+    let config = EngineConfig {
+        hands: false,
+        ..EngineConfig::default()
+    };
     Engine::new(Models { body, hand: None }, character::skeleton(), config).expect("engine starts")
 }
 
 /// The sample's tracker frames at the model rate, as the engine's resampler makes them.
 fn tracker_frames(samples: &[TrackerSample]) -> Vec<TrackerFrame> {
-    let mut resampler = Resampler::with_config(ResamplerConfig::new(FPS).with_max_gap_secs(0.1)).expect("resampler");
+    let mut resampler = Resampler::with_config(ResamplerConfig::new(FPS).with_max_gap_secs(0.1))
+        .expect("resampler");
     samples.iter().for_each(|s| resampler.push(s));
     resampler.finish();
     std::iter::from_fn(|| resampler.pop_frame()).collect()
@@ -83,7 +93,12 @@ fn converter_batches(engine: &mut Engine, samples: &[TrackerSample]) -> (Vec<f64
             break;
         }
         times.extend(frames.iter().map(|f| f.time_secs));
-        rows.extend(engine.last_body_output().chunks_exact(BODY_OUTPUT_SIZE).map(<[f32]>::to_vec));
+        rows.extend(
+            engine
+                .last_body_output()
+                .chunks_exact(BODY_OUTPUT_SIZE)
+                .map(<[f32]>::to_vec),
+        );
     }
     (times, rows)
 }
@@ -91,7 +106,8 @@ fn converter_batches(engine: &mut Engine, samples: &[TrackerSample]) -> (Vec<f64
 /// (c) As `tracksuit eval` runs a clip: the engine's tracker stages (its calibration and One
 /// Euro filter) over the frames, then every full window in batches of 256.
 fn eval_windows(model: &mut BodyModel, frames: &[TrackerFrame]) -> ModelWindows {
-    let measurements = BodyMeasurements::of_skeleton(&character::skeleton()).expect("character measurements");
+    let measurements =
+        BodyMeasurements::of_skeleton(&character::skeleton()).expect("character measurements");
     model.set_body_measurements(measurements.values());
     let trackers = engine_tracker_frames(frames, Some(&TrackerFilter::default()), FPS as f32);
     model_windows(model, &trackers, FPS as f32).expect("eval windows run")
@@ -99,19 +115,33 @@ fn eval_windows(model: &mut BodyModel, frames: &[TrackerFrame]) -> ModelWindows 
 
 fn max_difference(a: &[f32], b: &[f32]) -> f32 {
     assert_eq!(a.len(), b.len());
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f32::max)
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f32::max)
 }
 
 #[test]
 fn engine_converter_and_eval_give_one_output_per_window() {
-    let (Some(a), Some(b), Some(mut c)) = (default_model(), default_model(), default_model()) else { return };
+    let (Some(a), Some(b), Some(mut c)) = (default_model(), default_model(), default_model())
+    else {
+        return;
+    };
     let samples = sample_log();
     let frames = tracker_frames(&samples);
     let single = per_frame(&mut engine(a), &frames);
     let (times, batched) = converter_batches(&mut engine(b), &samples);
-    assert_eq!(times, frames.iter().map(|f| f.time_secs).collect::<Vec<_>>(), "the engine's resampler makes the same frames");
+    assert_eq!(
+        times,
+        frames.iter().map(|f| f.time_secs).collect::<Vec<_>>(),
+        "the engine's resampler makes the same frames"
+    );
     let eval = eval_windows(&mut c, &frames);
-    assert_eq!(eval.windows, frames.len() - WINDOW_FRAMES, "eval has a window for every frame from the tenth on");
+    assert_eq!(
+        eval.windows,
+        frames.len() - WINDOW_FRAMES,
+        "eval has a window for every frame from the tenth on"
+    );
     let (mut worst_batch, mut worst_eval) = (0.0f32, 0.0f32);
     // Frame k's engine window holds the features of frames k-9..=k: eval's window k - 10.
     for k in WINDOW_FRAMES..frames.len() {
@@ -120,8 +150,21 @@ fn engine_converter_and_eval_give_one_output_per_window() {
         worst_batch = worst_batch.max(max_difference(&single[k], &batched[k]));
         worst_eval = worst_eval.max(max_difference(&single[k], eval_row));
     }
-    eprintln!("largest output difference from the frame-by-frame engine: converter batches {worst_batch:e}, eval {worst_eval:e}");
-    assert!(single[WINDOW_FRAMES..].iter().any(|row| row.iter().any(|v| v.abs() > 0.1)), "the outputs are not all zero");
-    assert!(worst_batch <= TOLERANCE, "the converter's batches change the output by {worst_batch}");
-    assert!(worst_eval <= TOLERANCE, "eval's path changes the output by {worst_eval}");
+    eprintln!(
+        "largest output difference from the frame-by-frame engine: converter batches {worst_batch:e}, eval {worst_eval:e}"
+    );
+    assert!(
+        single[WINDOW_FRAMES..]
+            .iter()
+            .any(|row| row.iter().any(|v| v.abs() > 0.1)),
+        "the outputs are not all zero"
+    );
+    assert!(
+        worst_batch <= TOLERANCE,
+        "the converter's batches change the output by {worst_batch}"
+    );
+    assert!(
+        worst_eval <= TOLERANCE,
+        "eval's path changes the output by {worst_eval}"
+    );
 }

@@ -1,7 +1,7 @@
 //! [`PoseEncoding`]: a set of joints' local rotations as 6D vectors.
 
-use tracksuit_math::rotation::{quat_from_rot6d, rot6d_from_quat, ROT6D_LEN};
-use tracksuit_math::{character, MissingJoint, Pose, Skeleton};
+use tracksuit_math::rotation::{ROT6D_LEN, quat_from_rot6d, rot6d_from_quat};
+use tracksuit_math::{MissingJoint, Pose, Skeleton, character};
 
 /// Which joints a model reads or writes, as 6D local rotations in this order.
 #[derive(Debug, Clone, PartialEq)]

@@ -2,8 +2,8 @@
 
 use glam::{Quat, Vec3};
 
-use tracksuit_math::rotation::{axis_angle_from_quat, rot6d_from_quat};
 use tracksuit_math::RootFrame;
+use tracksuit_math::rotation::{axis_angle_from_quat, rot6d_from_quat};
 use tracksuit_trackers::{TrackerPose, TrackerRole};
 
 /// Features per tracker: position (3), 6D rotation (6), linear velocity (3), angular velocity (3).
@@ -35,7 +35,13 @@ pub fn frame_features(
     out
 }
 
-fn write_tracker(out: &mut [f32], root: &RootFrame, prev: &TrackerPose, cur: &TrackerPose, inv_dt: f32) {
+fn write_tracker(
+    out: &mut [f32],
+    root: &RootFrame,
+    prev: &TrackerPose,
+    cur: &TrackerPose,
+    inv_dt: f32,
+) {
     let pos = root.point_from_world(cur.pos_world);
     let rot = rot6d_from_quat(root.rotation_from_world(cur.rot_world));
     let lin_vel = root.vector_from_world((cur.pos_world - prev.pos_world) * inv_dt);
@@ -63,16 +69,28 @@ mod tests {
             (Vec3::new(0.7, 1.4, 0.1 * t), Quat::from_rotation_z(0.2)),
             (Vec3::new(-0.7, 1.4, 0.0), Quat::from_rotation_z(-0.2 * t)),
             (Vec3::new(0.1, 0.08, 0.3 * t), Quat::IDENTITY),
-            (Vec3::new(-0.1, 0.08 + 0.1 * t, 0.0), Quat::from_rotation_x(t)),
+            (
+                Vec3::new(-0.1, 0.08 + 0.1 * t, 0.0),
+                Quat::from_rotation_x(t),
+            ),
         ];
-        local.map(|(p, q)| TrackerPose::new(shift + turn * (p + Vec3::new(0.0, 0.0, 0.5 * t)), turn * q))
+        local.map(|(p, q)| {
+            TrackerPose::new(shift + turn * (p + Vec3::new(0.0, 0.0, 0.5 * t)), turn * q)
+        })
     }
 
     #[test]
     fn invariant_to_translation_and_yaw() {
         let dt = 1.0 / 30.0;
-        let base = frame_features(&trackers(Vec3::ZERO, 0.0, 0.0), &trackers(Vec3::ZERO, 0.0, dt), dt);
-        for (shift, yaw) in [(Vec3::new(3.0, 0.0, -2.0), 1.3), (Vec3::new(-10.0, 0.0, 5.0), -2.9)] {
+        let base = frame_features(
+            &trackers(Vec3::ZERO, 0.0, 0.0),
+            &trackers(Vec3::ZERO, 0.0, dt),
+            dt,
+        );
+        for (shift, yaw) in [
+            (Vec3::new(3.0, 0.0, -2.0), 1.3),
+            (Vec3::new(-10.0, 0.0, 5.0), -2.9),
+        ] {
             let moved = frame_features(&trackers(shift, yaw, 0.0), &trackers(shift, yaw, dt), dt);
             for (i, (a, b)) in base.iter().zip(&moved).enumerate() {
                 assert!((a - b).abs() < 1e-4, "feature {i}: {a} vs {b}");
@@ -83,14 +101,20 @@ mod tests {
     #[test]
     fn velocities_match_finite_differences() {
         let dt = 0.1;
-        let f = frame_features(&trackers(Vec3::ZERO, 0.0, 0.0), &trackers(Vec3::ZERO, 0.0, dt), dt);
+        let f = frame_features(
+            &trackers(Vec3::ZERO, 0.0, 0.0),
+            &trackers(Vec3::ZERO, 0.0, dt),
+            dt,
+        );
         // Pelvis: moves +Z at 0.5 m/s and turns about +Y at 0.3 rad/s; its own root frame
         // is turned by 0.03 rad, so compare lengths and the vertical component.
         let pelvis = &f[FEATURES_PER_TRACKER..2 * FEATURES_PER_TRACKER];
         assert!((Vec3::from_slice(&pelvis[9..12]).length() - 0.5).abs() < 1e-4);
         assert!((pelvis[13] - 0.3).abs() < 1e-4, "yaw rate {}", pelvis[13]);
         // Pelvis position in its own root frame: straight above the origin.
-        assert!(pelvis[0].abs() < 1e-6 && (pelvis[1] - 0.95).abs() < 1e-6 && pelvis[2].abs() < 1e-6);
+        assert!(
+            pelvis[0].abs() < 1e-6 && (pelvis[1] - 0.95).abs() < 1e-6 && pelvis[2].abs() < 1e-6
+        );
     }
 
     #[test]

@@ -17,7 +17,7 @@ mod root;
 mod window;
 
 pub use encoding::PoseEncoding;
-pub use frame::{frame_features, FEATURES_PER_TRACKER, FRAME_FEATURES};
-pub use measurements::{BodyMeasurements, BODY_MEASUREMENTS};
-pub use root::{RootPose, ROOT_POSE_LEN};
+pub use frame::{FEATURES_PER_TRACKER, FRAME_FEATURES, frame_features};
+pub use measurements::{BODY_MEASUREMENTS, BodyMeasurements};
+pub use root::{ROOT_POSE_LEN, RootPose};
 pub use window::{FeatureWindow, WINDOW_FEATURES, WINDOW_FRAMES};

@@ -18,8 +18,13 @@ use tracksuit_trackers::TrackerRole;
 pub const BODY_MEASUREMENTS: usize = 10;
 
 /// The tracker roles measured, in order (the pelvis is the origin).
-const MEASURED_ROLES: [TrackerRole; 5] =
-    [TrackerRole::Head, TrackerRole::LeftWrist, TrackerRole::RightWrist, TrackerRole::LeftAnkle, TrackerRole::RightAnkle];
+const MEASURED_ROLES: [TrackerRole; 5] = [
+    TrackerRole::Head,
+    TrackerRole::LeftWrist,
+    TrackerRole::RightWrist,
+    TrackerRole::LeftAnkle,
+    TrackerRole::RightAnkle,
+];
 
 /// Rest positions (x, y) of the tracked joints but the pelvis, relative to the pelvis joint (metres).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -55,8 +60,18 @@ mod tests {
         let m = BodyMeasurements::of_skeleton(&character_skeleton()).unwrap();
         let v = m.values();
         assert!(v[1] > 0.4, "head height above the pelvis {}", v[1]);
-        assert!(v[2] > 0.5 && v[4] < -0.5, "left wrist +X, right wrist -X: {} {}", v[2], v[4]);
-        assert!(v[7] < -0.7 && v[9] < -0.7, "ankles below the pelvis: {} {}", v[7], v[9]);
+        assert!(
+            v[2] > 0.5 && v[4] < -0.5,
+            "left wrist +X, right wrist -X: {} {}",
+            v[2],
+            v[4]
+        );
+        assert!(
+            v[7] < -0.7 && v[9] < -0.7,
+            "ankles below the pelvis: {} {}",
+            v[7],
+            v[9]
+        );
     }
 
     #[test]
@@ -64,7 +79,10 @@ mod tests {
         let base = character_skeleton();
         let offsets = base.offsets_in_parent().iter().map(|o| *o * 1.1).collect();
         let tall = base.with_offsets(offsets).unwrap();
-        let (a, b) = (BodyMeasurements::of_skeleton(&base).unwrap(), BodyMeasurements::of_skeleton(&tall).unwrap());
+        let (a, b) = (
+            BodyMeasurements::of_skeleton(&base).unwrap(),
+            BodyMeasurements::of_skeleton(&tall).unwrap(),
+        );
         for (x, y) in a.values().iter().zip(b.values()) {
             assert!((x * 1.1 - y).abs() < 1e-5);
         }

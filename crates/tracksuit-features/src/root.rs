@@ -10,8 +10,8 @@
 
 use glam::{Quat, Vec3};
 
-use tracksuit_math::rotation::{quat_from_rot6d, rot6d_from_quat, ROT6D_LEN};
 use tracksuit_math::RootFrame;
+use tracksuit_math::rotation::{ROT6D_LEN, quat_from_rot6d, rot6d_from_quat};
 use tracksuit_trackers::TrackerPose;
 
 /// Numbers per frame of the root output: 6D rotation then the 3D offset.
@@ -29,7 +29,10 @@ pub struct RootPose {
 impl RootPose {
     /// The root exactly where the pelvis tracker is (the models without a root output).
     pub fn from_tracker(pelvis: &TrackerPose) -> Self {
-        Self { pos_world: pelvis.pos_world, rot_world: pelvis.rot_world }
+        Self {
+            pos_world: pelvis.pos_world,
+            rot_world: pelvis.rot_world,
+        }
     }
 
     /// This root as the nine numbers seen from the pelvis tracker `pelvis`.
@@ -54,7 +57,10 @@ impl RootPose {
         r.copy_from_slice(&values[..ROT6D_LEN]);
         let rot_world = frame.rotation_to_world(quat_from_rot6d(&r)).normalize();
         let offset = Vec3::from_slice(&values[ROT6D_LEN..]);
-        Some(Self { pos_world: pelvis.pos_world + frame.rot_world() * offset, rot_world })
+        Some(Self {
+            pos_world: pelvis.pos_world + frame.rot_world() * offset,
+            rot_world,
+        })
     }
 }
 
@@ -63,13 +69,19 @@ mod tests {
     use super::*;
 
     fn tracker() -> TrackerPose {
-        TrackerPose::new(Vec3::new(1.5, 0.93, -2.0), Quat::from_rotation_y(2.2) * Quat::from_rotation_x(0.3))
+        TrackerPose::new(
+            Vec3::new(1.5, 0.93, -2.0),
+            Quat::from_rotation_y(2.2) * Quat::from_rotation_x(0.3),
+        )
     }
 
     #[test]
     fn round_trips_through_the_tracker_frame() {
         let pelvis = tracker();
-        let root = RootPose { pos_world: Vec3::new(1.52, 0.91, -1.97), rot_world: Quat::from_rotation_y(2.0) * Quat::from_rotation_z(0.1) };
+        let root = RootPose {
+            pos_world: Vec3::new(1.52, 0.91, -1.97),
+            rot_world: Quat::from_rotation_y(2.0) * Quat::from_rotation_z(0.1),
+        };
         let values = root.encode(&pelvis);
         let back = RootPose::decode(&values, &pelvis).unwrap();
         assert!((back.pos_world - root.pos_world).length() < 1e-5);
@@ -81,7 +93,10 @@ mod tests {
         let pelvis = tracker();
         let values = RootPose::from_tracker(&pelvis).encode(&pelvis);
         assert!(values[ROT6D_LEN..].iter().all(|v| v.abs() < 1e-6));
-        let turned = TrackerPose::new(Vec3::new(-4.0, 0.93, 3.0), Quat::from_rotation_y(-0.7) * Quat::from_rotation_x(0.3));
+        let turned = TrackerPose::new(
+            Vec3::new(-4.0, 0.93, 3.0),
+            Quat::from_rotation_y(-0.7) * Quat::from_rotation_x(0.3),
+        );
         let again = RootPose::from_tracker(&turned).encode(&turned);
         for (a, b) in values.iter().zip(&again) {
             assert!((a - b).abs() < 1e-5, "{a} vs {b}");

@@ -19,7 +19,11 @@ pub struct FeatureWindow {
 
 impl Default for FeatureWindow {
     fn default() -> Self {
-        Self { frames: [[0.0; FRAME_FEATURES]; WINDOW_FRAMES], next: 0, len: 0 }
+        Self {
+            frames: [[0.0; FRAME_FEATURES]; WINDOW_FRAMES],
+            next: 0,
+            len: 0,
+        }
     }
 }
 

@@ -3,7 +3,9 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::{EulerRot, Quat, Vec3};
 use std::hint::black_box;
-use tracksuit_ik::{IkOnly, JointTarget, KneeDamping, LimbChain, LimbTargets, PoleHint, TwoBoneOptions, solve_limb};
+use tracksuit_ik::{
+    IkOnly, JointTarget, KneeDamping, LimbChain, LimbTargets, PoleHint, TwoBoneOptions, solve_limb,
+};
 use tracksuit_math::{Pose, Skeleton, character, forward_kinematics};
 
 /// A turned, bent pose to take targets from.
@@ -36,17 +38,33 @@ fn bench_ik(c: &mut Criterion) {
         left_ankle: t("left_foot"),
         right_ankle: t("right_foot"),
     };
-    let Ok(solver) = IkOnly::new(s.clone(), Pose::rest(s.len(), Vec3::new(0.0, 0.95, 0.0))) else { return };
-    let Ok(leg) = LimbChain::left_leg(&s) else { return };
+    let Ok(solver) = IkOnly::new(s.clone(), Pose::rest(s.len(), Vec3::new(0.0, 0.95, 0.0))) else {
+        return;
+    };
+    let Ok(leg) = LimbChain::left_leg(&s) else {
+        return;
+    };
     let foot_target = t("left_foot").pos_world + Vec3::new(0.03, -0.05, 0.04);
-    let damped = TwoBoneOptions { knee_damping: KneeDamping::Integral };
+    let damped = TwoBoneOptions {
+        knee_damping: KneeDamping::Integral,
+    };
 
     let mut group = c.benchmark_group("ik");
     group.throughput(Throughput::Elements(1));
-    group.bench_function("ik_only_frame", |b| b.iter(|| black_box(solver.solve(black_box(&targets)))));
+    group.bench_function("ik_only_frame", |b| {
+        b.iter(|| black_box(solver.solve(black_box(&targets))))
+    });
     group.bench_function("damped_leg", |b| {
         b.iter(|| {
-            black_box(solve_limb(&s, black_box(&source), &leg, black_box(foot_target), None, PoleHint::Keep, &damped))
+            black_box(solve_limb(
+                &s,
+                black_box(&source),
+                &leg,
+                black_box(foot_target),
+                None,
+                PoleHint::Keep,
+                &damped,
+            ))
         })
     });
     group.finish();

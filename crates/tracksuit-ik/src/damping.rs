@@ -103,8 +103,16 @@ fn weight_antiderivative(x: f32) -> f32 {
 /// `theta0` and `theta0 + dtheta`. A non-finite `dtheta` counts as 0; a non-finite `theta0`
 /// gives `pi` when it is `+inf` and 0 otherwise.
 pub fn damped_knee_angle(theta0_rad: f32, dtheta_rad: f32) -> f32 {
-    let theta0 = if theta0_rad.is_nan() { 0.0 } else { theta0_rad.clamp(0.0, PI) };
-    let dtheta = if dtheta_rad.is_finite() { dtheta_rad } else { 0.0 };
+    let theta0 = if theta0_rad.is_nan() {
+        0.0
+    } else {
+        theta0_rad.clamp(0.0, PI)
+    };
+    let dtheta = if dtheta_rad.is_finite() {
+        dtheta_rad
+    } else {
+        0.0
+    };
     let theta1 = (theta0 + dtheta).clamp(0.0, PI);
     let theta = theta0 + weight_antiderivative(theta1) - weight_antiderivative(theta0);
     theta.clamp(0.0, PI)
@@ -127,7 +135,9 @@ mod tests {
         let n = 20_000;
         let (a, b) = (from as f64, to as f64);
         let h = (b - a) / n as f64;
-        (0..n).map(|i| damping_weight((a + (i as f64 + 0.5) * h) as f32) as f64 * h).sum()
+        (0..n)
+            .map(|i| damping_weight((a + (i as f64 + 0.5) * h) as f32) as f64 * h)
+            .sum()
     }
 
     #[test]
@@ -166,15 +176,22 @@ mod tests {
 
     #[test]
     fn closed_form_matches_numeric_integration() {
-        let starts = [0.0, 60.0, 120.0, 129.0, 130.0, 135.0, 150.0, 155.0, 170.0, 179.0, 180.0];
-        let changes = [-180.0, -60.0, -20.0, -3.0, 0.0, 2.0, 10.0, 25.0, 50.0, 90.0, 180.0];
+        let starts = [
+            0.0, 60.0, 120.0, 129.0, 130.0, 135.0, 150.0, 155.0, 170.0, 179.0, 180.0,
+        ];
+        let changes = [
+            -180.0, -60.0, -20.0, -3.0, 0.0, 2.0, 10.0, 25.0, 50.0, 90.0, 180.0,
+        ];
         for &s in &starts {
             for &c in &changes {
                 let (theta0, dtheta) = (s * DEG, c * DEG);
                 let to = (theta0 + dtheta).clamp(0.0, PI);
                 let expected = (theta0 as f64 + numeric_integral(theta0, to)).clamp(0.0, PI as f64);
                 let got = damped_knee_angle(theta0, dtheta) as f64;
-                assert!((got - expected).abs() < 1e-5, "theta0 {s} dtheta {c}: {got} vs {expected}");
+                assert!(
+                    (got - expected).abs() < 1e-5,
+                    "theta0 {s} dtheta {c}: {got} vs {expected}"
+                );
             }
         }
     }
@@ -185,7 +202,11 @@ mod tests {
         for i in 0..=130 {
             for j in 0..=180 {
                 let theta = damped_knee_angle(i as f32 * DEG, j as f32 * DEG);
-                assert!(theta <= KNEE_DAMPED_MAX_ANGLE + 1e-6, "{i} + {j} -> {}", theta / DEG);
+                assert!(
+                    theta <= KNEE_DAMPED_MAX_ANGLE + 1e-6,
+                    "{i} + {j} -> {}",
+                    theta / DEG
+                );
             }
         }
         assert!((damped_angle_limit(KNEE_DAMPING_THRESHOLD) - KNEE_DAMPED_MAX_ANGLE).abs() < 1e-6);
@@ -200,7 +221,10 @@ mod tests {
             let t0 = (theta0 - KNEE_DAMPING_THRESHOLD) / DAMPED_SPAN;
             let expected = KNEE_DAMPED_MAX_ANGLE + DAMPED_SPAN * t0.powi(3) * (1.0 - 0.5 * t0);
             let limit = damped_angle_limit(theta0);
-            assert!((limit - expected).abs() < 1e-5, "{i}: {limit} vs {expected}");
+            assert!(
+                (limit - expected).abs() < 1e-5,
+                "{i}: {limit} vs {expected}"
+            );
             assert!(limit < PI && limit >= theta0);
         }
         let from_155 = damped_angle_limit(155.0 * DEG) / DEG;
@@ -225,7 +249,13 @@ mod tests {
 
     #[test]
     fn undamped_below_threshold() {
-        for (s, c) in [(10.0, 50.0), (100.0, 29.0), (129.0, -60.0), (90.0, -90.0), (45.0, 0.0)] {
+        for (s, c) in [
+            (10.0, 50.0),
+            (100.0, 29.0),
+            (129.0, -60.0),
+            (90.0, -90.0),
+            (45.0, 0.0),
+        ] {
             let (theta0, dtheta) = (s * DEG, c * DEG);
             assert!((damped_knee_angle(theta0, dtheta) - (theta0 + dtheta)).abs() < 1e-6);
         }

@@ -27,8 +27,8 @@ use tracksuit_math::{JointTransform, Pose, Skeleton, forward_kinematics_into};
 
 use crate::solver::clean_rotation;
 use crate::{
-    IkError, JointTarget, LimbChain, LimbTargets, PoleHint, SpineChain, SpineOptions, TwoBoneOptions,
-    solve_limb_in_place,
+    IkError, JointTarget, LimbChain, LimbTargets, PoleHint, SpineChain, SpineOptions,
+    TwoBoneOptions, solve_limb_in_place,
 };
 
 /// Options of the IK-only solver.
@@ -86,11 +86,17 @@ impl IkOnly {
     }
 
     /// As [`IkOnly::new`] with `options`.
-    pub fn with_options(skeleton: Skeleton, mut neutral_pose: Pose, options: IkOnlyOptions) -> Result<Self, IkError> {
+    pub fn with_options(
+        skeleton: Skeleton,
+        mut neutral_pose: Pose,
+        options: IkOnlyOptions,
+    ) -> Result<Self, IkError> {
         if !neutral_pose.is_finite() {
             return Err(IkError::NonFiniteNeutral);
         }
-        neutral_pose.rot_local.resize(skeleton.len(), Quat::IDENTITY);
+        neutral_pose
+            .rot_local
+            .resize(skeleton.len(), Quat::IDENTITY);
         for q in &mut neutral_pose.rot_local {
             *q = clean_rotation(*q).unwrap_or(Quat::IDENTITY);
         }
@@ -99,8 +105,18 @@ impl IkOnly {
             arm(&skeleton, "left", LimbChain::left_arm(&skeleton)?)?,
             arm(&skeleton, "right", LimbChain::right_arm(&skeleton)?)?,
         ];
-        let legs = [LimbChain::left_leg(&skeleton)?, LimbChain::right_leg(&skeleton)?];
-        Ok(Self { skeleton, neutral_pose, spine, arms, legs, options })
+        let legs = [
+            LimbChain::left_leg(&skeleton)?,
+            LimbChain::right_leg(&skeleton)?,
+        ];
+        Ok(Self {
+            skeleton,
+            neutral_pose,
+            spine,
+            arms,
+            legs,
+            options,
+        })
     }
 
     /// The skeleton it poses.
@@ -125,19 +141,41 @@ impl IkOnly {
         self.place_root(&mut pose, &targets.pelvis);
         forward_kinematics_into(&self.skeleton, &pose, &mut fk);
         let head_rot = clean_rotation(targets.head.rot_world);
-        self.spine.solve_in_place(&mut pose, &fk, targets.head.pos_world, head_rot, &self.options.spine);
+        self.spine.solve_in_place(
+            &mut pose,
+            &fk,
+            targets.head.pos_world,
+            head_rot,
+            &self.options.spine,
+        );
         forward_kinematics_into(&self.skeleton, &pose, &mut fk);
-        for (arm, target) in self.arms.iter().zip([&targets.left_wrist, &targets.right_wrist]) {
+        for (arm, target) in self
+            .arms
+            .iter()
+            .zip([&targets.left_wrist, &targets.right_wrist])
+        {
             self.swing_clavicle(&mut pose, &fk, arm, target.pos_world);
         }
         forward_kinematics_into(&self.skeleton, &pose, &mut fk);
-        for (arm, target) in self.arms.iter().zip([&targets.left_wrist, &targets.right_wrist]) {
+        for (arm, target) in self
+            .arms
+            .iter()
+            .zip([&targets.left_wrist, &targets.right_wrist])
+        {
             self.solve_arm(&mut pose, &fk, &arm.chain, target);
         }
-        for (leg, target) in self.legs.iter().zip([&targets.left_ankle, &targets.right_ankle]) {
+        for (leg, target) in self
+            .legs
+            .iter()
+            .zip([&targets.left_ankle, &targets.right_ankle])
+        {
             self.solve_leg(&mut pose, &fk, leg, target);
         }
-        if pose.is_finite() { pose } else { self.neutral_pose.clone() }
+        if pose.is_finite() {
+            pose
+        } else {
+            self.neutral_pose.clone()
+        }
     }
 
     fn place_root(&self, pose: &mut Pose, pelvis: &JointTarget) {
@@ -145,13 +183,22 @@ impl IkOnly {
             pose.root_pos_world = pelvis.pos_world;
         }
         let root = self.spine.joints[0];
-        if let (Some(rot), Some(slot)) = (clean_rotation(pelvis.rot_world), pose.rot_local.get_mut(root)) {
+        if let (Some(rot), Some(slot)) = (
+            clean_rotation(pelvis.rot_world),
+            pose.rot_local.get_mut(root),
+        ) {
             *slot = rot;
         }
     }
 
     /// Swings a clavicle toward the wrist target, only as the arm nears full stretch.
-    fn swing_clavicle(&self, pose: &mut Pose, fk: &[JointTransform], arm: &Arm, wrist_pos_world: Vec3) {
+    fn swing_clavicle(
+        &self,
+        pose: &mut Pose,
+        fk: &[JointTransform],
+        arm: &Arm,
+        wrist_pos_world: Vec3,
+    ) {
         let (Some(clavicle), Some(parent), Some(root), Some(mid), Some(end)) = (
             fk.get(arm.clavicle),
             fk.get(arm.clavicle_parent),
@@ -161,9 +208,11 @@ impl IkOnly {
         ) else {
             return;
         };
-        let arm_len = (mid.pos_world - root.pos_world).length() + (end.pos_world - mid.pos_world).length();
+        let arm_len =
+            (mid.pos_world - root.pos_world).length() + (end.pos_world - mid.pos_world).length();
         let stretch = (wrist_pos_world - root.pos_world).length() / arm_len.max(1e-6);
-        let weight = ((stretch - 0.9) / 0.2).clamp(0.0, 1.0) * self.options.clavicle_share.clamp(0.0, 1.0);
+        let weight =
+            ((stretch - 0.9) / 0.2).clamp(0.0, 1.0) * self.options.clavicle_share.clamp(0.0, 1.0);
         let (Some(from), Some(to)) = (
             (root.pos_world - clavicle.pos_world).try_normalize(),
             (wrist_pos_world - clavicle.pos_world).try_normalize(),
@@ -174,31 +223,68 @@ impl IkOnly {
             return;
         }
         let (axis, angle) = Quat::from_rotation_arc(from, to).to_axis_angle();
-        let delta = Quat::from_axis_angle(axis, (angle * weight).min(self.options.clavicle_max_angle));
+        let delta =
+            Quat::from_axis_angle(axis, (angle * weight).min(self.options.clavicle_max_angle));
         let local = (parent.rot_world.inverse() * delta * clavicle.rot_world).normalize();
         if let (Some(slot), true) = (pose.rot_local.get_mut(arm.clavicle), local.is_finite()) {
             *slot = local;
         }
     }
 
-    fn solve_arm(&self, pose: &mut Pose, fk: &[JointTransform], chain: &LimbChain, target: &JointTarget) {
+    fn solve_arm(
+        &self,
+        pose: &mut Pose,
+        fk: &[JointTransform],
+        chain: &LimbChain,
+        target: &JointTarget,
+    ) {
         let rot = clean_rotation(target.rot_world);
         let pole = rot.map_or(PoleHint::Keep, |r| PoleHint::Direction(r * -Vec3::Z));
-        solve_limb_in_place(&self.skeleton, pose, fk, chain, target.pos_world, rot, pole, &self.options.arms);
+        solve_limb_in_place(
+            &self.skeleton,
+            pose,
+            fk,
+            chain,
+            target.pos_world,
+            rot,
+            pole,
+            &self.options.arms,
+        );
     }
 
-    fn solve_leg(&self, pose: &mut Pose, fk: &[JointTransform], chain: &LimbChain, target: &JointTarget) {
+    fn solve_leg(
+        &self,
+        pose: &mut Pose,
+        fk: &[JointTransform],
+        chain: &LimbChain,
+        target: &JointTarget,
+    ) {
         let rot = clean_rotation(target.rot_world);
         let hip = fk.get(chain.root).map_or(Vec3::ZERO, |t| t.pos_world);
-        let pole = rot.map_or(PoleHint::Keep, |r| PoleHint::Direction(knee_pole(target.pos_world - hip, r)));
-        solve_limb_in_place(&self.skeleton, pose, fk, chain, target.pos_world, rot, pole, &self.options.legs);
+        let pole = rot.map_or(PoleHint::Keep, |r| {
+            PoleHint::Direction(knee_pole(target.pos_world - hip, r))
+        });
+        solve_limb_in_place(
+            &self.skeleton,
+            pose,
+            fk,
+            chain,
+            target.pos_world,
+            rot,
+            pole,
+            &self.options.legs,
+        );
     }
 }
 
 /// The knee pole for a hip-to-ankle vector and a foot rotation (see the module docs).
 fn knee_pole(hip_to_ankle: Vec3, foot_rot_world: Quat) -> Vec3 {
     let pole = hip_to_ankle.cross(foot_rot_world * Vec3::X);
-    if pole.length() > 1e-3 * hip_to_ankle.length() { pole } else { foot_rot_world * Vec3::Z }
+    if pole.length() > 1e-3 * hip_to_ankle.length() {
+        pole
+    } else {
+        foot_rot_world * Vec3::Z
+    }
 }
 
 /// The arm of `side` with its clavicle (`{side}_shoulder`, the parent of the upper arm).
@@ -214,5 +300,9 @@ fn arm(skeleton: &Skeleton, side: &str, chain: LimbChain) -> Result<Arm, IkError
         return Err(not_chain(&name, &format!("{side}_upper_arm")));
     }
     let clavicle_parent = parent_of(clavicle).ok_or_else(|| not_chain("a parent", &name))?;
-    Ok(Arm { clavicle, clavicle_parent, chain })
+    Ok(Arm {
+        clavicle,
+        clavicle_parent,
+        chain,
+    })
 }

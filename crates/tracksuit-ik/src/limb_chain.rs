@@ -34,12 +34,20 @@ impl LimbChain {
     ) -> Result<Self, IkError> {
         for index in [root, mid, end] {
             if index >= skeleton.len() {
-                return Err(IkError::JointOutOfRange { index, len: skeleton.len() });
+                return Err(IkError::JointOutOfRange {
+                    index,
+                    len: skeleton.len(),
+                });
             }
         }
         check_below(skeleton, root, mid)?;
         check_below(skeleton, mid, end)?;
-        Ok(Self { root, mid, end, default_pole_in_root })
+        Ok(Self {
+            root,
+            mid,
+            end,
+            default_pole_in_root,
+        })
     }
 
     /// A chain from joint names.
@@ -51,27 +59,57 @@ impl LimbChain {
         default_pole_in_root: Vec3,
     ) -> Result<Self, IkError> {
         let find = |name: &str| skeleton.require(name);
-        Self::new(skeleton, find(root)?, find(mid)?, find(end)?, default_pole_in_root)
+        Self::new(
+            skeleton,
+            find(root)?,
+            find(mid)?,
+            find(end)?,
+            default_pole_in_root,
+        )
     }
 
     /// The character's left leg: `left_upper_leg`, `left_lower_leg`, `left_foot`; knee forward.
     pub fn left_leg(skeleton: &Skeleton) -> Result<Self, IkError> {
-        Self::from_names(skeleton, "left_upper_leg", "left_lower_leg", "left_foot", Vec3::Z)
+        Self::from_names(
+            skeleton,
+            "left_upper_leg",
+            "left_lower_leg",
+            "left_foot",
+            Vec3::Z,
+        )
     }
 
     /// The character's right leg: `right_upper_leg`, `right_lower_leg`, `right_foot`; knee forward.
     pub fn right_leg(skeleton: &Skeleton) -> Result<Self, IkError> {
-        Self::from_names(skeleton, "right_upper_leg", "right_lower_leg", "right_foot", Vec3::Z)
+        Self::from_names(
+            skeleton,
+            "right_upper_leg",
+            "right_lower_leg",
+            "right_foot",
+            Vec3::Z,
+        )
     }
 
     /// The character's left arm: `left_upper_arm`, `left_lower_arm`, `left_hand`; elbow back.
     pub fn left_arm(skeleton: &Skeleton) -> Result<Self, IkError> {
-        Self::from_names(skeleton, "left_upper_arm", "left_lower_arm", "left_hand", -Vec3::Z)
+        Self::from_names(
+            skeleton,
+            "left_upper_arm",
+            "left_lower_arm",
+            "left_hand",
+            -Vec3::Z,
+        )
     }
 
     /// The character's right arm: `right_upper_arm`, `right_lower_arm`, `right_hand`; elbow back.
     pub fn right_arm(skeleton: &Skeleton) -> Result<Self, IkError> {
-        Self::from_names(skeleton, "right_upper_arm", "right_lower_arm", "right_hand", -Vec3::Z)
+        Self::from_names(
+            skeleton,
+            "right_upper_arm",
+            "right_lower_arm",
+            "right_hand",
+            -Vec3::Z,
+        )
     }
 }
 
@@ -86,7 +124,10 @@ fn check_below(skeleton: &Skeleton, ancestor: usize, descendant: usize) -> Resul
         joint = parents.get(j).copied().flatten();
     }
     let name = |i: usize| skeleton.names().get(i).cloned().unwrap_or_default();
-    Err(IkError::NotAChain { ancestor: name(ancestor), descendant: name(descendant) })
+    Err(IkError::NotAChain {
+        ancestor: name(ancestor),
+        descendant: name(descendant),
+    })
 }
 
 #[cfg(test)]
@@ -100,7 +141,11 @@ mod tests {
         let leg = LimbChain::left_leg(&s).unwrap();
         assert_eq!(leg.root, s.index_of("left_upper_leg").unwrap());
         assert_eq!(leg.end, s.index_of("left_foot").unwrap());
-        for chain in [LimbChain::right_leg(&s), LimbChain::left_arm(&s), LimbChain::right_arm(&s)] {
+        for chain in [
+            LimbChain::right_leg(&s),
+            LimbChain::left_arm(&s),
+            LimbChain::right_arm(&s),
+        ] {
             assert!(chain.is_ok());
         }
     }
@@ -110,12 +155,17 @@ mod tests {
         let s = character::skeleton();
         assert_eq!(
             LimbChain::from_names(&s, "left_upper_leg", "nope", "left_foot", Vec3::Z),
-            Err(IkError::MissingJoint(tracksuit_math::MissingJoint::new("nope")))
+            Err(IkError::MissingJoint(tracksuit_math::MissingJoint::new(
+                "nope"
+            )))
         );
         assert!(matches!(
             LimbChain::from_names(&s, "left_upper_arm", "left_lower_leg", "left_foot", Vec3::Z),
             Err(IkError::NotAChain { .. })
         ));
-        assert!(matches!(LimbChain::new(&s, 0, 1, 999, Vec3::Z), Err(IkError::JointOutOfRange { index: 999, .. })));
+        assert!(matches!(
+            LimbChain::new(&s, 0, 1, 999, Vec3::Z),
+            Err(IkError::JointOutOfRange { index: 999, .. })
+        ));
     }
 }

@@ -36,7 +36,16 @@ pub fn solve_limb(
 ) -> Pose {
     let mut out = pose.clone();
     let fk = forward_kinematics(skeleton, pose);
-    solve_limb_in_place(skeleton, &mut out, &fk, chain, target_pos_world, target_rot_world, pole, options);
+    solve_limb_in_place(
+        skeleton,
+        &mut out,
+        &fk,
+        chain,
+        target_pos_world,
+        target_rot_world,
+        pole,
+        options,
+    );
     out
 }
 
@@ -67,7 +76,12 @@ pub fn solve_limb_in_place(
     if pose.rot_local.len() < skeleton.len() {
         pose.rot_local.resize(skeleton.len(), Quat::IDENTITY);
     }
-    frames.write_locals(pose, chain, &solution, target_rot_world.and_then(clean_rotation));
+    frames.write_locals(
+        pose,
+        chain,
+        &solution,
+        target_rot_world.and_then(clean_rotation),
+    );
     Some(solution)
 }
 
@@ -78,12 +92,19 @@ pub(crate) fn clean_rotation(q: Quat) -> Option<Quat> {
 }
 
 /// The world pole direction for a hint.
-fn resolve_pole(two_bone: &TwoBoneChain, root_rot_world: Quat, chain: &LimbChain, pole: PoleHint) -> Vec3 {
+fn resolve_pole(
+    two_bone: &TwoBoneChain,
+    root_rot_world: Quat,
+    chain: &LimbChain,
+    pole: PoleHint,
+) -> Vec3 {
     match pole {
         PoleHint::Direction(d) if d.is_finite() => d,
         PoleHint::Direction(_) | PoleHint::Keep => {
             let upper = two_bone.mid_pos_world - two_bone.root_pos_world;
-            let line = (two_bone.end_pos_world - two_bone.root_pos_world).try_normalize().unwrap_or(Vec3::ZERO);
+            let line = (two_bone.end_pos_world - two_bone.root_pos_world)
+                .try_normalize()
+                .unwrap_or(Vec3::ZERO);
             let across = upper - line * line.dot(upper);
             if across.length() > STRAIGHT_FRACTION * upper.length() {
                 across
@@ -120,14 +141,21 @@ impl ChainFrames {
             mid_parent_rot_world: parent_rot(chain.mid)?,
             end_parent_rot_world: parent_rot(chain.end)?,
         };
-        let finite =
-            [frames.root, frames.mid, frames.end].iter().all(|t| t.pos_world.is_finite() && t.rot_world.is_finite());
+        let finite = [frames.root, frames.mid, frames.end]
+            .iter()
+            .all(|t| t.pos_world.is_finite() && t.rot_world.is_finite());
         finite.then_some(frames)
     }
 
     /// Turns the solution's world deltas into local rotations of root, mid and (optionally) end.
     /// The mid's parent is the root or below it, the end's the mid or below it.
-    fn write_locals(&self, pose: &mut Pose, chain: &LimbChain, s: &TwoBoneSolution, end_rot_world: Option<Quat>) {
+    fn write_locals(
+        &self,
+        pose: &mut Pose,
+        chain: &LimbChain,
+        s: &TwoBoneSolution,
+        end_rot_world: Option<Quat>,
+    ) {
         let root_rot_world = s.root_rot_world(self.root.rot_world);
         let mid_rot_world = s.mid_rot_world(self.mid.rot_world);
         let mid_parent = s.root_delta_world * self.mid_parent_rot_world;
@@ -167,13 +195,21 @@ mod tests {
         let fk = forward_kinematics(&s, &pose);
         let target = fk[chain.end].pos_world + Vec3::new(0.05, 0.08, 0.1);
         let foot_rot = Quat::from_rotation_y(0.9) * Quat::from_rotation_x(0.2);
-        let out = solve_limb(&s, &pose, &chain, target, Some(foot_rot), PoleHint::Keep, &TwoBoneOptions::default());
+        let out = solve_limb(
+            &s,
+            &pose,
+            &chain,
+            target,
+            Some(foot_rot),
+            PoleHint::Keep,
+            &TwoBoneOptions::default(),
+        );
         let fk_out = forward_kinematics(&s, &out);
         assert!((fk_out[chain.end].pos_world - target).length() < 1e-5);
         assert!(fk_out[chain.end].rot_world.angle_between(foot_rot) < 1e-3);
         // The knee keeps bending forward (Keep), only the leg's joints changed.
-        let knee_forward =
-            (fk_out[chain.mid].pos_world - fk_out[chain.root].pos_world).dot(pose.rot_local[0] * Vec3::Z);
+        let knee_forward = (fk_out[chain.mid].pos_world - fk_out[chain.root].pos_world)
+            .dot(pose.rot_local[0] * Vec3::Z);
         assert!(knee_forward > 0.0);
         for j in 0..s.len() {
             if ![chain.root, chain.mid, chain.end].contains(&j) {
@@ -189,10 +225,21 @@ mod tests {
         let fk = forward_kinematics(&s, &pose);
         let arm = LimbChain::left_arm(&s).unwrap();
         let target = fk[arm.root].pos_world + Vec3::new(0.4, 0.0, 0.1);
-        let out = solve_limb(&s, &pose, &arm, target, None, PoleHint::Keep, &TwoBoneOptions::default());
+        let out = solve_limb(
+            &s,
+            &pose,
+            &arm,
+            target,
+            None,
+            PoleHint::Keep,
+            &TwoBoneOptions::default(),
+        );
         let fk_out = forward_kinematics(&s, &out);
         assert!((fk_out[arm.end].pos_world - target).length() < 1e-5);
-        assert!(fk_out[arm.mid].pos_world.z < fk[arm.mid].pos_world.z, "elbow goes back");
+        assert!(
+            fk_out[arm.mid].pos_world.z < fk[arm.mid].pos_world.z,
+            "elbow goes back"
+        );
         // The hand's world rotation follows the forearm when no target rotation is given.
         assert!(out.rot_local[arm.end] == pose.rot_local[arm.end]);
     }
@@ -203,12 +250,47 @@ mod tests {
         let pose = bent_pose(&s);
         let chain = LimbChain::left_leg(&s).unwrap();
         let opts = TwoBoneOptions::default();
-        let out = solve_limb(&s, &pose, &chain, Vec3::NAN, Some(Quat::NAN), PoleHint::Direction(Vec3::NAN), &opts);
+        let out = solve_limb(
+            &s,
+            &pose,
+            &chain,
+            Vec3::NAN,
+            Some(Quat::NAN),
+            PoleHint::Direction(Vec3::NAN),
+            &opts,
+        );
         assert_eq!(out, pose);
-        let short = Pose { rot_local: vec![Quat::IDENTITY; 3], root_pos_world: Vec3::ZERO };
-        let out = solve_limb(&s, &short, &chain, Vec3::new(0.1, 0.2, 0.3), Some(Quat::NAN), PoleHint::Keep, &opts);
+        let short = Pose {
+            rot_local: vec![Quat::IDENTITY; 3],
+            root_pos_world: Vec3::ZERO,
+        };
+        let out = solve_limb(
+            &s,
+            &short,
+            &chain,
+            Vec3::new(0.1, 0.2, 0.3),
+            Some(Quat::NAN),
+            PoleHint::Keep,
+            &opts,
+        );
         assert!(out.is_finite() && out.rot_local.len() == s.len());
-        let far_chain = LimbChain { root: 100, mid: 101, end: 102, default_pole_in_root: Vec3::Z };
-        assert_eq!(solve_limb(&s, &pose, &far_chain, Vec3::ZERO, None, PoleHint::Keep, &opts), pose);
+        let far_chain = LimbChain {
+            root: 100,
+            mid: 101,
+            end: 102,
+            default_pole_in_root: Vec3::Z,
+        };
+        assert_eq!(
+            solve_limb(
+                &s,
+                &pose,
+                &far_chain,
+                Vec3::ZERO,
+                None,
+                PoleHint::Keep,
+                &opts
+            ),
+            pose
+        );
     }
 }

@@ -32,7 +32,12 @@ pub struct SpineOptions {
 
 impl Default for SpineOptions {
     fn default() -> Self {
-        Self { swing_shares: [0.3, 0.3, 0.4], twist_shares: [0.3, 0.3, 0.2], max_passes: 4, tolerance: 1e-5 }
+        Self {
+            swing_shares: [0.3, 0.3, 0.4],
+            twist_shares: [0.3, 0.3, 0.2],
+            max_passes: 4,
+            tolerance: 1e-5,
+        }
     }
 }
 
@@ -74,7 +79,10 @@ impl SpineChain {
         for pair in joints.windows(2) {
             if skeleton.parents().get(pair[1]).copied().flatten() != Some(pair[0]) {
                 let name = |i: usize| skeleton.names().get(i).cloned().unwrap_or_default();
-                return Err(IkError::NotAChain { ancestor: name(pair[0]), descendant: name(pair[1]) });
+                return Err(IkError::NotAChain {
+                    ancestor: name(pair[0]),
+                    descendant: name(pair[1]),
+                });
             }
         }
         Ok(Self { joints })
@@ -91,7 +99,9 @@ impl SpineChain {
         head_rot_world: Option<Quat>,
         options: &SpineOptions,
     ) {
-        let Some((pelvis_rot_world, mut trunk)) = self.gather(fk) else { return };
+        let Some((pelvis_rot_world, mut trunk)) = self.gather(fk) else {
+            return;
+        };
         if !head_pos_world.is_finite() {
             return;
         }
@@ -101,8 +111,18 @@ impl SpineChain {
         share_swing(&mut trunk, head_pos_world, options);
         finish_exactly(&mut trunk, head_pos_world, options);
         let head_rot = head_rot_world.unwrap_or(trunk.rot_world[3]);
-        let parents = [pelvis_rot_world, trunk.rot_world[0], trunk.rot_world[1], trunk.rot_world[2]];
-        let worlds = [trunk.rot_world[0], trunk.rot_world[1], trunk.rot_world[2], head_rot];
+        let parents = [
+            pelvis_rot_world,
+            trunk.rot_world[0],
+            trunk.rot_world[1],
+            trunk.rot_world[2],
+        ];
+        let worlds = [
+            trunk.rot_world[0],
+            trunk.rot_world[1],
+            trunk.rot_world[2],
+            head_rot,
+        ];
         for ((joint, parent), world) in self.joints[1..].iter().zip(parents).zip(worlds) {
             let local = (parent.inverse() * world).normalize();
             if let (Some(slot), true) = (pose.rot_local.get_mut(*joint), local.is_finite()) {
@@ -113,7 +133,10 @@ impl SpineChain {
 
     fn gather(&self, fk: &[JointTransform]) -> Option<(Quat, Trunk)> {
         let pelvis = fk.get(self.joints[0])?;
-        let mut trunk = Trunk { pos_world: [Vec3::ZERO; 4], rot_world: [Quat::IDENTITY; 4] };
+        let mut trunk = Trunk {
+            pos_world: [Vec3::ZERO; 4],
+            rot_world: [Quat::IDENTITY; 4],
+        };
         for (k, joint) in self.joints[1..].iter().enumerate() {
             let t = fk.get(*joint)?;
             trunk.pos_world[k] = t.pos_world;
@@ -147,11 +170,16 @@ fn share_swing(trunk: &mut Trunk, head_pos_world: Vec3, options: &SpineOptions) 
     for _ in 0..options.max_passes {
         for k in 0..3 {
             let remaining: f32 = options.swing_shares[k..].iter().sum();
-            let weight = if remaining > 1e-6 { (options.swing_shares[k] / remaining).clamp(0.0, 1.0) } else { 0.0 };
+            let weight = if remaining > 1e-6 {
+                (options.swing_shares[k] / remaining).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
             let pivot = trunk.pos_world[k];
-            let (Some(from), Some(to)) =
-                ((trunk.head_pos_world() - pivot).try_normalize(), (head_pos_world - pivot).try_normalize())
-            else {
+            let (Some(from), Some(to)) = (
+                (trunk.head_pos_world() - pivot).try_normalize(),
+                (head_pos_world - pivot).try_normalize(),
+            ) else {
                 continue;
             };
             let delta = Quat::IDENTITY.slerp(Quat::from_rotation_arc(from, to), weight);
@@ -173,13 +201,21 @@ fn finish_exactly(trunk: &mut Trunk, head_pos_world: Vec3, options: &SpineOption
         if (trunk.head_pos_world() - head_pos_world).length() < options.tolerance {
             return;
         }
-        let Some(axis) = bend_axis(trunk, head_pos_world) else { return };
-        let curl = curl_for_distance(trunk, axis, (head_pos_world - trunk.pos_world[0]).length(), options);
+        let Some(axis) = bend_axis(trunk, head_pos_world) else {
+            return;
+        };
+        let curl = curl_for_distance(
+            trunk,
+            axis,
+            (head_pos_world - trunk.pos_world[0]).length(),
+            options,
+        );
         apply_curl(trunk, axis, curl, &options.swing_shares);
         let pivot = trunk.pos_world[0];
-        if let (Some(from), Some(to)) =
-            ((trunk.head_pos_world() - pivot).try_normalize(), (head_pos_world - pivot).try_normalize())
-        {
+        if let (Some(from), Some(to)) = (
+            (trunk.head_pos_world() - pivot).try_normalize(),
+            (head_pos_world - pivot).try_normalize(),
+        ) {
             trunk.rotate(0, Quat::from_rotation_arc(from, to));
         }
     }
@@ -191,7 +227,9 @@ fn bend_axis(trunk: &Trunk, head_pos_world: Vec3) -> Option<Vec3> {
     let bend = (neck - spine).cross(head - chest);
     let aim = (head - spine).cross(head_pos_world - spine);
     let rot_axis = trunk.rot_world[0] * Vec3::X;
-    [bend, aim, rot_axis].into_iter().find_map(|a| (a.length() > 1e-6).then(|| a.normalize()))
+    [bend, aim, rot_axis]
+        .into_iter()
+        .find_map(|a| (a.length() > 1e-6).then(|| a.normalize()))
 }
 
 /// Curls each link by its share of `curl` radians about `axis`.
@@ -204,7 +242,10 @@ fn apply_curl(trunk: &mut Trunk, axis: Vec3, curl: f32, shares: &[f32; 3]) {
 /// The curl (radians, within +-1) that makes the spine-to-head distance `distance`.
 fn curl_for_distance(trunk: &Trunk, axis: Vec3, distance: f32, options: &SpineOptions) -> f32 {
     let error = |curl: f32| {
-        let mut t = Trunk { pos_world: trunk.pos_world, rot_world: trunk.rot_world };
+        let mut t = Trunk {
+            pos_world: trunk.pos_world,
+            rot_world: trunk.rot_world,
+        };
         apply_curl(&mut t, axis, curl, &options.swing_shares);
         (t.head_pos_world() - t.pos_world[0]).length() - distance
     };
@@ -218,7 +259,11 @@ fn curl_for_distance(trunk: &Trunk, axis: Vec3, distance: f32, options: &SpineOp
         (c0, e0) = (c1, e1);
         (c1, e1) = (c2, error(c2));
     }
-    if e1.abs() <= e0.abs() && c1.is_finite() { c1 } else { c0 }
+    if e1.abs() <= e0.abs() && c1.is_finite() {
+        c1
+    } else {
+        c0
+    }
 }
 
 #[cfg(test)]
@@ -234,12 +279,17 @@ mod tests {
         let chain = SpineChain::from_skeleton(&s).unwrap();
         let rest = Pose::rest(s.len(), Vec3::new(0.0, 0.95, 0.0));
         let fk_rest = forward_kinematics(&s, &rest);
-        for (pitch, yaw, roll) in
-            [(0.3, 0.0, 0.0), (0.5, 0.3, 0.1), (-0.2, -0.4, 0.2), (0.0, 0.6, -0.3), (0.0, 0.4, 0.0)]
-        {
+        for (pitch, yaw, roll) in [
+            (0.3, 0.0, 0.0),
+            (0.5, 0.3, 0.1),
+            (-0.2, -0.4, 0.2),
+            (0.0, 0.6, -0.3),
+            (0.0, 0.4, 0.0),
+        ] {
             let mut known = rest.clone();
             for k in 1..4 {
-                known.rot_local[chain.joints[k]] = Quat::from_euler(EulerRot::YXZ, yaw, pitch, roll);
+                known.rot_local[chain.joints[k]] =
+                    Quat::from_euler(EulerRot::YXZ, yaw, pitch, roll);
             }
             let head = chain.joints[4];
             let target = forward_kinematics(&s, &known)[head];
@@ -252,11 +302,15 @@ mod tests {
                 &SpineOptions::default(),
             );
             let fk = forward_kinematics(&s, &pose);
-            assert!((fk[head].pos_world - target.pos_world).length() < 1e-3, "{pitch} {yaw} {roll}");
+            assert!(
+                (fk[head].pos_world - target.pos_world).length() < 1e-3,
+                "{pitch} {yaw} {roll}"
+            );
             assert!(fk[head].rot_world.angle_between(target.rot_world) < 1e-3);
             // A pure turn is shared: spine and chest take 60 % of the head's yaw.
-            let chest_yaw =
-                (fk[chain.joints[2]].rot_world * Vec3::Z).x.atan2((fk[chain.joints[2]].rot_world * Vec3::Z).z);
+            let chest_yaw = (fk[chain.joints[2]].rot_world * Vec3::Z)
+                .x
+                .atan2((fk[chain.joints[2]].rot_world * Vec3::Z).z);
             if pitch == 0.0 && roll == 0.0 {
                 let ratio = chest_yaw / (3.0 * yaw);
                 assert!((ratio - 0.6).abs() < 0.02, "chest yaw share {ratio}");

@@ -15,7 +15,10 @@ pub struct JointTarget {
 impl JointTarget {
     /// A target from a position and a rotation.
     pub fn new(pos_world: Vec3, rot_world: Quat) -> Self {
-        Self { pos_world, rot_world }
+        Self {
+            pos_world,
+            rot_world,
+        }
     }
 }
 

@@ -102,7 +102,12 @@ impl TwoBoneChain {
     /// damping the end may stop short (intended). Never NaN: non-finite input gives
     /// [`TwoBoneSolution::unchanged`]; zero-length bones swing the whole limb; a target on the
     /// root keeps the current direction; a pole along the line falls back to the current bend.
-    pub fn solve(&self, target_pos_world: Vec3, pole_world: Vec3, options: &TwoBoneOptions) -> TwoBoneSolution {
+    pub fn solve(
+        &self,
+        target_pos_world: Vec3,
+        pole_world: Vec3,
+        options: &TwoBoneOptions,
+    ) -> TwoBoneSolution {
         let finite = self.root_pos_world.is_finite()
             && self.mid_pos_world.is_finite()
             && self.end_pos_world.is_finite()
@@ -110,7 +115,11 @@ impl TwoBoneChain {
         if !finite {
             return TwoBoneSolution::unchanged(self);
         }
-        let pole = if pole_world.is_finite() { pole_world } else { Vec3::ZERO };
+        let pole = if pole_world.is_finite() {
+            pole_world
+        } else {
+            Vec3::ZERO
+        };
         let (l1, l2) = (self.upper_len(), self.lower_len());
         if l1 < EPS_LEN || l2 < EPS_LEN {
             return self.solve_single_bone(target_pos_world);
@@ -119,15 +128,20 @@ impl TwoBoneChain {
         let finite = solution.root_delta_world.is_finite()
             && solution.mid_delta_world.is_finite()
             && solution.end_pos_world.is_finite();
-        if finite { solution } else { TwoBoneSolution::unchanged(self) }
+        if finite {
+            solution
+        } else {
+            TwoBoneSolution::unchanged(self)
+        }
     }
 
     /// One bone is (nearly) zero: swing the whole limb so the end points at the target.
     fn solve_single_bone(&self, target_pos_world: Vec3) -> TwoBoneSolution {
         let root = self.root_pos_world;
-        let (Some(from), Some(to)) =
-            ((self.end_pos_world - root).try_normalize(), (target_pos_world - root).try_normalize())
-        else {
+        let (Some(from), Some(to)) = (
+            (self.end_pos_world - root).try_normalize(),
+            (target_pos_world - root).try_normalize(),
+        ) else {
             return TwoBoneSolution::unchanged(self);
         };
         let root_delta_world = Quat::from_rotation_arc(from, to);
@@ -140,7 +154,14 @@ impl TwoBoneChain {
         }
     }
 
-    fn solve_two_bones(&self, target: Vec3, pole: Vec3, l1: f32, l2: f32, options: &TwoBoneOptions) -> TwoBoneSolution {
+    fn solve_two_bones(
+        &self,
+        target: Vec3,
+        pole: Vec3,
+        l1: f32,
+        l2: f32,
+        options: &TwoBoneOptions,
+    ) -> TwoBoneSolution {
         let root = self.root_pos_world;
         let upper = self.mid_pos_world - root;
         let lower = self.end_pos_world - self.mid_pos_world;
@@ -150,13 +171,19 @@ impl TwoBoneChain {
 
         let reach = (target - root).length().clamp((l1 - l2).abs(), l1 + l2);
         let theta0 = self.interior_angle();
-        let theta = options.knee_damping.apply(theta0, interior_from_distance(l1, l2, reach));
+        let theta = options
+            .knee_damping
+            .apply(theta0, interior_from_distance(l1, l2, reach));
         let dist = distance_from_interior(l1, l2, theta);
 
         let v = bend_direction(u, pole, upper);
         let n0 = current_hinge_axis(e0, f0, u0, pole);
         let n1 = v.cross(u);
-        let cos_beta = if dist < EPS_LEN { 0.0 } else { (l1 * l1 + dist * dist - l2 * l2) / (2.0 * l1 * dist) };
+        let cos_beta = if dist < EPS_LEN {
+            0.0
+        } else {
+            (l1 * l1 + dist * dist - l2 * l2) / (2.0 * l1 * dist)
+        };
         let cos_beta = cos_beta.clamp(-1.0, 1.0);
         let e1 = cos_beta * u + (1.0 - cos_beta * cos_beta).max(0.0).sqrt() * v;
         let mid_goal = root + l1 * e1;
@@ -178,12 +205,16 @@ impl TwoBoneChain {
 
 /// Interior angle at the mid joint for a root-to-end distance (law of cosines).
 fn interior_from_distance(l1: f32, l2: f32, dist: f32) -> f32 {
-    ((l1 * l1 + l2 * l2 - dist * dist) / (2.0 * l1 * l2)).clamp(-1.0, 1.0).acos()
+    ((l1 * l1 + l2 * l2 - dist * dist) / (2.0 * l1 * l2))
+        .clamp(-1.0, 1.0)
+        .acos()
 }
 
 /// Root-to-end distance for an interior angle at the mid joint (law of cosines).
 fn distance_from_interior(l1: f32, l2: f32, interior: f32) -> f32 {
-    (l1 * l1 + l2 * l2 - 2.0 * l1 * l2 * interior.cos()).max(0.0).sqrt()
+    (l1 * l1 + l2 * l2 - 2.0 * l1 * l2 * interior.cos())
+        .max(0.0)
+        .sqrt()
 }
 
 /// Unit direction across the line `u` toward which the mid joint goes: the pole, else the
@@ -191,16 +222,28 @@ fn distance_from_interior(l1: f32, l2: f32, interior: f32) -> f32 {
 fn bend_direction(u: Vec3, pole: Vec3, upper: Vec3) -> Vec3 {
     let across = |d: Vec3| {
         let a = d - u * u.dot(d);
-        if a.length() > EPS_DIR * d.length().max(1.0) { a.try_normalize() } else { None }
+        if a.length() > EPS_DIR * d.length().max(1.0) {
+            a.try_normalize()
+        } else {
+            None
+        }
     };
-    across(pole).or_else(|| across(upper)).unwrap_or_else(|| u.any_orthonormal_vector())
+    across(pole)
+        .or_else(|| across(upper))
+        .unwrap_or_else(|| u.any_orthonormal_vector())
 }
 
 /// The current hinge axis (bend-plane normal, `upper x lower`), from the pole when straight.
 fn current_hinge_axis(e0: Vec3, f0: Vec3, u0: Vec3, pole: Vec3) -> Vec3 {
     let axis = e0.cross(f0);
-    let axis = if axis.length() > EPS_DIR { axis } else { bend_direction(u0, pole, Vec3::ZERO).cross(u0) };
-    (axis - e0 * e0.dot(axis)).try_normalize().unwrap_or_else(|| e0.any_orthonormal_vector())
+    let axis = if axis.length() > EPS_DIR {
+        axis
+    } else {
+        bend_direction(u0, pole, Vec3::ZERO).cross(u0)
+    };
+    (axis - e0 * e0.dot(axis))
+        .try_normalize()
+        .unwrap_or_else(|| e0.any_orthonormal_vector())
 }
 
 /// The rotation taking bone direction `e0` to `e1` and hinge axis `n0` (across `e0`) to `n1`.
@@ -240,25 +283,38 @@ mod tests {
 
     /// Applies the solution's rotations to the chain's bones, independently of its positions.
     fn apply(chain: &TwoBoneChain, s: &TwoBoneSolution) -> (Vec3, Vec3) {
-        let mid = chain.root_pos_world + s.root_delta_world * (chain.mid_pos_world - chain.root_pos_world);
-        let end = mid + s.mid_delta_world * s.root_delta_world * (chain.end_pos_world - chain.mid_pos_world);
+        let mid = chain.root_pos_world
+            + s.root_delta_world * (chain.mid_pos_world - chain.root_pos_world);
+        let end = mid
+            + s.mid_delta_world * s.root_delta_world * (chain.end_pos_world - chain.mid_pos_world);
         (mid, end)
     }
 
     fn check_finite(s: &TwoBoneSolution) {
         assert!(s.root_delta_world.is_finite() && s.mid_delta_world.is_finite());
-        assert!(s.mid_pos_world.is_finite() && s.end_pos_world.is_finite() && s.interior_angle.is_finite());
+        assert!(
+            s.mid_pos_world.is_finite()
+                && s.end_pos_world.is_finite()
+                && s.interior_angle.is_finite()
+        );
     }
 
     #[test]
     fn reaches_reachable_targets_keeping_bone_lengths() {
         let options = TwoBoneOptions::default();
         for chain in [straight_leg(), bent_leg()] {
-            for target in [Vec3::new(0.1, 0.3, 0.2), Vec3::new(-0.2, 0.4, -0.1), Vec3::new(0.3, 0.8, 0.3)] {
+            for target in [
+                Vec3::new(0.1, 0.3, 0.2),
+                Vec3::new(-0.2, 0.4, -0.1),
+                Vec3::new(0.3, 0.8, 0.3),
+            ] {
                 let s = chain.solve(target, Vec3::Z, &options);
                 let (mid, end) = apply(&chain, &s);
                 assert!((end - target).length() < 1e-5, "{end} vs {target}");
-                assert!((s.end_pos_world - end).length() < 1e-6 && (s.mid_pos_world - mid).length() < 1e-6);
+                assert!(
+                    (s.end_pos_world - end).length() < 1e-6
+                        && (s.mid_pos_world - mid).length() < 1e-6
+                );
                 assert!(((mid - chain.root_pos_world).length() - chain.upper_len()).abs() < 1e-5);
                 assert!(((end - mid).length() - chain.lower_len()).abs() < 1e-5);
             }
@@ -323,15 +379,31 @@ mod tests {
         // Zero-length bones.
         let p = Vec3::new(0.0, 1.0, 0.0);
         for chain in [
-            TwoBoneChain { root_pos_world: p, mid_pos_world: p, end_pos_world: p + Vec3::X },
-            TwoBoneChain { root_pos_world: p, mid_pos_world: p + Vec3::X, end_pos_world: p + Vec3::X },
-            TwoBoneChain { root_pos_world: p, mid_pos_world: p, end_pos_world: p },
+            TwoBoneChain {
+                root_pos_world: p,
+                mid_pos_world: p,
+                end_pos_world: p + Vec3::X,
+            },
+            TwoBoneChain {
+                root_pos_world: p,
+                mid_pos_world: p + Vec3::X,
+                end_pos_world: p + Vec3::X,
+            },
+            TwoBoneChain {
+                root_pos_world: p,
+                mid_pos_world: p,
+                end_pos_world: p,
+            },
         ] {
             let s = chain.solve(p + Vec3::Y, Vec3::Z, &options);
             check_finite(&s);
         }
         // Fully folded chain.
-        let folded = TwoBoneChain { root_pos_world: p, mid_pos_world: p + Vec3::X, end_pos_world: p };
+        let folded = TwoBoneChain {
+            root_pos_world: p,
+            mid_pos_world: p + Vec3::X,
+            end_pos_world: p,
+        };
         let s = folded.solve(p + Vec3::new(0.0, 1.5, 0.0), Vec3::Z, &options);
         check_finite(&s);
         assert!((s.end_pos_world - (p + Vec3::new(0.0, 1.5, 0.0))).length() < 1e-4);
@@ -341,15 +413,24 @@ mod tests {
     fn damping_keeps_the_knee_at_or_below_155_degrees() {
         let chain = bent_leg();
         assert!(chain.interior_angle() < crate::damping::KNEE_DAMPING_THRESHOLD);
-        let options = TwoBoneOptions { knee_damping: KneeDamping::Integral };
+        let options = TwoBoneOptions {
+            knee_damping: KneeDamping::Integral,
+        };
         let target = chain.root_pos_world + Vec3::new(0.0, -0.82, 0.05);
         let s = chain.solve(target, Vec3::Z, &options);
         check_finite(&s);
         assert!(s.interior_angle <= KNEE_DAMPED_MAX_ANGLE + 1e-5);
         let (mid, end) = apply(&chain, &s);
-        let measured = TwoBoneChain { root_pos_world: chain.root_pos_world, mid_pos_world: mid, end_pos_world: end };
+        let measured = TwoBoneChain {
+            root_pos_world: chain.root_pos_world,
+            mid_pos_world: mid,
+            end_pos_world: end,
+        };
         assert!((measured.interior_angle() - s.interior_angle).abs() < 1e-3);
-        assert!((end - target).length() > 0.01, "damped leg stops short of a straight-leg target");
+        assert!(
+            (end - target).length() > 0.01,
+            "damped leg stops short of a straight-leg target"
+        );
         let to_end = (end - chain.root_pos_world).normalize();
         assert!(to_end.angle_between((target - chain.root_pos_world).normalize()) < 1e-3);
     }

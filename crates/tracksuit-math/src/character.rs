@@ -20,16 +20,39 @@ pub const JOINT_COUNT: usize = 64;
 
 /// The body joints, in joint order: the root and everything the body model poses.
 pub const BODY_JOINTS: [&str; 21] = [
-    "pelvis", "spine", "chest", "neck", "head",
-    "left_shoulder", "left_upper_arm", "left_lower_arm", "left_hand",
-    "right_shoulder", "right_upper_arm", "right_lower_arm", "right_hand",
-    "left_upper_leg", "left_lower_leg", "left_foot", "left_toes",
-    "right_upper_leg", "right_lower_leg", "right_foot", "right_toes",
+    "pelvis",
+    "spine",
+    "chest",
+    "neck",
+    "head",
+    "left_shoulder",
+    "left_upper_arm",
+    "left_lower_arm",
+    "left_hand",
+    "right_shoulder",
+    "right_upper_arm",
+    "right_lower_arm",
+    "right_hand",
+    "left_upper_leg",
+    "left_lower_leg",
+    "left_foot",
+    "left_toes",
+    "right_upper_leg",
+    "right_lower_leg",
+    "right_foot",
+    "right_toes",
 ];
 
 /// The joint each tracker sits on, in tracker-role order: head, pelvis, left wrist, right wrist,
 /// left ankle, right ankle (`docs/skeleton.md`).
-pub const TRACKED_JOINTS: [&str; 6] = ["head", "pelvis", "left_hand", "right_hand", "left_foot", "right_foot"];
+pub const TRACKED_JOINTS: [&str; 6] = [
+    "head",
+    "pelvis",
+    "left_hand",
+    "right_hand",
+    "left_foot",
+    "right_foot",
+];
 
 /// Indices of [`TRACKED_JOINTS`] in `skeleton`, or the first joint it lacks.
 pub fn tracked_joint_indices(skeleton: &Skeleton) -> Result<[usize; 6], MissingJoint> {
@@ -48,11 +71,36 @@ pub fn tracked_rest_positions(skeleton: &Skeleton) -> Result<[Vec3; 6], MissingJ
 
 /// Left-hand finger segments relative to their parent (metres); thumb first, 3 segments and a tip.
 const LEFT_FINGER_OFFSETS: [[[f32; 3]; 4]; 5] = [
-    [[0.025, -0.012, 0.030], [0.032, -0.004, 0.022], [0.028, -0.002, 0.015], [0.025, 0.0, 0.012]],
-    [[0.095, 0.004, 0.025], [0.040, 0.0, 0.0], [0.025, 0.0, 0.0], [0.022, 0.0, 0.0]],
-    [[0.097, 0.004, 0.004], [0.045, 0.0, 0.0], [0.028, 0.0, 0.0], [0.024, 0.0, 0.0]],
-    [[0.090, 0.002, -0.015], [0.042, 0.0, 0.0], [0.026, 0.0, 0.0], [0.022, 0.0, 0.0]],
-    [[0.080, -0.002, -0.032], [0.032, 0.0, 0.0], [0.020, 0.0, 0.0], [0.019, 0.0, 0.0]],
+    [
+        [0.025, -0.012, 0.030],
+        [0.032, -0.004, 0.022],
+        [0.028, -0.002, 0.015],
+        [0.025, 0.0, 0.012],
+    ],
+    [
+        [0.095, 0.004, 0.025],
+        [0.040, 0.0, 0.0],
+        [0.025, 0.0, 0.0],
+        [0.022, 0.0, 0.0],
+    ],
+    [
+        [0.097, 0.004, 0.004],
+        [0.045, 0.0, 0.0],
+        [0.028, 0.0, 0.0],
+        [0.024, 0.0, 0.0],
+    ],
+    [
+        [0.090, 0.002, -0.015],
+        [0.042, 0.0, 0.0],
+        [0.026, 0.0, 0.0],
+        [0.022, 0.0, 0.0],
+    ],
+    [
+        [0.080, -0.002, -0.032],
+        [0.032, 0.0, 0.0],
+        [0.020, 0.0, 0.0],
+        [0.019, 0.0, 0.0],
+    ],
 ];
 
 /// Trunk, left arm and left leg: (name, parent, offset in parent in metres). Right = mirror.
@@ -83,11 +131,17 @@ type JointRow = (String, String, Vec3);
 
 fn mirror_row(row: &JointRow) -> JointRow {
     let swap = |s: &str| s.replacen("left_", "right_", 1);
-    (swap(&row.0), swap(&row.1), row.2 * Vec3::new(-1.0, 1.0, 1.0))
+    (
+        swap(&row.0),
+        swap(&row.1),
+        row.2 * Vec3::new(-1.0, 1.0, 1.0),
+    )
 }
 
 fn fixed_rows(rows: &[(&str, &str, [f32; 3])]) -> Vec<JointRow> {
-    rows.iter().map(|(n, p, o)| (n.to_string(), p.to_string(), Vec3::from_array(*o))).collect()
+    rows.iter()
+        .map(|(n, p, o)| (n.to_string(), p.to_string(), Vec3::from_array(*o)))
+        .collect()
 }
 
 fn left_hand_rows() -> Vec<JointRow> {
@@ -95,7 +149,11 @@ fn left_hand_rows() -> Vec<JointRow> {
     for (finger, segments) in FINGERS.iter().zip(LEFT_FINGER_OFFSETS) {
         let mut parent = "left_hand".to_string();
         for (k, offset) in segments.iter().enumerate() {
-            let name = if k < 3 { format!("left_{finger}_{}", k + 1) } else { format!("left_{finger}_tip") };
+            let name = if k < 3 {
+                format!("left_{finger}_{}", k + 1)
+            } else {
+                format!("left_{finger}_tip")
+            };
             rows.push((name.clone(), parent, Vec3::from_array(*offset)));
             parent = name;
         }
@@ -121,7 +179,10 @@ fn joint_rows() -> Vec<JointRow> {
 pub fn skeleton() -> Skeleton {
     let rows = joint_rows();
     let names: Vec<String> = rows.iter().map(|r| r.0.clone()).collect();
-    let parents = rows.iter().map(|r| names.iter().position(|n| *n == r.1)).collect();
+    let parents = rows
+        .iter()
+        .map(|r| names.iter().position(|n| *n == r.1))
+        .collect();
     let offsets = rows.iter().map(|r| r.2).collect();
     // The table above is fixed and covered by tests, so this cannot fail at run time.
     match Skeleton::new(names, parents, offsets) {
@@ -145,7 +206,10 @@ pub fn finger_joint_names() -> Vec<String> {
 }
 
 /// Indices into `skeleton` of `names`, or the first name it lacks.
-pub fn indices_of(skeleton: &Skeleton, names: &[impl AsRef<str>]) -> Result<Vec<usize>, MissingJoint> {
+pub fn indices_of(
+    skeleton: &Skeleton,
+    names: &[impl AsRef<str>],
+) -> Result<Vec<usize>, MissingJoint> {
     names.iter().map(|n| skeleton.require(n.as_ref())).collect()
 }
 
@@ -164,10 +228,16 @@ mod tests {
         assert_eq!(s.len(), JOINT_COUNT);
         assert_eq!(s.names()[0], "pelvis");
         let body = indices_of(&s, &BODY_JOINTS).unwrap();
-        assert!(body.windows(2).all(|w| w[0] < w[1]), "body joints in joint order");
+        assert!(
+            body.windows(2).all(|w| w[0] < w[1]),
+            "body joints in joint order"
+        );
         let fingers = indices_of(&s, &finger_joint_names()).unwrap();
         assert_eq!(fingers.len(), 30);
-        assert!(fingers.windows(2).all(|w| w[0] < w[1]), "finger joints in joint order");
+        assert!(
+            fingers.windows(2).all(|w| w[0] < w[1]),
+            "finger joints in joint order"
+        );
         let ends = s.names().iter().filter(|n| is_end_joint(n)).count();
         assert_eq!(body.len() + fingers.len() + ends, JOINT_COUNT);
     }
@@ -180,13 +250,25 @@ mod tests {
         assert!(at("left_toes_end").y.abs() < 1e-6, "toes on the floor");
         assert!(at("head_end").y > 1.7 && at("head_end").y < 1.8);
         assert!(at("left_hand").x > 0.6, "left arm along +X");
-        assert!((at("left_hand").y - at("left_shoulder").y).abs() < 1e-6, "arms horizontal");
-        assert!(at("left_toes").z > at("left_foot").z, "feet point forward (+Z)");
-        assert!(at("left_thumb_tip").z > at("left_index_1").z, "thumbs forward");
+        assert!(
+            (at("left_hand").y - at("left_shoulder").y).abs() < 1e-6,
+            "arms horizontal"
+        );
+        assert!(
+            at("left_toes").z > at("left_foot").z,
+            "feet point forward (+Z)"
+        );
+        assert!(
+            at("left_thumb_tip").z > at("left_index_1").z,
+            "thumbs forward"
+        );
         for (i, name) in s.names().iter().enumerate() {
             if let Some(left) = name.strip_prefix("right_") {
                 let mirror = at(&format!("left_{left}")) * Vec3::new(-1.0, 1.0, 1.0);
-                assert!((rest[i] - mirror).length() < 1e-6, "{name} mirrors left_{left}");
+                assert!(
+                    (rest[i] - mirror).length() < 1e-6,
+                    "{name} mirrors left_{left}"
+                );
             }
         }
     }

@@ -35,8 +35,15 @@ mod tests {
         let skeleton = crate::character::skeleton();
         assert_eq!(skeleton.require("pelvis"), Ok(0));
         assert_eq!(skeleton.require("tail"), Err(MissingJoint::new("tail")));
-        assert_eq!(crate::character::indices_of(&skeleton, &["head", "wing"]), Err(MissingJoint::new("wing")));
-        let tiny = crate::Skeleton::new(vec!["pelvis".into()], vec![None], vec![glam::Vec3::ZERO]).unwrap();
-        assert_eq!(crate::character::tracked_joint_indices(&tiny), Err(MissingJoint::new("head")));
+        assert_eq!(
+            crate::character::indices_of(&skeleton, &["head", "wing"]),
+            Err(MissingJoint::new("wing"))
+        );
+        let tiny = crate::Skeleton::new(vec!["pelvis".into()], vec![None], vec![glam::Vec3::ZERO])
+            .unwrap();
+        assert_eq!(
+            crate::character::tracked_joint_indices(&tiny),
+            Err(MissingJoint::new("head"))
+        );
     }
 }

@@ -15,7 +15,10 @@ pub struct JointTransform {
 
 impl JointTransform {
     /// The identity transform at the origin.
-    pub const IDENTITY: Self = Self { pos_world: Vec3::ZERO, rot_world: Quat::IDENTITY };
+    pub const IDENTITY: Self = Self {
+        pos_world: Vec3::ZERO,
+        rot_world: Quat::IDENTITY,
+    };
 
     /// Maps a point in the joint's frame to the world.
     pub fn transform_point(&self, point_in_joint: Vec3) -> Vec3 {
@@ -39,7 +42,10 @@ pub fn forward_kinematics_into(skeleton: &Skeleton, pose: &Pose, out: &mut Vec<J
     for (i, parent) in skeleton.parents().iter().enumerate() {
         let rot_local = pose.rot_local.get(i).copied().unwrap_or(Quat::IDENTITY);
         let joint = match parent {
-            None => JointTransform { pos_world: pose.root_pos_world, rot_world: rot_local },
+            None => JointTransform {
+                pos_world: pose.root_pos_world,
+                rot_world: rot_local,
+            },
             Some(p) => {
                 let parent = out[*p];
                 JointTransform {
@@ -61,7 +67,12 @@ mod tests {
         Skeleton::new(
             vec!["root".into(), "upper".into(), "lower".into(), "tip".into()],
             vec![None, Some(0), Some(1), Some(2)],
-            vec![Vec3::ZERO, Vec3::new(0.0, 1.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0)],
+            vec![
+                Vec3::ZERO,
+                Vec3::new(0.0, 1.0, 0.0),
+                Vec3::new(1.0, 0.0, 0.0),
+                Vec3::new(1.0, 0.0, 0.0),
+            ],
         )
         .unwrap()
     }
@@ -93,13 +104,21 @@ mod tests {
         assert_near(fk[2].pos_world, Vec3::new(2.0, 1.0, -1.0));
         // tip: lower + Ry(90)*Rz(90)*(1,0,0) = lower + Ry(90)*(0,1,0) = lower + (0,1,0).
         assert_near(fk[3].pos_world, Vec3::new(2.0, 2.0, -1.0));
-        assert!(fk[3].rot_world.angle_between(Quat::from_rotation_y(FRAC_PI_2) * Quat::from_rotation_z(FRAC_PI_2)) < 1e-3);
+        assert!(
+            fk[3]
+                .rot_world
+                .angle_between(Quat::from_rotation_y(FRAC_PI_2) * Quat::from_rotation_z(FRAC_PI_2))
+                < 1e-3
+        );
     }
 
     #[test]
     fn short_pose_keeps_rest_rotations() {
         let s = chain();
-        let pose = Pose { rot_local: vec![Quat::IDENTITY], root_pos_world: Vec3::ZERO };
+        let pose = Pose {
+            rot_local: vec![Quat::IDENTITY],
+            root_pos_world: Vec3::ZERO,
+        };
         let fk = forward_kinematics(&s, &pose);
         assert_eq!(fk.len(), 4);
         assert_near(fk[3].pos_world, Vec3::new(2.0, 1.0, 0.0));

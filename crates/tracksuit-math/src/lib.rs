@@ -16,7 +16,7 @@ pub mod rotation;
 mod skeleton;
 
 pub use error::MissingJoint;
-pub use fk::{forward_kinematics, forward_kinematics_into, JointTransform};
+pub use fk::{JointTransform, forward_kinematics, forward_kinematics_into};
 pub use pose::Pose;
 pub use root_frame::RootFrame;
 pub use skeleton::{Skeleton, SkeletonError};

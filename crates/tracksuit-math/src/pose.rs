@@ -14,14 +14,25 @@ pub struct Pose {
 impl Pose {
     /// The rest pose of a skeleton of `joint_count` joints: zero rotations, root at `root_pos_world`.
     pub fn rest(joint_count: usize, root_pos_world: Vec3) -> Self {
-        Self { rot_local: vec![Quat::IDENTITY; joint_count], root_pos_world }
+        Self {
+            rot_local: vec![Quat::IDENTITY; joint_count],
+            root_pos_world,
+        }
     }
 
     /// The pose a fraction `t` (0..=1) of the way from `self` to `other`: rotations slerped
     /// the short way round, the root lerped. Joints beyond the shorter pose are left out.
     pub fn interpolate(&self, other: &Pose, t: f32) -> Pose {
-        let rot_local = self.rot_local.iter().zip(&other.rot_local).map(|(a, b)| slerp_shortest(*a, *b, t)).collect();
-        Pose { rot_local, root_pos_world: self.root_pos_world.lerp(other.root_pos_world, t) }
+        let rot_local = self
+            .rot_local
+            .iter()
+            .zip(&other.rot_local)
+            .map(|(a, b)| slerp_shortest(*a, *b, t))
+            .collect();
+        Pose {
+            rot_local,
+            root_pos_world: self.root_pos_world.lerp(other.root_pos_world, t),
+        }
     }
 
     /// True when every number is finite.
@@ -41,9 +52,15 @@ mod tests {
 
     #[test]
     fn interpolates_rotations_the_short_way_and_the_root_linearly() {
-        let a = Pose { rot_local: vec![Quat::IDENTITY], root_pos_world: Vec3::ZERO };
+        let a = Pose {
+            rot_local: vec![Quat::IDENTITY],
+            root_pos_world: Vec3::ZERO,
+        };
         let turned = Quat::from_rotation_y(1.0);
-        let b = Pose { rot_local: vec![-turned], root_pos_world: Vec3::new(2.0, 0.0, 0.0) };
+        let b = Pose {
+            rot_local: vec![-turned],
+            root_pos_world: Vec3::new(2.0, 0.0, 0.0),
+        };
         let mid = a.interpolate(&b, 0.5);
         assert!(mid.rot_local[0].angle_between(Quat::from_rotation_y(0.5)) < 1e-5);
         assert!((mid.root_pos_world - Vec3::new(1.0, 0.0, 0.0)).length() < 1e-6);

@@ -26,8 +26,15 @@ impl RootFrame {
         let forward = rot_world * Vec3::Z;
         let up = rot_world * Vec3::Y;
         let dir = forward - up * forward.y;
-        let dir = if dir.x.hypot(dir.z) > 1e-6 { dir } else { rot_world * Vec3::NEG_X };
-        Self { pos_world: Vec3::new(pos_world.x, 0.0, pos_world.z), yaw: dir.x.atan2(dir.z) }
+        let dir = if dir.x.hypot(dir.z) > 1e-6 {
+            dir
+        } else {
+            rot_world * Vec3::NEG_X
+        };
+        Self {
+            pos_world: Vec3::new(pos_world.x, 0.0, pos_world.z),
+            yaw: dir.x.atan2(dir.z),
+        }
     }
 
     /// Rotation of the frame in the world.
@@ -86,7 +93,11 @@ mod tests {
             let pitch = i as f32 / 18.0 * FRAC_PI_2;
             let rot = Quat::from_rotation_y(FRAC_PI_2) * Quat::from_rotation_x(pitch);
             let f = RootFrame::from_pelvis(Vec3::ZERO, rot);
-            assert!((f.yaw - FRAC_PI_2).abs() < 1e-4, "pitch {pitch}: yaw {}", f.yaw);
+            assert!(
+                (f.yaw - FRAC_PI_2).abs() < 1e-4,
+                "pitch {pitch}: yaw {}",
+                f.yaw
+            );
         }
     }
 }

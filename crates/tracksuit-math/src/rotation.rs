@@ -16,7 +16,9 @@ pub fn rot6d_from_quat(q: Quat) -> [f32; 6] {
 
 /// The 6D representation of a rotation matrix.
 pub fn rot6d_from_mat3(m: Mat3) -> [f32; 6] {
-    [m.x_axis.x, m.x_axis.y, m.x_axis.z, m.y_axis.x, m.y_axis.y, m.y_axis.z]
+    [
+        m.x_axis.x, m.x_axis.y, m.x_axis.z, m.y_axis.x, m.y_axis.y, m.y_axis.z,
+    ]
 }
 
 /// The rotation matrix nearest in the Gram-Schmidt sense to a 6D vector.
@@ -26,8 +28,12 @@ pub fn rot6d_from_mat3(m: Mat3) -> [f32; 6] {
 pub fn mat3_from_rot6d(r: &[f32; 6]) -> Mat3 {
     let a = Vec3::new(r[0], r[1], r[2]);
     let b = Vec3::new(r[3], r[4], r[5]);
-    let Some(x) = a.try_normalize() else { return Mat3::IDENTITY };
-    let Some(y) = (b - x * x.dot(b)).try_normalize() else { return Mat3::IDENTITY };
+    let Some(x) = a.try_normalize() else {
+        return Mat3::IDENTITY;
+    };
+    let Some(y) = (b - x * x.dot(b)).try_normalize() else {
+        return Mat3::IDENTITY;
+    };
     let z = x.cross(y);
     Mat3::from_cols(x, y, z)
 }
@@ -72,7 +78,10 @@ mod tests {
         for i in 0..200 {
             let f = i as f32;
             let axis = Vec3::new((f * 0.37).sin(), (f * 0.91).cos(), (f * 0.13).sin() + 0.1);
-            out.push(Quat::from_axis_angle(axis.normalize(), (f * 0.071) % std::f32::consts::TAU));
+            out.push(Quat::from_axis_angle(
+                axis.normalize(),
+                (f * 0.071) % std::f32::consts::TAU,
+            ));
         }
         out
     }
@@ -101,8 +110,14 @@ mod tests {
     #[test]
     fn rot6d_degenerate_is_identity() {
         assert_eq!(mat3_from_rot6d(&[0.0; 6]), Mat3::IDENTITY);
-        assert_eq!(mat3_from_rot6d(&[1.0, 0.0, 0.0, 2.0, 0.0, 0.0]), Mat3::IDENTITY);
-        assert_eq!(mat3_from_rot6d(&[f32::NAN, 0.0, 0.0, 0.0, 1.0, 0.0]), Mat3::IDENTITY);
+        assert_eq!(
+            mat3_from_rot6d(&[1.0, 0.0, 0.0, 2.0, 0.0, 0.0]),
+            Mat3::IDENTITY
+        );
+        assert_eq!(
+            mat3_from_rot6d(&[f32::NAN, 0.0, 0.0, 0.0, 1.0, 0.0]),
+            Mat3::IDENTITY
+        );
     }
 
     #[test]

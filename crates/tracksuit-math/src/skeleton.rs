@@ -8,7 +8,9 @@ use crate::MissingJoint;
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum SkeletonError {
     /// The arrays have different lengths.
-    #[error("skeleton arrays differ in length: {names} names, {parents} parents, {offsets} offsets")]
+    #[error(
+        "skeleton arrays differ in length: {names} names, {parents} parents, {offsets} offsets"
+    )]
     LengthMismatch {
         /// Number of names.
         names: usize,
@@ -18,7 +20,9 @@ pub enum SkeletonError {
         offsets: usize,
     },
     /// A joint's parent is not before it (or a non-first joint has no parent).
-    #[error("joint {index} ({name}) has parent {parent:?}; parents must come first and only joint 0 is a root")]
+    #[error(
+        "joint {index} ({name}) has parent {parent:?}; parents must come first and only joint 0 is a root"
+    )]
     NotParentsFirst {
         /// Index of the joint.
         index: usize,
@@ -87,7 +91,11 @@ impl Skeleton {
                 return Err(SkeletonError::NonFiniteOffset(name.clone()));
             }
         }
-        Ok(Self { names, parents, offsets_in_parent })
+        Ok(Self {
+            names,
+            parents,
+            offsets_in_parent,
+        })
     }
 
     /// Number of joints.
@@ -161,13 +169,19 @@ mod tests {
     #[test]
     fn rejects_child_before_parent() {
         let err = Skeleton::new(names(&["a", "b"]), vec![None, Some(1)], vec![Vec3::ZERO; 2]);
-        assert!(matches!(err, Err(SkeletonError::NotParentsFirst { index: 1, .. })));
+        assert!(matches!(
+            err,
+            Err(SkeletonError::NotParentsFirst { index: 1, .. })
+        ));
     }
 
     #[test]
     fn rejects_second_root_duplicates_and_nan() {
         let two_roots = Skeleton::new(names(&["a", "b"]), vec![None, None], vec![Vec3::ZERO; 2]);
-        assert!(matches!(two_roots, Err(SkeletonError::NotParentsFirst { .. })));
+        assert!(matches!(
+            two_roots,
+            Err(SkeletonError::NotParentsFirst { .. })
+        ));
         let dup = Skeleton::new(names(&["a", "a"]), vec![None, Some(0)], vec![Vec3::ZERO; 2]);
         assert_eq!(dup, Err(SkeletonError::DuplicateName("a".into())));
         let nan = Skeleton::new(names(&["a"]), vec![None], vec![Vec3::NAN]);

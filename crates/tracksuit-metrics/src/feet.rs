@@ -21,11 +21,17 @@ pub struct FootSkating {
 /// Foot skating of `frames` for the foot joints `feet` (the paper's eq. 7), averaged over every
 /// frame transition and foot; contact labels come from `truth` (same length as `frames`).
 /// Heights are the joints' `y` (the floor is y = 0).
-pub fn foot_skating(frames: &[Vec<JointTransform>], truth: &[Vec<JointTransform>], feet: &[usize]) -> FootSkating {
+pub fn foot_skating(
+    frames: &[Vec<JointTransform>],
+    truth: &[Vec<JointTransform>],
+    feet: &[usize],
+) -> FootSkating {
     let (mut fs1, mut fs2, mut count) = (0.0, 0.0, 0usize);
     for (k, w) in frames.windows(2).enumerate() {
         for &f in feet {
-            let (Some(a), Some(b)) = (w[0].get(f), w[1].get(f)) else { continue };
+            let (Some(a), Some(b)) = (w[0].get(f), w[1].get(f)) else {
+                continue;
+            };
             let v_cm = f64::from(horizontal(a, b)) * 100.0;
             let h = b.pos_world.y;
             if h < FS_HEIGHT_M {
@@ -38,7 +44,10 @@ pub fn foot_skating(frames: &[Vec<JointTransform>], truth: &[Vec<JointTransform>
         }
     }
     let n = count.max(1) as f64;
-    FootSkating { fs1_cm: fs1 / n, fs2_cm: fs2 / n }
+    FootSkating {
+        fs1_cm: fs1 / n,
+        fs2_cm: fs2 / n,
+    }
 }
 
 fn horizontal(a: &JointTransform, b: &JointTransform) -> f32 {
@@ -48,7 +57,10 @@ fn horizontal(a: &JointTransform, b: &JointTransform) -> f32 {
 
 /// Ground-truth contact of foot `f` between frames `k` and `k + 1`.
 fn in_contact(truth: &[Vec<JointTransform>], k: usize, f: usize) -> bool {
-    let (Some(a), Some(b)) = (truth.get(k).and_then(|t| t.get(f)), truth.get(k + 1).and_then(|t| t.get(f))) else {
+    let (Some(a), Some(b)) = (
+        truth.get(k).and_then(|t| t.get(f)),
+        truth.get(k + 1).and_then(|t| t.get(f)),
+    ) else {
         return false;
     };
     b.pos_world.y < CONTACT_HEIGHT_M && horizontal(a, b) < CONTACT_SPEED_M_PER_FRAME
@@ -60,7 +72,10 @@ mod tests {
     use glam::{Quat, Vec3};
 
     fn foot(x: f32, y: f32) -> Vec<JointTransform> {
-        vec![JointTransform { pos_world: Vec3::new(x, y, 0.0), rot_world: Quat::IDENTITY }]
+        vec![JointTransform {
+            pos_world: Vec3::new(x, y, 0.0),
+            rot_world: Quat::IDENTITY,
+        }]
     }
 
     #[test]
@@ -73,6 +88,10 @@ mod tests {
         let high = vec![foot(0.0, 0.3), foot(0.02, 0.3)];
         assert_eq!(foot_skating(&high, &truth, &[0]).fs1_cm, 0.0);
         let swinging_truth = vec![foot(0.0, 0.1), foot(0.05, 0.1)];
-        assert_eq!(foot_skating(&sliding, &swinging_truth, &[0]).fs2_cm, 0.0, "no contact in the truth");
+        assert_eq!(
+            foot_skating(&sliding, &swinging_truth, &[0]).fs2_cm,
+            0.0,
+            "no contact in the truth"
+        );
     }
 }

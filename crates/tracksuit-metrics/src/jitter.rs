@@ -17,7 +17,11 @@ pub fn jitter(frames: &[Vec<JointTransform>], joints: &[usize], fps: f64) -> f64
             }
         }
     }
-    if count == 0 { 0.0 } else { sum / count as f64 / 100.0 }
+    if count == 0 {
+        0.0
+    } else {
+        sum / count as f64 / 100.0
+    }
 }
 
 #[cfg(test)]
@@ -27,13 +31,21 @@ mod tests {
 
     fn track(f: impl Fn(f32) -> f32, fps: f32, n: usize) -> Vec<Vec<JointTransform>> {
         (0..n)
-            .map(|k| vec![JointTransform { pos_world: Vec3::new(f(k as f32 / fps), 0.0, 0.0), rot_world: Quat::IDENTITY }])
+            .map(|k| {
+                vec![JointTransform {
+                    pos_world: Vec3::new(f(k as f32 / fps), 0.0, 0.0),
+                    rot_world: Quat::IDENTITY,
+                }]
+            })
             .collect()
     }
 
     #[test]
     fn constant_acceleration_has_no_jerk_and_a_cubic_has_its_jerk() {
-        assert!(jitter(&track(|t| 3.0 * t * t, 30.0, 20), &[0], 30.0) < 1e-3, "f32 positions: only rounding noise");
+        assert!(
+            jitter(&track(|t| 3.0 * t * t, 30.0, 20), &[0], 30.0) < 1e-3,
+            "f32 positions: only rounding noise"
+        );
         // x = t^3 has jerk 6 m/s^3 = 0.06 x 10^2 m/s^3.
         let j = jitter(&track(|t| t * t * t, 30.0, 20), &[0], 30.0);
         assert!((j - 0.06).abs() < 1e-3, "{j}");

@@ -16,5 +16,7 @@ mod feet;
 mod jitter;
 
 pub use errors::{mpjpe_cm, mpjre_deg, relative_position_error_cm};
-pub use feet::{foot_skating, FootSkating, CONTACT_HEIGHT_M, CONTACT_SPEED_M_PER_FRAME, FS_HEIGHT_M};
+pub use feet::{
+    CONTACT_HEIGHT_M, CONTACT_SPEED_M_PER_FRAME, FS_HEIGHT_M, FootSkating, foot_skating,
+};
 pub use jitter::jitter;

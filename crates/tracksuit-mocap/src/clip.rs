@@ -1,7 +1,6 @@
 //! [`Clip`]: a motion on the character skeleton at a fixed frame rate.
 
-
-use tracksuit_math::{forward_kinematics, JointTransform, Pose, Skeleton};
+use tracksuit_math::{JointTransform, Pose, Skeleton, forward_kinematics};
 
 /// A motion: a skeleton (character topology, some proportions) and one pose per frame.
 #[derive(Debug, Clone)]
@@ -32,7 +31,9 @@ impl Clip {
 
     /// World transforms of every joint at `frame`.
     pub fn world_transforms(&self, frame: usize) -> Option<Vec<JointTransform>> {
-        self.poses.get(frame).map(|pose| forward_kinematics(&self.skeleton, pose))
+        self.poses
+            .get(frame)
+            .map(|pose| forward_kinematics(&self.skeleton, pose))
     }
 
     /// The pose at `time_secs` (clamped to the clip): slerped rotations, lerped root.
@@ -51,18 +52,28 @@ impl Clip {
     /// The same motion at another frame rate (frames at `0, 1/fps, ...` up to the duration).
     pub fn resampled(&self, fps: f32) -> Clip {
         if (fps - self.fps).abs() < 1e-4 * self.fps || self.poses.is_empty() {
-            return Clip { skeleton: self.skeleton.clone(), fps: self.fps, poses: self.poses.clone() };
+            return Clip {
+                skeleton: self.skeleton.clone(),
+                fps: self.fps,
+                poses: self.poses.clone(),
+            };
         }
         let count = (self.duration_secs() * fps + 1e-3).floor() as usize + 1;
-        let poses = (0..count).filter_map(|k| self.sample(k as f32 / fps)).collect();
-        Clip { skeleton: self.skeleton.clone(), fps, poses }
+        let poses = (0..count)
+            .filter_map(|k| self.sample(k as f32 / fps))
+            .collect();
+        Clip {
+            skeleton: self.skeleton.clone(),
+            fps,
+            poses,
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use glam::Quat;
     use super::*;
+    use glam::Quat;
     use glam::Vec3;
     use tracksuit_math::character;
 
@@ -76,7 +87,11 @@ mod tests {
                 pose
             })
             .collect();
-        Clip { skeleton, fps, poses }
+        Clip {
+            skeleton,
+            fps,
+            poses,
+        }
     }
 
     #[test]

@@ -13,7 +13,9 @@ pub fn shared_data_dir() -> Option<PathBuf> {
 
 /// The `.bvh` files directly in `dir`, sorted by name (empty if unreadable).
 pub fn bvh_files(dir: &Path) -> Vec<PathBuf> {
-    let Ok(entries) = std::fs::read_dir(dir) else { return Vec::new() };
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
     let mut files: Vec<PathBuf> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("bvh")))

@@ -9,7 +9,9 @@ pub enum MocapError {
     #[error(transparent)]
     Bvh(#[from] tracksuit_bvh::BvhError),
     /// The skeleton matches none of the known rigs.
-    #[error("{source_name}: unknown skeleton (root {root:?}); known rigs: Bandai Namco, Mixamo, tracksuit character")]
+    #[error(
+        "{source_name}: unknown skeleton (root {root:?}); known rigs: Bandai Namco, Mixamo, tracksuit character"
+    )]
     UnknownRig {
         /// The file or stream.
         source_name: String,

@@ -16,7 +16,11 @@ pub fn load_clip(path: &Path) -> Result<Clip, MocapError> {
 pub fn clip_from_bvh(bvh: &Bvh, source_name: &str) -> Result<Clip, MocapError> {
     let rig = SourceRig::detect(bvh).ok_or_else(|| MocapError::UnknownRig {
         source_name: source_name.to_string(),
-        root: bvh.joints.first().map(|j| j.name.clone()).unwrap_or_default(),
+        root: bvh
+            .joints
+            .first()
+            .map(|j| j.name.clone())
+            .unwrap_or_default(),
     })?;
     if bvh.frame_count == 0 {
         return Err(MocapError::NoFrames(source_name.to_string()));
@@ -28,7 +32,11 @@ pub fn clip_from_bvh(bvh: &Bvh, source_name: &str) -> Result<Clip, MocapError> {
 /// The clip as BVH on the character skeleton (centimetres; root with 6 channels, every other
 /// joint with `Zrotation Xrotation Yrotation`; end joints keep zero rotations).
 pub fn clip_to_bvh(clip: &Clip) -> Result<Bvh, MocapError> {
-    Ok(Bvh::from_skeleton_poses(&clip.skeleton, 1.0 / clip.fps, &clip.poses)?)
+    Ok(Bvh::from_skeleton_poses(
+        &clip.skeleton,
+        1.0 / clip.fps,
+        &clip.poses,
+    )?)
 }
 
 /// Writes the clip as a BVH file (atomically: a temporary file renamed into place).

@@ -20,5 +20,5 @@ pub use clip::Clip;
 pub use data_dir::{bvh_files, shared_data_dir};
 pub use error::MocapError;
 pub use files::{clip_from_bvh, clip_to_bvh, load_clip, save_clip};
-pub use retarget::{source_transforms_world, Retargeter};
+pub use retarget::{Retargeter, source_transforms_world};
 pub use rig::{RigKind, SourceRig};

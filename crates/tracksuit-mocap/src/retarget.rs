@@ -14,9 +14,9 @@
 use glam::{Quat, Vec3};
 
 use tracksuit_bvh::Bvh;
-use tracksuit_math::{character, MissingJoint, Pose, Skeleton};
+use tracksuit_math::{MissingJoint, Pose, Skeleton, character};
 
-use crate::rig::{strip_namespace, SourceRig};
+use crate::rig::{SourceRig, strip_namespace};
 use crate::{Clip, MocapError};
 
 /// Bones shorter than this (metres) give no direction.
@@ -50,17 +50,27 @@ impl Retargeter {
         let canonical = character::skeleton();
         let source_of = map_joints(rig, bvh, &canonical, source_name)?;
         let parents: Vec<Option<usize>> = bvh.joints.iter().map(|j| j.parent).collect();
-        let frames: Vec<Quat> = bvh.joints.iter().map(|j| rig.tpose_frame(strip_namespace(&j.name))).collect();
+        let frames: Vec<Quat> = bvh
+            .joints
+            .iter()
+            .map(|j| rig.tpose_frame(strip_namespace(&j.name)))
+            .collect();
         let pos_tpose = tpose_positions(bvh, &frames, rig.metres_per_unit);
         let mut tpose = frames.clone();
         let mut folded = Vec::new();
         for j in 0..canonical.len() {
-            let (Some(s), Some(mc)) = (source_of[j], main_child(&canonical, j)) else { continue };
-            let Some(smc) = source_of[mc].filter(|&smc| is_descendant(&parents, smc, s)) else { continue };
+            let (Some(s), Some(mc)) = (source_of[j], main_child(&canonical, j)) else {
+                continue;
+            };
+            let Some(smc) = source_of[mc].filter(|&smc| is_descendant(&parents, smc, s)) else {
+                continue;
+            };
             let dir_src = pos_tpose[smc] - pos_tpose[s];
             let dir_char = canonical.offsets_in_parent()[mc];
             if dir_src.length() > MIN_BONE_M && dir_char.length() > MIN_BONE_M {
-                tpose[s] = (Quat::from_rotation_arc(dir_src.normalize(), dir_char.normalize()) * frames[s]).normalize();
+                tpose[s] = (Quat::from_rotation_arc(dir_src.normalize(), dir_char.normalize())
+                    * frames[s])
+                    .normalize();
             }
             if parents[smc] != Some(s) {
                 folded.push((j, mc));
@@ -72,13 +82,25 @@ impl Retargeter {
                 tpose[u] = (tpose[p] * frames[p].inverse() * frames[u]).normalize();
             }
         }
-        let offsets = character_offsets(&canonical, &source_of, &parents, &frames, &tpose, &pos_tpose);
+        let offsets = character_offsets(
+            &canonical, &source_of, &parents, &frames, &tpose, &pos_tpose,
+        );
         let skeleton = canonical
             .with_offsets(offsets)
-            .map_err(|error| MocapError::Skeleton { source_name: source_name.to_string(), error })?;
+            .map_err(|error| MocapError::Skeleton {
+                source_name: source_name.to_string(),
+                error,
+            })?;
         let tpose_pos_src = tpose_positions(bvh, &tpose, rig.metres_per_unit);
         let tpose_src_inv = tpose.iter().map(|q| q.inverse()).collect();
-        Ok(Self { source_of, tpose_src_inv, folded, skeleton, tpose_pos_src, metres_per_unit: rig.metres_per_unit })
+        Ok(Self {
+            source_of,
+            tpose_src_inv,
+            folded,
+            skeleton,
+            tpose_pos_src,
+            metres_per_unit: rig.metres_per_unit,
+        })
     }
 
     /// The source joint driving each character joint (`None`: rest rotation).
@@ -100,19 +122,35 @@ impl Retargeter {
     /// The whole motion of `bvh` (which must have the hierarchy this was built for).
     pub fn retarget(&self, bvh: &Bvh) -> Clip {
         let mut locals = Vec::new();
-        let poses = (0..bvh.frame_count).filter_map(|f| self.retarget_frame(bvh, f, &mut locals)).collect();
-        let fps = if bvh.frame_time_secs > 0.0 { 1.0 / bvh.frame_time_secs } else { 30.0 };
-        Clip { skeleton: self.skeleton.clone(), fps, poses }
+        let poses = (0..bvh.frame_count)
+            .filter_map(|f| self.retarget_frame(bvh, f, &mut locals))
+            .collect();
+        let fps = if bvh.frame_time_secs > 0.0 {
+            1.0 / bvh.frame_time_secs
+        } else {
+            30.0
+        };
+        Clip {
+            skeleton: self.skeleton.clone(),
+            fps,
+            poses,
+        }
     }
 
     /// One frame of `bvh` as a character pose; `None` if the frame is out of range.
-    pub fn retarget_frame(&self, bvh: &Bvh, frame: usize, locals: &mut Vec<(Vec3, Quat)>) -> Option<Pose> {
+    pub fn retarget_frame(
+        &self,
+        bvh: &Bvh,
+        frame: usize,
+        locals: &mut Vec<(Vec3, Quat)>,
+    ) -> Option<Pose> {
         let src = source_world(bvh, frame, self.metres_per_unit, locals)?;
         let parents = self.skeleton.parents();
         let mut rot_world: Vec<Quat> = Vec::with_capacity(parents.len());
         for (j, parent) in parents.iter().enumerate() {
             let inherited = parent.map_or(Quat::IDENTITY, |p| rot_world[p]);
-            let mut rot = self.source_of[j].map_or(inherited, |s| src.rot[s] * self.tpose_src_inv[s]);
+            let mut rot =
+                self.source_of[j].map_or(inherited, |s| src.rot[s] * self.tpose_src_inv[s]);
             if let Some(&(_, mc)) = self.folded.iter().find(|(fj, _)| *fj == j) {
                 rot = self.aim_folded_bone(&src, j, mc, rot);
             }
@@ -124,12 +162,17 @@ impl Retargeter {
             .map(|(parent, rot)| parent.map_or(*rot, |p| rot_world[p].inverse() * *rot))
             .collect();
         let root_pos_world = self.source_of[0].map_or(Vec3::ZERO, |s| src.pos[s]);
-        Some(Pose { rot_local, root_pos_world })
+        Some(Pose {
+            rot_local,
+            root_pos_world,
+        })
     }
 
     /// Turns a joint whose bone skips source joints so the bone points at the source child.
     fn aim_folded_bone(&self, src: &SourceWorld, j: usize, mc: usize, rot: Quat) -> Quat {
-        let (Some(s), Some(smc)) = (self.source_of[j], self.source_of[mc]) else { return rot };
+        let (Some(s), Some(smc)) = (self.source_of[j], self.source_of[mc]) else {
+            return rot;
+        };
         let target = src.pos[smc] - src.pos[s];
         let current = rot * self.skeleton.offsets_in_parent()[mc];
         if target.length() < MIN_BONE_M || current.length() < MIN_BONE_M {
@@ -159,15 +202,33 @@ fn is_descendant(parents: &[Option<usize>], mut joint: usize, ancestor: usize) -
 }
 
 /// For each character joint, the source joint driving it; errors if a body joint is missing.
-fn map_joints(rig: &SourceRig, bvh: &Bvh, canonical: &Skeleton, source_name: &str) -> Result<Vec<Option<usize>>, MocapError> {
-    let find = |name: &str| bvh.joints.iter().position(|j| strip_namespace(&j.name) == name);
+fn map_joints(
+    rig: &SourceRig,
+    bvh: &Bvh,
+    canonical: &Skeleton,
+    source_name: &str,
+) -> Result<Vec<Option<usize>>, MocapError> {
+    let find = |name: &str| {
+        bvh.joints
+            .iter()
+            .position(|j| strip_namespace(&j.name) == name)
+    };
     let mut out = Vec::with_capacity(canonical.len());
     for name in canonical.names() {
-        let candidates = rig.joint_map.iter().find(|(c, _)| c == name).map(|(_, s)| s.as_slice()).unwrap_or(&[]);
+        let candidates = rig
+            .joint_map
+            .iter()
+            .find(|(c, _)| c == name)
+            .map(|(_, s)| s.as_slice())
+            .unwrap_or(&[]);
         let found = candidates.iter().find_map(|c| find(c));
         if found.is_none() && character::BODY_JOINTS.contains(&name.as_str()) {
             let joint = candidates.first().cloned().unwrap_or_else(|| name.clone());
-            return Err(MocapError::MissingJoint { source_name: source_name.to_string(), rig: rig.kind.name(), joint: MissingJoint::new(joint) });
+            return Err(MocapError::MissingJoint {
+                source_name: source_name.to_string(),
+                rig: rig.kind.name(),
+                joint: MissingJoint::new(joint),
+            });
         }
         out.push(found);
     }
@@ -178,7 +239,9 @@ fn map_joints(rig: &SourceRig, bvh: &Bvh, canonical: &Skeleton, source_name: &st
 fn tpose_positions(bvh: &Bvh, frames: &[Quat], metres_per_unit: f32) -> Vec<Vec3> {
     let mut pos: Vec<Vec3> = Vec::with_capacity(bvh.joints.len());
     for joint in &bvh.joints {
-        let p = joint.parent.map_or(Vec3::ZERO, |p| pos[p] + frames[p] * (joint.offset * metres_per_unit));
+        let p = joint.parent.map_or(Vec3::ZERO, |p| {
+            pos[p] + frames[p] * (joint.offset * metres_per_unit)
+        });
         pos.push(p);
     }
     pos
@@ -218,7 +281,9 @@ fn proportion_scale(canonical: &Skeleton, measured: &[Option<Vec3>]) -> f32 {
     let mut src = 0.0;
     let mut canon = 0.0;
     for name in leg {
-        let Some(i) = canonical.index_of(name) else { return 1.0 };
+        let Some(i) = canonical.index_of(name) else {
+            return 1.0;
+        };
         let Some(m) = measured[i] else { return 1.0 };
         src += m.length();
         canon += canonical.offsets_in_parent()[i].length();
@@ -227,7 +292,12 @@ fn proportion_scale(canonical: &Skeleton, measured: &[Option<Vec3>]) -> f32 {
 }
 
 /// World transforms of every source joint at `frame`.
-fn source_world(bvh: &Bvh, frame: usize, metres_per_unit: f32, locals: &mut Vec<(Vec3, Quat)>) -> Option<SourceWorld> {
+fn source_world(
+    bvh: &Bvh,
+    frame: usize,
+    metres_per_unit: f32,
+    locals: &mut Vec<(Vec3, Quat)>,
+) -> Option<SourceWorld> {
     if !bvh.frame_local_transforms(frame, locals) {
         return None;
     }
@@ -250,7 +320,12 @@ fn source_world(bvh: &Bvh, frame: usize, metres_per_unit: f32, locals: &mut Vec<
 }
 
 /// World transforms (positions in metres) of every source joint at `frame`, for checks.
-pub fn source_transforms_world(bvh: &Bvh, frame: usize, metres_per_unit: f32) -> Option<Vec<(Vec3, Quat)>> {
+pub fn source_transforms_world(
+    bvh: &Bvh,
+    frame: usize,
+    metres_per_unit: f32,
+) -> Option<Vec<(Vec3, Quat)>> {
     let mut locals = Vec::new();
-    source_world(bvh, frame, metres_per_unit, &mut locals).map(|w| w.pos.into_iter().zip(w.rot).collect())
+    source_world(bvh, frame, metres_per_unit, &mut locals)
+        .map(|w| w.pos.into_iter().zip(w.rot).collect())
 }

@@ -75,29 +75,53 @@ const BANDAI_TPOSE_AXES: [(&str, [&str; 3]); 21] = [
 
 /// Bandai Namco joint names for the character's body joints.
 const BANDAI_MAP: [(&str, &str); 21] = [
-    ("pelvis", "Hips"), ("spine", "Spine"), ("chest", "Chest"), ("neck", "Neck"), ("head", "Head"),
-    ("left_shoulder", "Shoulder_L"), ("left_upper_arm", "UpperArm_L"),
-    ("left_lower_arm", "LowerArm_L"), ("left_hand", "Hand_L"),
-    ("right_shoulder", "Shoulder_R"), ("right_upper_arm", "UpperArm_R"),
-    ("right_lower_arm", "LowerArm_R"), ("right_hand", "Hand_R"),
-    ("left_upper_leg", "UpperLeg_L"), ("left_lower_leg", "LowerLeg_L"),
-    ("left_foot", "Foot_L"), ("left_toes", "Toes_L"),
-    ("right_upper_leg", "UpperLeg_R"), ("right_lower_leg", "LowerLeg_R"),
-    ("right_foot", "Foot_R"), ("right_toes", "Toes_R"),
+    ("pelvis", "Hips"),
+    ("spine", "Spine"),
+    ("chest", "Chest"),
+    ("neck", "Neck"),
+    ("head", "Head"),
+    ("left_shoulder", "Shoulder_L"),
+    ("left_upper_arm", "UpperArm_L"),
+    ("left_lower_arm", "LowerArm_L"),
+    ("left_hand", "Hand_L"),
+    ("right_shoulder", "Shoulder_R"),
+    ("right_upper_arm", "UpperArm_R"),
+    ("right_lower_arm", "LowerArm_R"),
+    ("right_hand", "Hand_R"),
+    ("left_upper_leg", "UpperLeg_L"),
+    ("left_lower_leg", "LowerLeg_L"),
+    ("left_foot", "Foot_L"),
+    ("left_toes", "Toes_L"),
+    ("right_upper_leg", "UpperLeg_R"),
+    ("right_lower_leg", "LowerLeg_R"),
+    ("right_foot", "Foot_R"),
+    ("right_toes", "Toes_R"),
 ];
 
 /// Mixamo trunk and head names (left/right limbs are generated).
 const MIXAMO_TRUNK: [(&str, &[&str]); 6] = [
-    ("pelvis", &["Hips"]), ("spine", &["Spine"]), ("chest", &["Spine2"]),
-    ("neck", &["Neck"]), ("head", &["Head"]), ("head_end", &["HeadTop_End", "Head_end"]),
+    ("pelvis", &["Hips"]),
+    ("spine", &["Spine"]),
+    ("chest", &["Spine2"]),
+    ("neck", &["Neck"]),
+    ("head", &["Head"]),
+    ("head_end", &["HeadTop_End", "Head_end"]),
 ];
 
 /// Mixamo limb names per side, `{S}` standing for `Left` or `Right`.
 const MIXAMO_LIMBS: [(&str, &[&str]); 9] = [
-    ("shoulder", &["{S}Shoulder"]), ("upper_arm", &["{S}Arm"]), ("lower_arm", &["{S}ForeArm"]),
-    ("hand", &["{S}Hand"]), ("upper_leg", &["{S}UpLeg"]), ("lower_leg", &["{S}Leg"]),
-    ("foot", &["{S}Foot"]), ("toes", &["{S}ToeBase"]),
-    ("toes_end", &["{S}Toe_End", "{S}ToeBase_end", "{S}FootToeBase_End"]),
+    ("shoulder", &["{S}Shoulder"]),
+    ("upper_arm", &["{S}Arm"]),
+    ("lower_arm", &["{S}ForeArm"]),
+    ("hand", &["{S}Hand"]),
+    ("upper_leg", &["{S}UpLeg"]),
+    ("lower_leg", &["{S}Leg"]),
+    ("foot", &["{S}Foot"]),
+    ("toes", &["{S}ToeBase"]),
+    (
+        "toes_end",
+        &["{S}Toe_End", "{S}ToeBase_end", "{S}FootToeBase_End"],
+    ),
 ];
 
 fn axis_from_name(name: &str) -> Vec3 {
@@ -112,7 +136,11 @@ fn axis_from_name(name: &str) -> Vec3 {
 
 /// The rotation whose columns (images of local X, Y, Z) are the named world axes.
 pub(crate) fn quat_from_axis_names(axes: [&str; 3]) -> Quat {
-    let m = Mat3::from_cols(axis_from_name(axes[0]), axis_from_name(axes[1]), axis_from_name(axes[2]));
+    let m = Mat3::from_cols(
+        axis_from_name(axes[0]),
+        axis_from_name(axes[1]),
+        axis_from_name(axes[2]),
+    );
     Quat::from_mat3(&m).normalize()
 }
 
@@ -123,10 +151,21 @@ fn owned_map(rows: impl IntoIterator<Item = (String, Vec<String>)>) -> Vec<(Stri
 impl SourceRig {
     /// The Bandai Namco rig.
     pub fn bandai_namco() -> Self {
-        let joint_map = owned_map(BANDAI_MAP.iter().map(|(c, s)| (c.to_string(), vec![s.to_string()])));
-        let tpose_frames =
-            BANDAI_TPOSE_AXES.iter().map(|(n, axes)| (n.to_string(), quat_from_axis_names(*axes))).collect();
-        Self { kind: RigKind::BandaiNamco, joint_map, tpose_frames, metres_per_unit: 0.01 }
+        let joint_map = owned_map(
+            BANDAI_MAP
+                .iter()
+                .map(|(c, s)| (c.to_string(), vec![s.to_string()])),
+        );
+        let tpose_frames = BANDAI_TPOSE_AXES
+            .iter()
+            .map(|(n, axes)| (n.to_string(), quat_from_axis_names(*axes)))
+            .collect();
+        Self {
+            kind: RigKind::BandaiNamco,
+            joint_map,
+            tpose_frames,
+            metres_per_unit: 0.01,
+        }
     }
 
     /// The Mixamo rig (names without any `mixamorig:` prefix).
@@ -137,25 +176,45 @@ impl SourceRig {
             .collect();
         for (side, s) in [("left", "Left"), ("right", "Right")] {
             for (c, names) in MIXAMO_LIMBS {
-                rows.push((format!("{side}_{c}"), names.iter().map(|n| n.replace("{S}", s)).collect()));
+                rows.push((
+                    format!("{side}_{c}"),
+                    names.iter().map(|n| n.replace("{S}", s)).collect(),
+                ));
             }
             for finger in tracksuit_math::character::FINGERS {
                 let f = capitalise(finger);
                 for k in 1..=3 {
-                    rows.push((format!("{side}_{finger}_{k}"), vec![format!("{s}Hand{f}{k}")]));
+                    rows.push((
+                        format!("{side}_{finger}_{k}"),
+                        vec![format!("{s}Hand{f}{k}")],
+                    ));
                 }
                 let tips = vec![format!("{s}Hand{f}4"), format!("{s}Hand{f}3_end")];
                 rows.push((format!("{side}_{finger}_tip"), tips));
             }
         }
-        Self { kind: RigKind::Mixamo, joint_map: owned_map(rows), tpose_frames: Vec::new(), metres_per_unit: 0.01 }
+        Self {
+            kind: RigKind::Mixamo,
+            joint_map: owned_map(rows),
+            tpose_frames: Vec::new(),
+            metres_per_unit: 0.01,
+        }
     }
 
     /// tracksuit's own character skeleton (identity mapping), in centimetres.
     pub fn character() -> Self {
         let skeleton = tracksuit_math::character::skeleton();
-        let joint_map = skeleton.names().iter().map(|n| (n.clone(), vec![n.clone()])).collect();
-        Self { kind: RigKind::Character, joint_map, tpose_frames: Vec::new(), metres_per_unit: 0.01 }
+        let joint_map = skeleton
+            .names()
+            .iter()
+            .map(|n| (n.clone(), vec![n.clone()]))
+            .collect();
+        Self {
+            kind: RigKind::Character,
+            joint_map,
+            tpose_frames: Vec::new(),
+            metres_per_unit: 0.01,
+        }
     }
 
     /// The rig whose joint names a BVH file uses, if any.
@@ -174,7 +233,10 @@ impl SourceRig {
 
     /// T-pose frame of a source joint (identity when unlisted).
     pub fn tpose_frame(&self, source_joint: &str) -> Quat {
-        self.tpose_frames.iter().find(|(n, _)| n == source_joint).map_or(Quat::IDENTITY, |(_, q)| *q)
+        self.tpose_frames
+            .iter()
+            .find(|(n, _)| n == source_joint)
+            .map_or(Quat::IDENTITY, |(_, q)| *q)
     }
 }
 
@@ -185,7 +247,10 @@ pub fn strip_namespace(name: &str) -> &str {
 
 fn capitalise(s: &str) -> String {
     let mut chars = s.chars();
-    chars.next().map(|c| c.to_ascii_uppercase().to_string() + chars.as_str()).unwrap_or_default()
+    chars
+        .next()
+        .map(|c| c.to_ascii_uppercase().to_string() + chars.as_str())
+        .unwrap_or_default()
 }
 
 #[cfg(test)]
@@ -197,7 +262,10 @@ mod tests {
         for (name, axes) in BANDAI_TPOSE_AXES {
             let q = quat_from_axis_names(axes);
             for (k, axis) in [Vec3::X, Vec3::Y, Vec3::Z].iter().enumerate() {
-                assert!((q * *axis - axis_from_name(axes[k])).length() < 1e-5, "{name} axis {k}");
+                assert!(
+                    (q * *axis - axis_from_name(axes[k])).length() < 1e-5,
+                    "{name} axis {k}"
+                );
             }
         }
     }
@@ -207,9 +275,16 @@ mod tests {
         let rig = SourceRig::mixamo();
         let skeleton = tracksuit_math::character::skeleton();
         for name in skeleton.names() {
-            assert!(rig.joint_map.iter().any(|(c, _)| c == name), "{name} unmapped");
+            assert!(
+                rig.joint_map.iter().any(|(c, _)| c == name),
+                "{name} unmapped"
+            );
         }
-        assert!(rig.joint_map.iter().any(|(c, s)| c == "right_pinky_2" && s[0] == "RightHandPinky2"));
+        assert!(
+            rig.joint_map
+                .iter()
+                .any(|(c, s)| c == "right_pinky_2" && s[0] == "RightHandPinky2")
+        );
     }
 
     #[test]

@@ -13,11 +13,18 @@ use tracksuit_bvh::Bvh;
 use tracksuit_math::character;
 
 use crate::retarget::source_transforms_world;
-use crate::rig::{strip_namespace, SourceRig};
+use crate::rig::{SourceRig, strip_namespace};
 
 /// The 24 rotations that map the axes onto signed axes.
 pub fn axis_aligned_rotations() -> Vec<Mat3> {
-    let axes = [Vec3::X, Vec3::Y, Vec3::Z, Vec3::NEG_X, Vec3::NEG_Y, Vec3::NEG_Z];
+    let axes = [
+        Vec3::X,
+        Vec3::Y,
+        Vec3::Z,
+        Vec3::NEG_X,
+        Vec3::NEG_Y,
+        Vec3::NEG_Z,
+    ];
     let mut out = Vec::with_capacity(24);
     for x in axes {
         for y in axes {
@@ -33,7 +40,9 @@ pub fn axis_aligned_rotations() -> Vec<Mat3> {
 pub fn snap_to_axes(q: Quat) -> Quat {
     let m = Mat3::from_quat(q);
     let score = |c: &Mat3| c.x_axis.dot(m.x_axis) + c.y_axis.dot(m.y_axis) + c.z_axis.dot(m.z_axis);
-    let best = axis_aligned_rotations().into_iter().max_by(|a, b| score(a).total_cmp(&score(b)));
+    let best = axis_aligned_rotations()
+        .into_iter()
+        .max_by(|a, b| score(a).total_cmp(&score(b)));
     best.map_or(Quat::IDENTITY, |m| Quat::from_mat3(&m).normalize())
 }
 
@@ -49,12 +58,19 @@ pub fn derive_tpose_frames(rig: &SourceRig, clips: &[Bvh]) -> Vec<(String, Quat,
             }
         }
     }
-    votes.into_iter().map(|(name, list)| majority(name, &list)).collect()
+    votes
+        .into_iter()
+        .map(|(name, list)| majority(name, &list))
+        .collect()
 }
 
 fn majority(name: String, list: &[Quat]) -> (String, Quat, usize) {
     let count = |q: &Quat| list.iter().filter(|o| o.dot(*q).abs() > 0.99).count();
-    let best = list.iter().copied().max_by_key(count).unwrap_or(Quat::IDENTITY);
+    let best = list
+        .iter()
+        .copied()
+        .max_by_key(count)
+        .unwrap_or(Quat::IDENTITY);
     let votes = count(&best);
     (name, best, votes)
 }
@@ -62,12 +78,20 @@ fn majority(name: String, list: &[Quat]) -> (String, Quat, usize) {
 /// One clip's snapped T-pose frame per mapped source joint.
 fn clip_tpose_frames(rig: &SourceRig, bvh: &Bvh) -> Vec<(String, Quat)> {
     let canonical = character::skeleton();
-    let Some(world) = source_transforms_world(bvh, 0, rig.metres_per_unit) else { return Vec::new() };
+    let Some(world) = source_transforms_world(bvh, 0, rig.metres_per_unit) else {
+        return Vec::new();
+    };
     let find = |char_joint: &str| -> Option<usize> {
         let (_, names) = rig.joint_map.iter().find(|(c, _)| c == char_joint)?;
-        names.iter().find_map(|n| bvh.joints.iter().position(|j| strip_namespace(&j.name) == n))
+        names.iter().find_map(|n| {
+            bvh.joints
+                .iter()
+                .position(|j| strip_namespace(&j.name) == n)
+        })
     };
-    let (Some(l), Some(r)) = (find("left_upper_leg"), find("right_upper_leg")) else { return Vec::new() };
+    let (Some(l), Some(r)) = (find("left_upper_leg"), find("right_upper_leg")) else {
+        return Vec::new();
+    };
     let left = world[l].0 - world[r].0;
     let forward = Vec3::new(left.x, 0.0, left.z).cross(Vec3::Y);
     let unyaw = Quat::from_rotation_y(-forward.x.atan2(forward.z));
@@ -76,17 +100,23 @@ fn clip_tpose_frames(rig: &SourceRig, bvh: &Bvh) -> Vec<(String, Quat)> {
     for (j, name) in canonical.names().iter().enumerate() {
         let Some(s) = find(name) else { continue };
         let inherited = canonical.parents()[j].map_or(Quat::IDENTITY, |p| swings[p]);
-        let bone = canonical.children(j).find(|&c| !name.ends_with("_hand") || canonical.names()[c].ends_with("middle_1"));
+        let bone = canonical
+            .children(j)
+            .find(|&c| !name.ends_with("_hand") || canonical.names()[c].ends_with("middle_1"));
         let swing = bone
             .and_then(|c| Some((c, find(&canonical.names()[c])?)))
             .and_then(|(c, sc)| {
                 let observed = unyaw * (world[sc].0 - world[s].0);
                 let target = canonical.offsets_in_parent()[c];
-                (observed.length() > 1e-4).then(|| Quat::from_rotation_arc(observed.normalize(), target.normalize()))
+                (observed.length() > 1e-4)
+                    .then(|| Quat::from_rotation_arc(observed.normalize(), target.normalize()))
             })
             .unwrap_or(inherited);
         swings[j] = swing;
-        out.push((strip_namespace(&bvh.joints[s].name).to_string(), snap_to_axes(swing * unyaw * world[s].1)));
+        out.push((
+            strip_namespace(&bvh.joints[s].name).to_string(),
+            snap_to_axes(swing * unyaw * world[s].1),
+        ));
     }
     out
 }

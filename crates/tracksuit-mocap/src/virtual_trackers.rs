@@ -6,12 +6,14 @@
 
 use rand::Rng;
 
-use tracksuit_math::{forward_kinematics, JointTransform, MissingJoint};
-use tracksuit_trackers::{TrackerFrame, TrackerNoise, TrackerOffset, TrackerPose, TrackerRole, TrackerSample};
+use tracksuit_math::{JointTransform, MissingJoint, forward_kinematics};
+use tracksuit_trackers::{
+    TrackerFrame, TrackerNoise, TrackerOffset, TrackerPose, TrackerRole, TrackerSample,
+};
 
 use crate::Clip;
 
-pub use tracksuit_math::character::{tracked_joint_indices, TRACKED_JOINTS};
+pub use tracksuit_math::character::{TRACKED_JOINTS, tracked_joint_indices};
 
 /// How virtual trackers deviate from the joints.
 #[derive(Debug, Clone, Copy, Default)]
@@ -23,7 +25,10 @@ pub struct VirtualTrackerOptions {
 }
 
 /// The exact tracker poses (at the joints) of one frame's world transforms.
-pub fn trackers_at_joints(world: &[JointTransform], tracked: &[usize; TrackerRole::COUNT]) -> [TrackerPose; TrackerRole::COUNT] {
+pub fn trackers_at_joints(
+    world: &[JointTransform],
+    tracked: &[usize; TrackerRole::COUNT],
+) -> [TrackerPose; TrackerRole::COUNT] {
     tracked.map(|j| {
         let t = world.get(j).copied().unwrap_or(JointTransform::IDENTITY);
         TrackerPose::new(t.pos_world, t.rot_world)
@@ -59,13 +64,20 @@ pub fn tracker_frames(
 /// The frames as a sample stream (what a tracker log holds), role by role within each instant.
 pub fn frames_to_samples(frames: &[TrackerFrame]) -> impl Iterator<Item = TrackerSample> + '_ {
     frames.iter().flat_map(|frame| {
-        TrackerRole::ALL
-            .into_iter()
-            .filter_map(move |role| frame.pose(role).map(|p| TrackerSample::new(frame.time_secs, role, *p)))
+        TrackerRole::ALL.into_iter().filter_map(move |role| {
+            frame
+                .pose(role)
+                .map(|p| TrackerSample::new(frame.time_secs, role, *p))
+        })
     })
 }
 
-fn perturb(pose: TrackerPose, role: TrackerRole, options: &VirtualTrackerOptions, rng: &mut impl Rng) -> TrackerPose {
+fn perturb(
+    pose: TrackerPose,
+    role: TrackerRole,
+    options: &VirtualTrackerOptions,
+    rng: &mut impl Rng,
+) -> TrackerPose {
     let offset_pose = match &options.offsets {
         Some(offsets) => offsets[role.index()].apply(pose),
         None => pose,
@@ -81,21 +93,26 @@ mod tests {
     use super::*;
     use glam::{Quat, Vec3};
     use rand::SeedableRng;
-    use tracksuit_math::{character, Pose};
+    use tracksuit_math::{Pose, character};
 
     fn walking_clip() -> Clip {
         let skeleton = character::skeleton();
         let poses = (0..31)
             .map(|k| Pose::rest(skeleton.len(), Vec3::new(0.0, 0.95, k as f32 * 0.05)))
             .collect();
-        Clip { skeleton, fps: 30.0, poses }
+        Clip {
+            skeleton,
+            fps: 30.0,
+            poses,
+        }
     }
 
     #[test]
     fn exact_trackers_sit_on_joints() {
         let clip = walking_clip();
         let mut rng = rand::rngs::StdRng::seed_from_u64(1);
-        let frames = tracker_frames(&clip, 90.0, &VirtualTrackerOptions::default(), &mut rng).unwrap();
+        let frames =
+            tracker_frames(&clip, 90.0, &VirtualTrackerOptions::default(), &mut rng).unwrap();
         assert_eq!(frames.len(), 91);
         let last = frames.last().unwrap();
         let head = last.pose(TrackerRole::Head).unwrap();
@@ -109,12 +126,24 @@ mod tests {
     fn offsets_move_trackers_rigidly() {
         let clip = walking_clip();
         let offset = TrackerOffset::new(Vec3::new(0.0, 0.0, 0.1), Quat::from_rotation_x(0.2));
-        let options = VirtualTrackerOptions { offsets: Some([offset; 6]), noise: None };
+        let options = VirtualTrackerOptions {
+            offsets: Some([offset; 6]),
+            noise: None,
+        };
         let mut rng = rand::rngs::StdRng::seed_from_u64(1);
-        let exact = tracker_frames(&clip, 30.0, &VirtualTrackerOptions::default(), &mut rng).unwrap();
+        let exact =
+            tracker_frames(&clip, 30.0, &VirtualTrackerOptions::default(), &mut rng).unwrap();
         let moved = tracker_frames(&clip, 30.0, &options, &mut rng).unwrap();
-        let (a, b) = (exact[5].pose(TrackerRole::LeftAnkle).unwrap(), moved[5].pose(TrackerRole::LeftAnkle).unwrap());
+        let (a, b) = (
+            exact[5].pose(TrackerRole::LeftAnkle).unwrap(),
+            moved[5].pose(TrackerRole::LeftAnkle).unwrap(),
+        );
         assert!(((b.pos_world - a.pos_world).length() - 0.1).abs() < 1e-5);
-        assert!((a.rot_world * Quat::from_rotation_x(0.2)).dot(b.rot_world).abs() > 1.0 - 1e-6);
+        assert!(
+            (a.rot_world * Quat::from_rotation_x(0.2))
+                .dot(b.rot_world)
+                .abs()
+                > 1.0 - 1e-6
+        );
     }
 }
