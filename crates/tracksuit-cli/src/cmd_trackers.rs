@@ -51,8 +51,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         args.rate,
         &VirtualTrackerOptions { offsets, noise },
         &mut rng,
-    )
-    .map_err(|joint| anyhow::anyhow!("the motion's skeleton lacks the tracked joint {joint}"))?;
+    )?;
     let mut writer = TrackerLogWriter::create(&args.output)?;
     for sample in frames_to_samples(&frames) {
         writer.write_sample(&sample)?;

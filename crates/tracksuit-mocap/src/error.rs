@@ -9,7 +9,9 @@ pub enum MocapError {
     #[error(transparent)]
     Bvh(#[from] tracksuit_bvh::BvhError),
     /// The skeleton matches none of the known rigs.
-    #[error("{source_name}: unknown skeleton (root {root:?}); known rigs: Bandai Namco, Mixamo, tracksuit character")]
+    #[error(
+        "{source_name}: unknown skeleton (root {root:?}); known rigs: Bandai Namco, Mixamo, tracksuit character"
+    )]
     UnknownRig {
         /// The file or stream.
         source_name: String,
@@ -17,14 +19,14 @@ pub enum MocapError {
         root: String,
     },
     /// A joint the rig needs is missing from the file.
-    #[error("{source_name}: the {rig} rig needs joint {joint:?}, which the file lacks")]
+    #[error("{source_name}: the {rig} rig needs a joint the file lacks: {joint}")]
     MissingJoint {
         /// The file or stream.
         source_name: String,
         /// The rig.
         rig: &'static str,
         /// The missing source joint.
-        joint: String,
+        joint: tracksuit_math::MissingJoint,
     },
     /// The clip has no frames.
     #[error("{0}: the motion has no frames")]
