@@ -1,29 +1,14 @@
-//! Fuzzes the calibration reader, `tracksuit_engine::Calibration::load`. It reads only from a
-//! path, so each input is written to one file per process first (in the temporary folder).
+//! Fuzzes the calibration reader, `tracksuit_engine::Calibration::from_json_str` (what
+//! `Calibration::load` parses a file's text with).
 #![no_main]
-
-use std::path::PathBuf;
-use std::sync::OnceLock;
 
 use libfuzzer_sys::fuzz_target;
 use tracksuit_engine::Calibration;
 
-fn scratch_file() -> &'static PathBuf {
-    static FILE: OnceLock<PathBuf> = OnceLock::new();
-    FILE.get_or_init(|| {
-        std::env::temp_dir().join(format!(
-            "tracksuit-fuzz-calibration-{}.json",
-            std::process::id()
-        ))
-    })
-}
-
 fuzz_target!(|data: &[u8]| {
-    let path = scratch_file();
-    if std::fs::write(path, data).is_err() {
-        return;
-    }
-    if let Ok(calibration) = Calibration::load(path) {
+    // the file reader checks the size, then reads the text as UTF-8 and parses it with this
+    let Ok(text) = std::str::from_utf8(data) else { return };
+    if let Ok(calibration) = Calibration::from_json_str(text, "fuzz") {
         assert!(
             calibration.scale.is_finite() && calibration.scale > 0.0,
             "scale {}",
