@@ -8,12 +8,12 @@ use rayon::prelude::*;
 use tracksuit_features::{BODY_MEASUREMENTS, FRAME_FEATURES, ROOT_POSE_LEN, WINDOW_FRAMES};
 use tracksuit_mocap::{bvh_files, load_clip};
 
-use crate::body::{body_clip_arrays, BodyClipArrays};
-use crate::hands::{hand_clip_arrays, HandClipArrays, HAND_CONTEXT_FRAMES};
-use crate::manifest::{write_manifest, write_skeleton, ClipRecord};
-use tracksuit_fs::npy::{write_f32_array, NpyType, NpyWriter};
+use crate::body::{BodyClipArrays, body_clip_arrays};
+use crate::hands::{HAND_CONTEXT_FRAMES, HandClipArrays, hand_clip_arrays};
+use crate::manifest::{ClipRecord, write_manifest, write_skeleton};
 use crate::stats::ColumnStats;
 use crate::{DatasetError, DatasetOptions, TrackerAugmentation};
+use tracksuit_fs::npy::{NpyType, NpyWriter, write_f32_array};
 
 /// Numbers in one body target frame (20 joints x 6D).
 const BODY_TARGET: usize = 120;
@@ -40,7 +40,10 @@ fn list(dirs: &[PathBuf]) -> Result<Vec<PathBuf>, DatasetError> {
     let mut out = Vec::new();
     for dir in dirs {
         if !dir.is_dir() {
-            return Err(DatasetError::Read { path: dir.clone(), error: "not a folder".into() });
+            return Err(DatasetError::Read {
+                path: dir.clone(),
+                error: "not a folder".into(),
+            });
         }
         out.extend(bvh_files(dir));
     }
@@ -81,9 +84,14 @@ pub fn build_dataset(
     options.validate()?;
     let (body_files, hand_files) = inputs.files()?;
     if body_files.is_empty() && hand_files.is_empty() {
-        return Err(DatasetError::Empty("no .bvh files in the given folders".into()));
+        return Err(DatasetError::Empty(
+            "no .bvh files in the given folders".into(),
+        ));
     }
-    std::fs::create_dir_all(out_dir).map_err(|e| DatasetError::Write { path: out_dir.to_path_buf(), error: e.to_string() })?;
+    std::fs::create_dir_all(out_dir).map_err(|e| DatasetError::Write {
+        path: out_dir.to_path_buf(),
+        error: e.to_string(),
+    })?;
     let body: Vec<Loaded<Vec<BodyClipArrays>>> = body_files
         .par_iter()
         .enumerate()
@@ -111,7 +119,13 @@ pub fn build_dataset(
     summary.hand_samples = write_hands(out_dir, &hands_ok)?;
     write_skeleton(out_dir)?;
     summary.seconds = started.elapsed().as_secs_f64();
-    write_manifest(out_dir, options, &summary, &body_ok.iter().map(|c| &c.0).collect::<Vec<_>>(), &hands_ok.iter().map(|c| &c.0).collect::<Vec<_>>())?;
+    write_manifest(
+        out_dir,
+        options,
+        &summary,
+        &body_ok.iter().map(|c| &c.0).collect::<Vec<_>>(),
+        &hands_ok.iter().map(|c| &c.0).collect::<Vec<_>>(),
+    )?;
     Ok(summary)
 }
 
@@ -128,27 +142,49 @@ fn split<T>(loaded: Vec<Loaded<T>>) -> (Vec<(ClipRecord, T)>, Vec<Failed>) {
 }
 
 fn record(path: &Path, frames: usize) -> ClipRecord {
-    ClipRecord { path: path.to_path_buf(), frames }
+    ClipRecord {
+        path: path.to_path_buf(),
+        frames,
+    }
 }
 
 fn load_body(path: &Path, id: usize, options: &DatasetOptions) -> Loaded<Vec<BodyClipArrays>> {
     let fail = |e: String| (path.to_path_buf(), e);
-    let clip = load_clip(path).map_err(|e| fail(e.to_string()))?.resampled(options.fps);
+    let clip = load_clip(path)
+        .map_err(|e| fail(e.to_string()))?
+        .resampled(options.fps);
     if clip.len() < WINDOW_FRAMES + 1 {
-        return Err(fail(format!("{} frames at {} fps: shorter than one window", clip.len(), options.fps)));
+        return Err(fail(format!(
+            "{} frames at {} fps: shorter than one window",
+            clip.len(),
+            options.fps
+        )));
     }
-    let exact = DatasetOptions { augmentation: TrackerAugmentation::default(), ..options.clone() };
+    let exact = DatasetOptions {
+        augmentation: TrackerAugmentation::default(),
+        ..options.clone()
+    };
     let augmented = (0..options.copies).map(|copy| body_clip_arrays(&clip, id, copy, options));
-    let clean = options.exact_copy.then(|| body_clip_arrays(&clip, id, options.copies, &exact));
-    let copies = augmented.chain(clean).collect::<Result<Vec<_>, _>>().map_err(|e| fail(e.to_string()))?;
+    let clean = options
+        .exact_copy
+        .then(|| body_clip_arrays(&clip, id, options.copies, &exact));
+    let copies = augmented
+        .chain(clean)
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| fail(e.to_string()))?;
     Ok((record(path, clip.len()), copies))
 }
 
 fn load_hands(path: &Path, options: &DatasetOptions) -> Loaded<HandClipArrays> {
     let fail = |e: String| (path.to_path_buf(), e);
-    let clip = load_clip(path).map_err(|e| fail(e.to_string()))?.resampled(options.fps);
+    let clip = load_clip(path)
+        .map_err(|e| fail(e.to_string()))?
+        .resampled(options.fps);
     if clip.len() < HAND_CONTEXT_FRAMES {
-        return Err(fail(format!("{} frames: shorter than the hand model's context", clip.len())));
+        return Err(fail(format!(
+            "{} frames: shorter than the hand model's context",
+            clip.len()
+        )));
     }
     let arrays = hand_clip_arrays(&clip).map_err(|e| fail(e.to_string()))?;
     Ok((record(path, clip.len()), arrays))
@@ -159,15 +195,40 @@ fn window_starts(frames: usize, stride: usize) -> impl Iterator<Item = usize> {
     (0..(frames + 1).saturating_sub(WINDOW_FRAMES)).step_by(stride)
 }
 
-fn write_body(out: &Path, clips: &[(ClipRecord, Vec<BodyClipArrays>)], options: &DatasetOptions) -> Result<usize, DatasetError> {
-    let count: usize = clips.iter().flat_map(|(_, c)| c).map(|a| window_starts(a.frames, options.stride).count()).sum();
-    let mut inputs = NpyWriter::create(&out.join("body_inputs.npy"), NpyType::F32, &[count, WINDOW_FRAMES, FRAME_FEATURES])?;
-    let mut targets = NpyWriter::create(&out.join("body_targets.npy"), NpyType::F32, &[count, WINDOW_FRAMES, BODY_TARGET])?;
-    let mut roots = NpyWriter::create(&out.join("body_root_targets.npy"), NpyType::F32, &[count, WINDOW_FRAMES, ROOT_POSE_LEN])?;
+fn write_body(
+    out: &Path,
+    clips: &[(ClipRecord, Vec<BodyClipArrays>)],
+    options: &DatasetOptions,
+) -> Result<usize, DatasetError> {
+    let count: usize = clips
+        .iter()
+        .flat_map(|(_, c)| c)
+        .map(|a| window_starts(a.frames, options.stride).count())
+        .sum();
+    let mut inputs = NpyWriter::create(
+        &out.join("body_inputs.npy"),
+        NpyType::F32,
+        &[count, WINDOW_FRAMES, FRAME_FEATURES],
+    )?;
+    let mut targets = NpyWriter::create(
+        &out.join("body_targets.npy"),
+        NpyType::F32,
+        &[count, WINDOW_FRAMES, BODY_TARGET],
+    )?;
+    let mut roots = NpyWriter::create(
+        &out.join("body_root_targets.npy"),
+        NpyType::F32,
+        &[count, WINDOW_FRAMES, ROOT_POSE_LEN],
+    )?;
     let mut clip_of = NpyWriter::create(&out.join("body_window_clip.npy"), NpyType::I32, &[count])?;
-    let mut start_of = NpyWriter::create(&out.join("body_window_start.npy"), NpyType::I32, &[count])?;
+    let mut start_of =
+        NpyWriter::create(&out.join("body_window_start.npy"), NpyType::I32, &[count])?;
     let mut copy_of = NpyWriter::create(&out.join("body_window_copy.npy"), NpyType::I32, &[count])?;
-    let mut measurements = NpyWriter::create(&out.join("body_measurements.npy"), NpyType::F32, &[count, BODY_MEASUREMENTS])?;
+    let mut measurements = NpyWriter::create(
+        &out.join("body_measurements.npy"),
+        NpyType::F32,
+        &[count, BODY_MEASUREMENTS],
+    )?;
     let mut input_stats = ColumnStats::new(FRAME_FEATURES);
     let mut target_stats = ColumnStats::new(BODY_TARGET);
     let mut root_stats = ColumnStats::new(ROOT_POSE_LEN);
@@ -178,9 +239,16 @@ fn write_body(out: &Path, clips: &[(ClipRecord, Vec<BodyClipArrays>)], options: 
             target_stats.add_rows(&arrays.targets);
             root_stats.add_rows(&arrays.roots);
             for start in window_starts(arrays.frames, options.stride) {
-                inputs.write_f32(&arrays.features[start * FRAME_FEATURES..(start + WINDOW_FRAMES) * FRAME_FEATURES])?;
-                targets.write_f32(&arrays.targets[start * BODY_TARGET..(start + WINDOW_FRAMES) * BODY_TARGET])?;
-                roots.write_f32(&arrays.roots[start * ROOT_POSE_LEN..(start + WINDOW_FRAMES) * ROOT_POSE_LEN])?;
+                inputs.write_f32(
+                    &arrays.features
+                        [start * FRAME_FEATURES..(start + WINDOW_FRAMES) * FRAME_FEATURES],
+                )?;
+                targets.write_f32(
+                    &arrays.targets[start * BODY_TARGET..(start + WINDOW_FRAMES) * BODY_TARGET],
+                )?;
+                roots.write_f32(
+                    &arrays.roots[start * ROOT_POSE_LEN..(start + WINDOW_FRAMES) * ROOT_POSE_LEN],
+                )?;
                 clip_of.write_i32(&[clip_id as i32])?;
                 start_of.write_i32(&[start as i32])?;
                 copy_of.write_i32(&[copy as i32])?;
@@ -189,7 +257,15 @@ fn write_body(out: &Path, clips: &[(ClipRecord, Vec<BodyClipArrays>)], options: 
             }
         }
     }
-    for w in [inputs, targets, roots, clip_of, start_of, copy_of, measurements] {
+    for w in [
+        inputs,
+        targets,
+        roots,
+        clip_of,
+        start_of,
+        copy_of,
+        measurements,
+    ] {
         w.finish()?;
     }
     write_stats(out, "body_input", &input_stats)?;
@@ -197,15 +273,33 @@ fn write_body(out: &Path, clips: &[(ClipRecord, Vec<BodyClipArrays>)], options: 
     write_stats(out, "body_root_target", &root_stats)?;
     write_stats(out, "body_measurement", &measurement_stats)?;
     let joints = tracksuit_math::character::JOINT_COUNT;
-    let offsets: Vec<f32> = clips.iter().flat_map(|(_, c)| c[0].offsets.iter().flat_map(|v| v.to_array())).collect();
-    write_f32_array(&out.join("body_clip_offsets.npy"), &[clips.len(), joints, 3], &offsets)?;
+    let offsets: Vec<f32> = clips
+        .iter()
+        .flat_map(|(_, c)| c[0].offsets.iter().flat_map(|v| v.to_array()))
+        .collect();
+    write_f32_array(
+        &out.join("body_clip_offsets.npy"),
+        &[clips.len(), joints, 3],
+        &offsets,
+    )?;
     Ok(count)
 }
 
 fn write_hands(out: &Path, clips: &[(ClipRecord, HandClipArrays)]) -> Result<usize, DatasetError> {
-    let count: usize = clips.iter().map(|(_, a)| a.frames + 1 - HAND_CONTEXT_FRAMES).sum();
-    let mut inputs = NpyWriter::create(&out.join("hand_inputs.npy"), NpyType::F32, &[count, HAND_CONTEXT_FRAMES, BODY_TARGET])?;
-    let mut targets = NpyWriter::create(&out.join("hand_targets.npy"), NpyType::F32, &[count, FINGER_TARGET])?;
+    let count: usize = clips
+        .iter()
+        .map(|(_, a)| a.frames + 1 - HAND_CONTEXT_FRAMES)
+        .sum();
+    let mut inputs = NpyWriter::create(
+        &out.join("hand_inputs.npy"),
+        NpyType::F32,
+        &[count, HAND_CONTEXT_FRAMES, BODY_TARGET],
+    )?;
+    let mut targets = NpyWriter::create(
+        &out.join("hand_targets.npy"),
+        NpyType::F32,
+        &[count, FINGER_TARGET],
+    )?;
     let mut clip_of = NpyWriter::create(&out.join("hand_sample_clip.npy"), NpyType::I32, &[count])?;
     let mut input_stats = ColumnStats::new(BODY_TARGET);
     let mut target_stats = ColumnStats::new(FINGER_TARGET);
@@ -228,7 +322,11 @@ fn write_hands(out: &Path, clips: &[(ClipRecord, HandClipArrays)]) -> Result<usi
 
 fn write_stats(out: &Path, prefix: &str, stats: &ColumnStats) -> Result<(), DatasetError> {
     let (mean, std) = stats.mean_std();
-    write_f32_array(&out.join(format!("{prefix}_mean.npy")), &[mean.len()], &mean)?;
+    write_f32_array(
+        &out.join(format!("{prefix}_mean.npy")),
+        &[mean.len()],
+        &mean,
+    )?;
     write_f32_array(&out.join(format!("{prefix}_std.npy")), &[std.len()], &std)?;
     Ok(())
 }

@@ -21,13 +21,22 @@ pub struct HandClipArrays {
 
 /// Body and finger encodings of every frame of `clip` (already at the model rate).
 pub fn hand_clip_arrays(clip: &Clip) -> Result<HandClipArrays, DatasetError> {
-    let body = PoseEncoding::body(&clip.skeleton).map_err(|e| DatasetError::Options(e.to_string()))?;
-    let fingers = PoseEncoding::fingers(&clip.skeleton).map_err(|e| DatasetError::Options(e.to_string()))?;
+    let body =
+        PoseEncoding::body(&clip.skeleton).map_err(|e| DatasetError::Options(e.to_string()))?;
+    let fingers =
+        PoseEncoding::fingers(&clip.skeleton).map_err(|e| DatasetError::Options(e.to_string()))?;
     let frames = clip.poses.len();
-    let mut out = HandClipArrays { frames, body: vec![0.0; frames * body.len()], fingers: vec![0.0; frames * fingers.len()] };
+    let mut out = HandClipArrays {
+        frames,
+        body: vec![0.0; frames * body.len()],
+        fingers: vec![0.0; frames * fingers.len()],
+    };
     for (k, pose) in clip.poses.iter().enumerate() {
         body.encode(pose, &mut out.body[k * body.len()..(k + 1) * body.len()]);
-        fingers.encode(pose, &mut out.fingers[k * fingers.len()..(k + 1) * fingers.len()]);
+        fingers.encode(
+            pose,
+            &mut out.fingers[k * fingers.len()..(k + 1) * fingers.len()],
+        );
     }
     Ok(out)
 }

@@ -14,9 +14,9 @@ mod options;
 mod proportions;
 mod stats;
 
-pub use body::{body_clip_arrays, BodyClipArrays};
-pub use builder::{build_dataset, DatasetInputs, DatasetSummary};
+pub use body::{BodyClipArrays, body_clip_arrays};
+pub use builder::{DatasetInputs, DatasetSummary, build_dataset};
 pub use error::DatasetError;
-pub use hands::{hand_clip_arrays, HandClipArrays, HAND_CONTEXT_FRAMES};
+pub use hands::{HAND_CONTEXT_FRAMES, HandClipArrays, hand_clip_arrays};
 pub use options::{DatasetOptions, TrackerAugmentation};
 pub use proportions::BodyProportions;

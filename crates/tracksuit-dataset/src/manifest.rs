@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use serde_json::json;
 
-use tracksuit_features::{PoseEncoding, FEATURES_PER_TRACKER, FRAME_FEATURES, WINDOW_FRAMES};
+use tracksuit_features::{FEATURES_PER_TRACKER, FRAME_FEATURES, PoseEncoding, WINDOW_FRAMES};
 use tracksuit_math::character;
 use tracksuit_mocap::virtual_trackers::TRACKED_JOINTS;
 use tracksuit_trackers::TrackerRole;
@@ -24,7 +24,10 @@ pub struct ClipRecord {
 }
 
 fn json_error(path: &Path, e: serde_json::Error) -> DatasetError {
-    DatasetError::Write { path: path.to_path_buf(), error: e.to_string() }
+    DatasetError::Write {
+        path: path.to_path_buf(),
+        error: e.to_string(),
+    }
 }
 
 /// Writes `skeleton.json`: the character, the encodings and the feature layout.

@@ -20,7 +20,12 @@ pub struct TrackerAugmentation {
 
 impl Default for TrackerAugmentation {
     fn default() -> Self {
-        Self { noise: TrackerNoise::NONE, offset_sigma_m: 0.0, offset_sigma_rad: 0.0, proportions: BodyProportions::default() }
+        Self {
+            noise: TrackerNoise::NONE,
+            offset_sigma_m: 0.0,
+            offset_sigma_rad: 0.0,
+            proportions: BodyProportions::default(),
+        }
     }
 }
 
@@ -55,7 +60,14 @@ pub struct DatasetOptions {
 
 impl Default for DatasetOptions {
     fn default() -> Self {
-        Self { fps: 30.0, stride: 1, copies: 1, exact_copy: false, augmentation: TrackerAugmentation::default(), seed: 0 }
+        Self {
+            fps: 30.0,
+            stride: 1,
+            copies: 1,
+            exact_copy: false,
+            augmentation: TrackerAugmentation::default(),
+            seed: 0,
+        }
     }
 }
 
@@ -63,22 +75,45 @@ impl DatasetOptions {
     /// Checks the options.
     pub fn validate(&self) -> Result<(), DatasetError> {
         if !(self.fps.is_finite() && self.fps > 0.0 && self.fps <= 1000.0) {
-            return Err(DatasetError::Options(format!("fps must be in (0, 1000], got {}", self.fps)));
+            return Err(DatasetError::Options(format!(
+                "fps must be in (0, 1000], got {}",
+                self.fps
+            )));
         }
         if self.stride == 0 || self.stride > 10 * WINDOW_FRAMES {
-            return Err(DatasetError::Options(format!("stride must be 1..={}, got {}", 10 * WINDOW_FRAMES, self.stride)));
+            return Err(DatasetError::Options(format!(
+                "stride must be 1..={}, got {}",
+                10 * WINDOW_FRAMES,
+                self.stride
+            )));
         }
         if self.copies == 0 || self.copies > 100 {
-            return Err(DatasetError::Options(format!("copies must be 1..=100, got {}", self.copies)));
+            return Err(DatasetError::Options(format!(
+                "copies must be 1..=100, got {}",
+                self.copies
+            )));
         }
         let a = &self.augmentation;
-        let values = [a.noise.pos_sigma_m, a.noise.rot_sigma_rad, a.offset_sigma_m, a.offset_sigma_rad];
+        let values = [
+            a.noise.pos_sigma_m,
+            a.noise.rot_sigma_rad,
+            a.offset_sigma_m,
+            a.offset_sigma_rad,
+        ];
         if values.iter().any(|v| !v.is_finite() || *v < 0.0) {
-            return Err(DatasetError::Options("noise and offsets must be finite and non-negative".into()));
+            return Err(DatasetError::Options(
+                "noise and offsets must be finite and non-negative".into(),
+            ));
         }
         let p = &a.proportions;
-        if [p.height_sigma, p.limb_sigma].iter().any(|v| !v.is_finite() || !(0.0..=0.3).contains(v)) {
-            return Err(DatasetError::Options(format!("height and limb sigmas must be in [0, 0.3], got {} and {}", p.height_sigma, p.limb_sigma)));
+        if [p.height_sigma, p.limb_sigma]
+            .iter()
+            .any(|v| !v.is_finite() || !(0.0..=0.3).contains(v))
+        {
+            return Err(DatasetError::Options(format!(
+                "height and limb sigmas must be in [0, 0.3], got {} and {}",
+                p.height_sigma, p.limb_sigma
+            )));
         }
         Ok(())
     }

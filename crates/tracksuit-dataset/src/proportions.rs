@@ -27,9 +27,17 @@ enum Limb {
 
 /// The limb of a character joint (`docs/skeleton.md` names).
 fn limb_of(joint_name: &str) -> Limb {
-    if ["leg", "foot", "toe"].iter().any(|k| joint_name.contains(k)) {
+    if ["leg", "foot", "toe"]
+        .iter()
+        .any(|k| joint_name.contains(k))
+    {
         Limb::Legs
-    } else if ["shoulder", "arm", "hand", "thumb", "index", "middle", "ring", "pinky"].iter().any(|k| joint_name.contains(k)) {
+    } else if [
+        "shoulder", "arm", "hand", "thumb", "index", "middle", "ring", "pinky",
+    ]
+    .iter()
+    .any(|k| joint_name.contains(k))
+    {
         Limb::Arms
     } else {
         Limb::Trunk
@@ -49,11 +57,29 @@ impl BodyProportions {
         let body = log_normal(self.height_sigma, rng);
         let factors: [f32; 3] = std::array::from_fn(|_| body * log_normal(self.limb_sigma, rng));
         let skeleton = &clip.skeleton;
-        let offsets = skeleton.names().iter().zip(skeleton.offsets_in_parent()).map(|(name, o)| *o * factors[limb_of(name) as usize]).collect();
-        let Ok(resized) = skeleton.with_offsets(offsets) else { return clip.clone() };
+        let offsets = skeleton
+            .names()
+            .iter()
+            .zip(skeleton.offsets_in_parent())
+            .map(|(name, o)| *o * factors[limb_of(name) as usize])
+            .collect();
+        let Ok(resized) = skeleton.with_offsets(offsets) else {
+            return clip.clone();
+        };
         let legs = factors[Limb::Legs as usize];
-        let poses = clip.poses.iter().map(|p| Pose { root_pos_world: p.root_pos_world * legs, ..p.clone() }).collect();
-        Clip { skeleton: resized, fps: clip.fps, poses }
+        let poses = clip
+            .poses
+            .iter()
+            .map(|p| Pose {
+                root_pos_world: p.root_pos_world * legs,
+                ..p.clone()
+            })
+            .collect();
+        Clip {
+            skeleton: resized,
+            fps: clip.fps,
+            poses,
+        }
     }
 }
 
@@ -72,20 +98,51 @@ mod tests {
 
     #[test]
     fn bones_scale_by_limb_and_the_root_follows_the_legs() {
-        let names = ["pelvis", "left_upper_leg", "left_lower_leg", "chest", "left_upper_arm"].map(String::from).to_vec();
+        let names = [
+            "pelvis",
+            "left_upper_leg",
+            "left_lower_leg",
+            "chest",
+            "left_upper_arm",
+        ]
+        .map(String::from)
+        .to_vec();
         let parents = vec![None, Some(0), Some(1), Some(0), Some(3)];
-        let offsets = vec![Vec3::new(0.0, 0.9, 0.0), Vec3::new(0.1, -0.1, 0.0), Vec3::new(0.0, -0.4, 0.0), Vec3::new(0.0, 0.3, 0.0), Vec3::new(0.2, 0.0, 0.0)];
+        let offsets = vec![
+            Vec3::new(0.0, 0.9, 0.0),
+            Vec3::new(0.1, -0.1, 0.0),
+            Vec3::new(0.0, -0.4, 0.0),
+            Vec3::new(0.0, 0.3, 0.0),
+            Vec3::new(0.2, 0.0, 0.0),
+        ];
         let skeleton = Skeleton::new(names, parents, offsets.clone()).unwrap();
         let poses = vec![Pose::rest(5, Vec3::new(1.0, 0.9, 2.0))];
-        let clip = Clip { skeleton, fps: 30.0, poses };
-        let proportions = BodyProportions { height_sigma: 0.1, limb_sigma: 0.1 };
+        let clip = Clip {
+            skeleton,
+            fps: 30.0,
+            poses,
+        };
+        let proportions = BodyProportions {
+            height_sigma: 0.1,
+            limb_sigma: 0.1,
+        };
         let resized = proportions.resized(&clip, &mut rand::rngs::StdRng::seed_from_u64(3));
-        let ratio = |j: usize| resized.skeleton.offsets_in_parent()[j].length() / offsets[j].length();
-        assert!((ratio(1) - ratio(2)).abs() < 1e-6, "one factor for the whole leg");
+        let ratio =
+            |j: usize| resized.skeleton.offsets_in_parent()[j].length() / offsets[j].length();
+        assert!(
+            (ratio(1) - ratio(2)).abs() < 1e-6,
+            "one factor for the whole leg"
+        );
         assert!((ratio(1) - ratio(4)).abs() > 1e-4, "arms and legs differ");
         assert!((0.5..2.0).contains(&ratio(3)));
         let root = resized.poses[0].root_pos_world;
-        assert!((root / Vec3::new(1.0, 0.9, 2.0) - Vec3::splat(ratio(1))).abs().max_element() < 1e-5, "root moves with the legs");
+        assert!(
+            (root / Vec3::new(1.0, 0.9, 2.0) - Vec3::splat(ratio(1)))
+                .abs()
+                .max_element()
+                < 1e-5,
+            "root moves with the legs"
+        );
         assert_eq!(resized.poses[0].rot_local, clip.poses[0].rot_local);
     }
 

@@ -15,7 +15,12 @@ pub struct ColumnStats {
 impl ColumnStats {
     /// Empty statistics over `width` columns.
     pub fn new(width: usize) -> Self {
-        Self { width, count: 0, sum: vec![0.0; width], sum_sq: vec![0.0; width] }
+        Self {
+            width,
+            count: 0,
+            sum: vec![0.0; width],
+            sum_sq: vec![0.0; width],
+        }
     }
 
     /// Adds every full row of `rows`.

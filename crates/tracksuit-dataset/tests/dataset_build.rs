@@ -5,11 +5,15 @@ use std::path::{Path, PathBuf};
 
 use glam::{Quat, Vec3};
 use rand::SeedableRng;
-use tracksuit_dataset::{build_dataset, BodyProportions, DatasetInputs, DatasetOptions, TrackerAugmentation};
-use tracksuit_features::{frame_features, RootPose, FEATURES_PER_TRACKER, FRAME_FEATURES, ROOT_POSE_LEN, WINDOW_FRAMES};
-use tracksuit_math::rotation::quat_from_rot6d;
+use tracksuit_dataset::{
+    BodyProportions, DatasetInputs, DatasetOptions, TrackerAugmentation, build_dataset,
+};
+use tracksuit_features::{
+    FEATURES_PER_TRACKER, FRAME_FEATURES, ROOT_POSE_LEN, RootPose, WINDOW_FRAMES, frame_features,
+};
 use tracksuit_fs::npy::read_f32_array;
-use tracksuit_mocap::virtual_trackers::{tracker_frames, VirtualTrackerOptions};
+use tracksuit_math::rotation::quat_from_rot6d;
+use tracksuit_mocap::virtual_trackers::{VirtualTrackerOptions, tracker_frames};
 use tracksuit_mocap::{load_clip, save_clip};
 use tracksuit_trackers::{TrackerNoise, TrackerPose};
 
@@ -18,7 +22,10 @@ fn sample() -> PathBuf {
 }
 
 fn build(input: &Path, out: &Path, options: &DatasetOptions) -> tracksuit_dataset::DatasetSummary {
-    let inputs = DatasetInputs { body_dirs: vec![input.to_path_buf()], hand_dirs: vec![input.to_path_buf()] };
+    let inputs = DatasetInputs {
+        body_dirs: vec![input.to_path_buf()],
+        hand_dirs: vec![input.to_path_buf()],
+    };
     build_dataset(&inputs, out, options, &|_| {}).expect("dataset builds")
 }
 
@@ -40,7 +47,10 @@ fn shapes_and_features_match_the_engine_function() {
     assert_eq!(summary.body_windows, frames + 1 - WINDOW_FRAMES);
     assert_eq!(summary.hand_samples, clip.len() - 2);
     let (shape, inputs) = read_f32_array(&out.join("body_inputs.npy")).unwrap();
-    assert_eq!(shape, vec![frames + 1 - WINDOW_FRAMES, WINDOW_FRAMES, FRAME_FEATURES]);
+    assert_eq!(
+        shape,
+        vec![frames + 1 - WINDOW_FRAMES, WINDOW_FRAMES, FRAME_FEATURES]
+    );
     let (tshape, _) = read_f32_array(&out.join("body_targets.npy")).unwrap();
     assert_eq!(tshape, vec![frames + 1 - WINDOW_FRAMES, WINDOW_FRAMES, 120]);
     let (hshape, _) = read_f32_array(&out.join("hand_inputs.npy")).unwrap();
@@ -49,8 +59,10 @@ fn shapes_and_features_match_the_engine_function() {
     // Recompute window 5's newest frame with the engine's own function: bit for bit.
     let saved = load_clip(&dir.join("motion.bvh")).unwrap();
     let mut rng = rand::rngs::StdRng::seed_from_u64(0);
-    let trackers = tracker_frames(&saved, 30.0, &VirtualTrackerOptions::default(), &mut rng).unwrap();
-    let pose = |k: usize| -> [TrackerPose; 6] { std::array::from_fn(|r| trackers[k].poses[r].unwrap()) };
+    let trackers =
+        tracker_frames(&saved, 30.0, &VirtualTrackerOptions::default(), &mut rng).unwrap();
+    let pose =
+        |k: usize| -> [TrackerPose; 6] { std::array::from_fn(|r| trackers[k].poses[r].unwrap()) };
     let (window, slot) = (5, WINDOW_FRAMES - 1);
     let frame = window + slot + 1; // dataset frame 0 is clip frame 1
     let expected = frame_features(&pose(frame - 1), &pose(frame), 1.0 / 30.0);
@@ -62,12 +74,26 @@ fn shapes_and_features_match_the_engine_function() {
     // Exact trackers: the true root is the pelvis tracker, so the root target is its own
     // rotation feature and a zero offset.
     let (rshape, roots) = read_f32_array(&out.join("body_root_targets.npy")).unwrap();
-    assert_eq!(rshape, vec![frames + 1 - WINDOW_FRAMES, WINDOW_FRAMES, ROOT_POSE_LEN]);
+    assert_eq!(
+        rshape,
+        vec![frames + 1 - WINDOW_FRAMES, WINDOW_FRAMES, ROOT_POSE_LEN]
+    );
     let pelvis_rot = &inputs[start + FEATURES_PER_TRACKER + 3..start + FEATURES_PER_TRACKER + 9];
     let root = &roots[(window * WINDOW_FRAMES + slot) * ROOT_POSE_LEN..][..ROOT_POSE_LEN];
-    assert!(pelvis_rot.iter().zip(&root[..6]).all(|(a, b)| (a - b).abs() < 1e-5), "{pelvis_rot:?} vs {root:?}");
+    assert!(
+        pelvis_rot
+            .iter()
+            .zip(&root[..6])
+            .all(|(a, b)| (a - b).abs() < 1e-5),
+        "{pelvis_rot:?} vs {root:?}"
+    );
     assert!(root[6..].iter().all(|v| v.abs() < 1e-6));
-    assert_eq!(read_f32_array(&out.join("body_root_target_std.npy")).unwrap().0, vec![ROOT_POSE_LEN]);
+    assert_eq!(
+        read_f32_array(&out.join("body_root_target_std.npy"))
+            .unwrap()
+            .0,
+        vec![ROOT_POSE_LEN]
+    );
 }
 
 #[test]
@@ -76,27 +102,57 @@ fn root_targets_undo_the_pelvis_tracker_offset() {
     let clip = load_clip(&sample()).unwrap();
     let dir = one_clip_dir(tmp.path(), "in", &clip);
     let options = DatasetOptions {
-        augmentation: TrackerAugmentation { noise: TrackerNoise::new(0.0, 0.0), offset_sigma_m: 0.02, offset_sigma_rad: 0.1, ..TrackerAugmentation::default() },
+        augmentation: TrackerAugmentation {
+            noise: TrackerNoise::new(0.0, 0.0),
+            offset_sigma_m: 0.02,
+            offset_sigma_rad: 0.1,
+            ..TrackerAugmentation::default()
+        },
         ..DatasetOptions::default()
     };
     build(&dir, &tmp.path().join("ds"), &options);
-    let roots = read_f32_array(&tmp.path().join("ds/body_root_targets.npy")).unwrap().1;
-    let inputs = read_f32_array(&tmp.path().join("ds/body_inputs.npy")).unwrap().1;
+    let roots = read_f32_array(&tmp.path().join("ds/body_root_targets.npy"))
+        .unwrap()
+        .1;
+    let inputs = read_f32_array(&tmp.path().join("ds/body_inputs.npy"))
+        .unwrap()
+        .1;
     let frame0 = |a: &[f32], size: usize, k: usize| a[k * size..(k + 1) * size].to_vec();
-    let (root, features) = (frame0(&roots, ROOT_POSE_LEN, 0), frame0(&inputs, FRAME_FEATURES, 0));
+    let (root, features) = (
+        frame0(&roots, ROOT_POSE_LEN, 0),
+        frame0(&inputs, FRAME_FEATURES, 0),
+    );
     let offset = Vec3::from_slice(&root[6..]).length();
-    assert!(offset > 1e-3 && offset < 0.2, "a rigid offset of a few cm: {offset}");
+    assert!(
+        offset > 1e-3 && offset < 0.2,
+        "a rigid offset of a few cm: {offset}"
+    );
     let tracker_rot = &features[FEATURES_PER_TRACKER + 3..FEATURES_PER_TRACKER + 9];
-    let worst = tracker_rot.iter().zip(&root[..6]).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
-    assert!(worst > 1e-3, "the true pelvis rotation is not the offset tracker's");
+    let worst = tracker_rot
+        .iter()
+        .zip(&root[..6])
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    assert!(
+        worst > 1e-3,
+        "the true pelvis rotation is not the offset tracker's"
+    );
     // Decoded from the offset tracker (its pose in its own root frame, read back from the
     // features), the root lands on the clip's true pelvis: same height, same tilt.
     let tracker_pos = Vec3::from_slice(&features[FEATURES_PER_TRACKER..FEATURES_PER_TRACKER + 3]);
     let rot6d: [f32; 6] = std::array::from_fn(|i| tracker_rot[i]);
     let tracker = TrackerPose::new(tracker_pos, quat_from_rot6d(&rot6d));
     let decoded = RootPose::decode(&root, &tracker).unwrap();
-    let truth = &load_clip(&dir.join("motion.bvh")).unwrap().resampled(30.0).poses[1];
-    assert!((decoded.pos_world.y - truth.root_pos_world.y).abs() < 1e-4, "{} vs {}", decoded.pos_world.y, truth.root_pos_world.y);
+    let truth = &load_clip(&dir.join("motion.bvh"))
+        .unwrap()
+        .resampled(30.0)
+        .poses[1];
+    assert!(
+        (decoded.pos_world.y - truth.root_pos_world.y).abs() < 1e-4,
+        "{} vs {}",
+        decoded.pos_world.y,
+        truth.root_pos_world.y
+    );
     let up = |q: Quat| (q * Vec3::Y).y;
     assert!((up(decoded.rot_world) - up(truth.rot_local[0])).abs() < 1e-4);
 }
@@ -112,16 +168,39 @@ fn features_do_not_depend_on_where_the_motion_happens() {
         pose.root_pos_world = turn * pose.root_pos_world + shift;
         pose.rot_local[0] = turn * pose.rot_local[0];
     }
-    let a = build(&one_clip_dir(tmp.path(), "a", &clip), &tmp.path().join("da"), &DatasetOptions::default());
-    let b = build(&one_clip_dir(tmp.path(), "b", &moved), &tmp.path().join("db"), &DatasetOptions::default());
+    let a = build(
+        &one_clip_dir(tmp.path(), "a", &clip),
+        &tmp.path().join("da"),
+        &DatasetOptions::default(),
+    );
+    let b = build(
+        &one_clip_dir(tmp.path(), "b", &moved),
+        &tmp.path().join("db"),
+        &DatasetOptions::default(),
+    );
     assert_eq!(a.body_windows, b.body_windows);
-    let fa = read_f32_array(&tmp.path().join("da/body_inputs.npy")).unwrap().1;
-    let fb = read_f32_array(&tmp.path().join("db/body_inputs.npy")).unwrap().1;
-    let worst = fa.iter().zip(&fb).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
+    let fa = read_f32_array(&tmp.path().join("da/body_inputs.npy"))
+        .unwrap()
+        .1;
+    let fb = read_f32_array(&tmp.path().join("db/body_inputs.npy"))
+        .unwrap()
+        .1;
+    let worst = fa
+        .iter()
+        .zip(&fb)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0f32, f32::max);
     assert!(worst < 2e-3, "features differ by {worst}");
-    let ta = read_f32_array(&tmp.path().join("da/body_targets.npy")).unwrap().1;
-    let tb = read_f32_array(&tmp.path().join("db/body_targets.npy")).unwrap().1;
-    assert!(ta.iter().zip(&tb).all(|(x, y)| (x - y).abs() < 1e-4), "body targets are local: unchanged");
+    let ta = read_f32_array(&tmp.path().join("da/body_targets.npy"))
+        .unwrap()
+        .1;
+    let tb = read_f32_array(&tmp.path().join("db/body_targets.npy"))
+        .unwrap()
+        .1;
+    assert!(
+        ta.iter().zip(&tb).all(|(x, y)| (x - y).abs() < 1e-4),
+        "body targets are local: unchanged"
+    );
 }
 
 #[test]
@@ -143,12 +222,21 @@ fn augmentation_is_seeded_and_copies_multiply() {
     let noisy = build(&dir, &tmp.path().join("noisy"), &options);
     build(&dir, &tmp.path().join("again"), &options);
     assert_eq!(noisy.body_windows, 2 * exact.body_windows);
-    let read = |d: &str| read_f32_array(&tmp.path().join(d).join("body_inputs.npy")).unwrap().1;
+    let read = |d: &str| {
+        read_f32_array(&tmp.path().join(d).join("body_inputs.npy"))
+            .unwrap()
+            .1
+    };
     let (e, n, a) = (read("exact"), read("noisy"), read("again"));
     assert_eq!(n, a, "same seed, same data");
     let half = e.len();
     assert!(n[..half] != n[half..], "copies differ");
-    let mean_abs = e.iter().zip(&n[..half]).map(|(x, y)| (x - y).abs()).sum::<f32>() / half as f32;
+    let mean_abs = e
+        .iter()
+        .zip(&n[..half])
+        .map(|(x, y)| (x - y).abs())
+        .sum::<f32>()
+        / half as f32;
     assert!(mean_abs > 1e-3, "noise changes the features");
 }
 
@@ -156,11 +244,23 @@ fn augmentation_is_seeded_and_copies_multiply() {
 fn bad_files_are_listed_and_the_rest_is_built() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = one_clip_dir(tmp.path(), "in", &load_clip(&sample()).unwrap());
-    std::fs::write(dir.join("broken.bvh"), "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n").unwrap();
+    std::fs::write(
+        dir.join("broken.bvh"),
+        "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n",
+    )
+    .unwrap();
     let summary = build(&dir, &tmp.path().join("ds"), &DatasetOptions::default());
     assert_eq!(summary.body_clips, 1);
-    assert_eq!(summary.failed.len(), 2, "listed once for the body and once for the hands");
-    assert!(summary.failed[0].1.contains("broken.bvh:4"), "names the file and line: {}", summary.failed[0].1);
+    assert_eq!(
+        summary.failed.len(),
+        2,
+        "listed once for the body and once for the hands"
+    );
+    assert!(
+        summary.failed[0].1.contains("broken.bvh:4"),
+        "names the file and line: {}",
+        summary.failed[0].1
+    );
     let manifest = std::fs::read_to_string(tmp.path().join("ds/manifest.json")).unwrap();
     assert!(manifest.contains("broken.bvh"));
 }
@@ -168,12 +268,37 @@ fn bad_files_are_listed_and_the_rest_is_built() {
 #[test]
 fn bad_options_and_empty_input_are_errors() {
     let tmp = tempfile::tempdir().unwrap();
-    let inputs = DatasetInputs { body_dirs: vec![tmp.path().to_path_buf()], hand_dirs: vec![] };
-    assert!(build_dataset(&inputs, &tmp.path().join("o"), &DatasetOptions::default(), &|_| {}).is_err());
-    let bad = DatasetOptions { stride: 0, ..DatasetOptions::default() };
+    let inputs = DatasetInputs {
+        body_dirs: vec![tmp.path().to_path_buf()],
+        hand_dirs: vec![],
+    };
+    assert!(
+        build_dataset(
+            &inputs,
+            &tmp.path().join("o"),
+            &DatasetOptions::default(),
+            &|_| {}
+        )
+        .is_err()
+    );
+    let bad = DatasetOptions {
+        stride: 0,
+        ..DatasetOptions::default()
+    };
     assert!(build_dataset(&inputs, &tmp.path().join("o"), &bad, &|_| {}).is_err());
-    let missing = DatasetInputs { body_dirs: vec![tmp.path().join("nope")], hand_dirs: vec![] };
-    assert!(build_dataset(&missing, &tmp.path().join("o"), &DatasetOptions::default(), &|_| {}).is_err());
+    let missing = DatasetInputs {
+        body_dirs: vec![tmp.path().join("nope")],
+        hand_dirs: vec![],
+    };
+    assert!(
+        build_dataset(
+            &missing,
+            &tmp.path().join("o"),
+            &DatasetOptions::default(),
+            &|_| {}
+        )
+        .is_err()
+    );
 }
 
 #[test]
@@ -183,38 +308,90 @@ fn an_exact_copy_is_the_clean_build() {
     let options = DatasetOptions {
         copies: 2,
         exact_copy: true,
-        augmentation: TrackerAugmentation { noise: TrackerNoise::new(0.005, 0.02), offset_sigma_m: 0.01, offset_sigma_rad: 0.05, ..TrackerAugmentation::default() },
+        augmentation: TrackerAugmentation {
+            noise: TrackerNoise::new(0.005, 0.02),
+            offset_sigma_m: 0.01,
+            offset_sigma_rad: 0.05,
+            ..TrackerAugmentation::default()
+        },
         ..DatasetOptions::default()
     };
     let exact = build(&dir, &tmp.path().join("exact"), &DatasetOptions::default());
     let mixed = build(&dir, &tmp.path().join("mixed"), &options);
     assert_eq!(mixed.body_windows, 3 * exact.body_windows);
-    let read = |d: &str| read_f32_array(&tmp.path().join(d).join("body_inputs.npy")).unwrap().1;
+    let read = |d: &str| {
+        read_f32_array(&tmp.path().join(d).join("body_inputs.npy"))
+            .unwrap()
+            .1
+    };
     let (e, m) = (read("exact"), read("mixed"));
-    assert_eq!(&m[2 * e.len()..], &e[..], "the last copy has exact trackers");
+    assert_eq!(
+        &m[2 * e.len()..],
+        &e[..],
+        "the last copy has exact trackers"
+    );
 }
 
 #[test]
 fn resized_copies_keep_the_pose_and_move_the_trackers() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = one_clip_dir(tmp.path(), "in", &load_clip(&sample()).unwrap());
-    let proportions = BodyProportions { height_sigma: 0.1, limb_sigma: 0.1 };
+    let proportions = BodyProportions {
+        height_sigma: 0.1,
+        limb_sigma: 0.1,
+    };
     let options = DatasetOptions {
         copies: 2,
-        augmentation: TrackerAugmentation { proportions, ..TrackerAugmentation::default() },
+        augmentation: TrackerAugmentation {
+            proportions,
+            ..TrackerAugmentation::default()
+        },
         ..DatasetOptions::default()
     };
     build(&dir, &tmp.path().join("exact"), &DatasetOptions::default());
     build(&dir, &tmp.path().join("resized"), &options);
     let read = |d: &str, f: &str| read_f32_array(&tmp.path().join(d).join(f)).unwrap().1;
-    let (exact, resized) = (read("exact", "body_targets.npy"), read("resized", "body_targets.npy"));
-    assert_eq!(&resized[..exact.len()], &exact[..], "the local pose is the target, whatever the body");
+    let (exact, resized) = (
+        read("exact", "body_targets.npy"),
+        read("resized", "body_targets.npy"),
+    );
+    assert_eq!(
+        &resized[..exact.len()],
+        &exact[..],
+        "the local pose is the target, whatever the body"
+    );
     assert_eq!(&resized[exact.len()..], &exact[..]);
-    let (e, r) = (read("exact", "body_inputs.npy"), read("resized", "body_inputs.npy"));
-    let mean_abs = e.iter().zip(&r[..e.len()]).map(|(x, y)| (x - y).abs()).sum::<f32>() / e.len() as f32;
-    assert!(mean_abs > 1e-3, "another body puts the trackers elsewhere: {mean_abs}");
+    let (e, r) = (
+        read("exact", "body_inputs.npy"),
+        read("resized", "body_inputs.npy"),
+    );
+    let mean_abs = e
+        .iter()
+        .zip(&r[..e.len()])
+        .map(|(x, y)| (x - y).abs())
+        .sum::<f32>()
+        / e.len() as f32;
+    assert!(
+        mean_abs > 1e-3,
+        "another body puts the trackers elsewhere: {mean_abs}"
+    );
     assert!(r[..e.len()] != r[e.len()..], "each copy draws its own body");
-    let bad = DatasetOptions { augmentation: TrackerAugmentation { proportions: BodyProportions { height_sigma: 1.0, limb_sigma: 0.0 }, ..TrackerAugmentation::default() }, ..DatasetOptions::default() };
-    let inputs = DatasetInputs { body_dirs: vec![dir.clone()], hand_dirs: vec![] };
-    assert!(build_dataset(&inputs, &tmp.path().join("bad"), &bad, &|_| {}).is_err(), "a 100 % spread is refused");
+    let bad = DatasetOptions {
+        augmentation: TrackerAugmentation {
+            proportions: BodyProportions {
+                height_sigma: 1.0,
+                limb_sigma: 0.0,
+            },
+            ..TrackerAugmentation::default()
+        },
+        ..DatasetOptions::default()
+    };
+    let inputs = DatasetInputs {
+        body_dirs: vec![dir.clone()],
+        hand_dirs: vec![],
+    };
+    assert!(
+        build_dataset(&inputs, &tmp.path().join("bad"), &bad, &|_| {}).is_err(),
+        "a 100 % spread is refused"
+    );
 }

@@ -2,10 +2,10 @@
 //! text, in memory (no disk): the cost `tracksuit convert` pays per file after the models.
 //! `cargo bench -p tracksuit-export --bench export`
 
-use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::{Quat, Vec3};
-use tracksuit_export::{bvh_string, mannequin, Animation, GltfWriter};
-use tracksuit_math::{character, Pose};
+use tracksuit_export::{Animation, GltfWriter, bvh_string, mannequin};
+use tracksuit_math::{Pose, character};
 
 const FRAMES: usize = 900;
 
@@ -17,7 +17,8 @@ fn animation() -> Animation {
             let t = k as f32 / 30.0;
             let mut pose = Pose::rest(n, Vec3::new(0.0, 0.95, 0.5 * t));
             for (j, q) in pose.rot_local.iter_mut().enumerate() {
-                *q = Quat::from_rotation_x(0.3 * (t + j as f32).sin()) * Quat::from_rotation_y(0.2 * (2.0 * t + j as f32).cos());
+                *q = Quat::from_rotation_x(0.3 * (t + j as f32).sin())
+                    * Quat::from_rotation_y(0.2 * (2.0 * t + j as f32).cos());
             }
             pose
         })

@@ -6,10 +6,11 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use tracksuit_export::{write_animation, OutputFormat};
+use tracksuit_export::{OutputFormat, write_animation};
 
 fn main() -> ExitCode {
-    let default = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/mannequin/mannequin.glb");
+    let default =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/mannequin/mannequin.glb");
     let path = std::env::args_os().nth(1).map_or(default, PathBuf::from);
     let animation = tracksuit_export::rest_pose_animation(&tracksuit_math::character::skeleton());
     match write_animation(&path, &animation, OutputFormat::Glb) {

@@ -27,7 +27,12 @@ impl Animation {
         if !(fps.is_finite() && fps > 0.0) {
             return Err(ExportError::BadFps(fps));
         }
-        Ok(Self { skeleton, fps, rot_local: Vec::new(), root_pos_world: Vec::new() })
+        Ok(Self {
+            skeleton,
+            fps,
+            rot_local: Vec::new(),
+            root_pos_world: Vec::new(),
+        })
     }
 
     /// An animation holding `poses`, checked as [`Animation::push`] does.
@@ -55,17 +60,28 @@ impl Animation {
         let frame = self.len();
         let expected = self.skeleton.len();
         if pose.rot_local.len() != expected {
-            return Err(ExportError::JointCountMismatch { frame, expected, found: pose.rot_local.len() });
+            return Err(ExportError::JointCountMismatch {
+                frame,
+                expected,
+                found: pose.rot_local.len(),
+            });
         }
         if !pose.root_pos_world.is_finite() {
-            return Err(ExportError::NonFinitePose { frame, what: "root position".into() });
+            return Err(ExportError::NonFinitePose {
+                frame,
+                what: "root position".into(),
+            });
         }
         for (q, name) in pose.rot_local.iter().zip(self.skeleton.names()) {
             if !q.is_finite() || q.length() < MIN_QUAT_LENGTH {
-                return Err(ExportError::NonFinitePose { frame, what: name.clone() });
+                return Err(ExportError::NonFinitePose {
+                    frame,
+                    what: name.clone(),
+                });
             }
         }
-        self.rot_local.extend(pose.rot_local.iter().map(|q| q.normalize().to_array()));
+        self.rot_local
+            .extend(pose.rot_local.iter().map(|q| q.normalize().to_array()));
         self.root_pos_world.push(pose.root_pos_world.to_array());
         Ok(())
     }
@@ -113,9 +129,16 @@ impl Animation {
 
     /// Frame `frame` as a [`Pose`].
     pub fn pose(&self, frame: usize) -> Option<Pose> {
-        let rot_local = self.rotations(frame)?.iter().map(|q| Quat::from_array(*q)).collect();
+        let rot_local = self
+            .rotations(frame)?
+            .iter()
+            .map(|q| Quat::from_array(*q))
+            .collect();
         let root_pos_world = Vec3::from_array(self.root_position(frame)?);
-        Some(Pose { rot_local, root_pos_world })
+        Some(Pose {
+            rot_local,
+            root_pos_world,
+        })
     }
 
     /// Every frame's rotation of joint `joint`, in frame order.
@@ -128,9 +151,18 @@ impl Animation {
 /// A one-frame animation of `skeleton` standing in its rest pose (root at its rest offset),
 /// at 30 fps: what `assets/mannequin/mannequin.glb` holds.
 pub fn rest_pose_animation(skeleton: &Skeleton) -> Animation {
-    let root = skeleton.offsets_in_parent().first().copied().unwrap_or(Vec3::ZERO);
+    let root = skeleton
+        .offsets_in_parent()
+        .first()
+        .copied()
+        .unwrap_or(Vec3::ZERO);
     let rot_local = vec![[0.0, 0.0, 0.0, 1.0]; skeleton.len()];
-    Animation { skeleton: skeleton.clone(), fps: 30.0, rot_local, root_pos_world: vec![root.to_array()] }
+    Animation {
+        skeleton: skeleton.clone(),
+        fps: 30.0,
+        rot_local,
+        root_pos_world: vec![root.to_array()],
+    }
 }
 
 #[cfg(test)]
@@ -149,15 +181,29 @@ mod tests {
         assert_eq!(a.len(), 1);
         assert_eq!(a.rotations(0).unwrap()[3], [0.0, 0.0, 0.0, 1.0]);
         let short = Pose::rest(n - 1, Vec3::ZERO);
-        assert!(matches!(a.push(&short), Err(ExportError::JointCountMismatch { frame: 1, .. })));
+        assert!(matches!(
+            a.push(&short),
+            Err(ExportError::JointCountMismatch { frame: 1, .. })
+        ));
         pose.rot_local[5] = Quat::from_xyzw(f32::NAN, 0.0, 0.0, 1.0);
-        assert!(matches!(a.push(&pose), Err(ExportError::NonFinitePose { frame: 1, ref what }) if what == "head_end"));
+        assert!(
+            matches!(a.push(&pose), Err(ExportError::NonFinitePose { frame: 1, ref what }) if what == "head_end")
+        );
         pose.rot_local[5] = Quat::IDENTITY;
         pose.root_pos_world.y = f32::INFINITY;
-        assert!(matches!(a.push(&pose), Err(ExportError::NonFinitePose { .. })));
+        assert!(matches!(
+            a.push(&pose),
+            Err(ExportError::NonFinitePose { .. })
+        ));
         assert_eq!(a.len(), 1, "rejected frames are not stored");
-        assert!(matches!(Animation::new(character::skeleton(), 0.0), Err(ExportError::BadFps(_))));
-        assert!(matches!(Animation::new(character::skeleton(), f32::NAN), Err(ExportError::BadFps(_))));
+        assert!(matches!(
+            Animation::new(character::skeleton(), 0.0),
+            Err(ExportError::BadFps(_))
+        ));
+        assert!(matches!(
+            Animation::new(character::skeleton(), f32::NAN),
+            Err(ExportError::BadFps(_))
+        ));
     }
 
     #[test]
@@ -174,6 +220,9 @@ mod tests {
         assert_eq!(z.len(), 3);
         assert!(z[0] == 0.0 && z[1] > 0.0 && z[2] > z[1]);
         assert!((a.duration_secs() - 0.2).abs() < 1e-6);
-        assert_eq!(a.pose(2).unwrap().rot_local[7], Quat::from_array(a.rotations(2).unwrap()[7]));
+        assert_eq!(
+            a.pose(2).unwrap().rot_local[7],
+            Quat::from_array(a.rotations(2).unwrap()[7])
+        );
     }
 }

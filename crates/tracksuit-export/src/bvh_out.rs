@@ -17,8 +17,14 @@ pub fn animation_to_bvh(animation: &Animation) -> Result<Bvh, ExportError> {
     if animation.is_empty() {
         return Err(ExportError::EmptyAnimation);
     }
-    let poses: Vec<Pose> = (0..animation.len()).filter_map(|k| animation.pose(k)).collect();
-    Ok(Bvh::from_skeleton_poses(animation.skeleton(), 1.0 / animation.fps(), &poses)?)
+    let poses: Vec<Pose> = (0..animation.len())
+        .filter_map(|k| animation.pose(k))
+        .collect();
+    Ok(Bvh::from_skeleton_poses(
+        animation.skeleton(),
+        1.0 / animation.fps(),
+        &poses,
+    )?)
 }
 
 /// The BVH text of `animation`.
@@ -43,7 +49,10 @@ pub fn animation_from_bvh(bvh: &Bvh) -> Result<Animation, ExportError> {
         }
         let rot_local = locals.iter().map(|(_, q)| *q).collect();
         let root_pos_world = locals.first().map_or(Vec3::ZERO, |(t, _)| *t / CM_PER_M);
-        animation.push(&Pose { rot_local, root_pos_world })?;
+        animation.push(&Pose {
+            rot_local,
+            root_pos_world,
+        })?;
     }
     Ok(animation)
 }

@@ -69,11 +69,17 @@ impl Skin {
     pub fn weights_at(&self, point: Vec3) -> ([u16; 4], [f32; 4]) {
         let s = (point - self.origin).dot(self.dir);
         let w_parent = self.parent.map_or(0.0, |(_, b)| 1.0 - smoothstep(-b, b, s));
-        let w_child = self.child.map_or(0.0, |(_, b)| smoothstep(-b, b, s - self.length));
+        let w_child = self
+            .child
+            .map_or(0.0, |(_, b)| smoothstep(-b, b, s - self.length));
         let w_owner = (1.0 - w_parent - w_child).max(0.0);
         let mut joints = [0u16; 4];
         let mut weights = [0.0f32; 4];
-        let influences = [(Some(self.owner), w_owner), (self.parent.map(|p| p.0), w_parent), (self.child.map(|c| c.0), w_child)];
+        let influences = [
+            (Some(self.owner), w_owner),
+            (self.parent.map(|p| p.0), w_parent),
+            (self.child.map(|c| c.0), w_child),
+        ];
         let mut slot = 0;
         for (joint, weight) in influences {
             if let Some(joint) = joint.filter(|_| weight > 1e-4) {
@@ -103,7 +109,9 @@ impl Capsule {
     fn frame(&self) -> (Vec3, Vec3, Vec3) {
         let axis = (self.end - self.start).normalize_or(Vec3::Y);
         let hint = self.width_hint - axis * self.width_hint.dot(axis);
-        let u = hint.try_normalize().unwrap_or_else(|| axis.any_orthonormal_vector());
+        let u = hint
+            .try_normalize()
+            .unwrap_or_else(|| axis.any_orthonormal_vector());
         (u, axis.cross(u), axis)
     }
 
@@ -124,7 +132,10 @@ impl Capsule {
         }
         for i in (1..r.cap_rings.max(1)).rev() {
             let theta = quarter * i as f32 / r.cap_rings as f32;
-            out.push((length + self.caps.y * theta.cos(), self.radius_end * theta.sin()));
+            out.push((
+                length + self.caps.y * theta.cos(),
+                self.radius_end * theta.sin(),
+            ));
         }
         out
     }
@@ -182,7 +193,10 @@ fn finish_mesh(positions: Vec<Vec3>, indices: Vec<u32>, skin: &Skin) -> SkinnedM
     let (joints, weights) = positions.iter().map(|p| skin.weights_at(*p)).unzip();
     SkinnedMesh {
         positions: positions.iter().map(|p| p.to_array()).collect(),
-        normals: normals.iter().map(|n| n.normalize_or(Vec3::Y).to_array()).collect(),
+        normals: normals
+            .iter()
+            .map(|n| n.normalize_or(Vec3::Y).to_array())
+            .collect(),
         joints,
         weights,
         indices,
@@ -203,12 +217,23 @@ mod tests {
             width_hint: Vec3::Y,
             caps: Vec2::new(0.2, 0.1),
             squareness: 3.0,
-            resolution: Resolution { around: 12, cap_rings: 3, body_rings: 4 },
+            resolution: Resolution {
+                around: 12,
+                cap_rings: 3,
+                body_rings: 4,
+            },
         }
     }
 
     fn skin() -> Skin {
-        Skin { owner: 1, origin: Vec3::ZERO, dir: Vec3::X, length: 1.0, parent: Some((0, 0.2)), child: Some((2, 0.2)) }
+        Skin {
+            owner: 1,
+            origin: Vec3::ZERO,
+            dir: Vec3::X,
+            length: 1.0,
+            parent: Some((0, 0.2)),
+            child: Some((2, 0.2)),
+        }
     }
 
     #[test]
@@ -216,13 +241,22 @@ mod tests {
         let mesh = capsule().mesh(&skin());
         mesh.validate(3).unwrap();
         let (lo, hi) = mesh.bounds();
-        assert!((lo[0] + 0.2).abs() < 1e-6 && (hi[0] - 1.1).abs() < 1e-6, "{lo:?} {hi:?}");
-        assert!((hi[1] - 0.2).abs() < 1e-6 && (hi[2] - 0.1).abs() < 1e-6, "{hi:?}");
+        assert!(
+            (lo[0] + 0.2).abs() < 1e-6 && (hi[0] - 1.1).abs() < 1e-6,
+            "{lo:?} {hi:?}"
+        );
+        assert!(
+            (hi[1] - 0.2).abs() < 1e-6 && (hi[2] - 0.1).abs() < 1e-6,
+            "{hi:?}"
+        );
         for tri in mesh.indices.chunks_exact(3) {
             let [a, b, c] = [0, 1, 2].map(|k| Vec3::from_array(mesh.positions[tri[k] as usize]));
             let centre = (a + b + c) / 3.0;
             let axis_point = Vec3::new(centre.x.clamp(0.0, 1.0), 0.0, 0.0);
-            assert!((b - a).cross(c - a).dot(centre - axis_point) > 0.0, "triangle {tri:?} faces inward");
+            assert!(
+                (b - a).cross(c - a).dot(centre - axis_point) > 0.0,
+                "triangle {tri:?} faces inward"
+            );
         }
     }
 
@@ -232,7 +266,10 @@ mod tests {
         let (j, w) = s.weights_at(Vec3::ZERO);
         assert_eq!((j[0], j[1]), (1, 0));
         assert!((w[0] - 0.5).abs() < 1e-6 && (w[1] - 0.5).abs() < 1e-6);
-        assert_eq!(s.weights_at(Vec3::new(0.5, 0.0, 0.0)), ([1, 0, 0, 0], [1.0, 0.0, 0.0, 0.0]));
+        assert_eq!(
+            s.weights_at(Vec3::new(0.5, 0.0, 0.0)),
+            ([1, 0, 0, 0], [1.0, 0.0, 0.0, 0.0])
+        );
         let (j, w) = s.weights_at(Vec3::new(1.1, 0.0, 0.0));
         assert_eq!((j[0], j[1]), (1, 2));
         assert!(w[1] > w[0] && (w.iter().sum::<f32>() - 1.0).abs() < 1e-6);

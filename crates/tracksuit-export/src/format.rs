@@ -39,13 +39,25 @@ mod tests {
 
     #[test]
     fn from_path_reads_extensions() {
-        assert_eq!(OutputFormat::from_path(Path::new("a/b.GLB")), Some(OutputFormat::Glb));
-        assert_eq!(OutputFormat::from_path(Path::new("b.gltf")), Some(OutputFormat::Gltf));
-        assert_eq!(OutputFormat::from_path(Path::new("b.bvh")), Some(OutputFormat::Bvh));
+        assert_eq!(
+            OutputFormat::from_path(Path::new("a/b.GLB")),
+            Some(OutputFormat::Glb)
+        );
+        assert_eq!(
+            OutputFormat::from_path(Path::new("b.gltf")),
+            Some(OutputFormat::Gltf)
+        );
+        assert_eq!(
+            OutputFormat::from_path(Path::new("b.bvh")),
+            Some(OutputFormat::Bvh)
+        );
         assert_eq!(OutputFormat::from_path(Path::new("b.fbx")), None);
         assert_eq!(OutputFormat::from_path(Path::new("glb")), None);
         for f in OutputFormat::ALL {
-            assert_eq!(OutputFormat::from_path(Path::new(&format!("x.{}", f.extension()))), Some(f));
+            assert_eq!(
+                OutputFormat::from_path(Path::new(&format!("x.{}", f.extension()))),
+                Some(f)
+            );
         }
     }
 }

@@ -24,9 +24,17 @@ const SINGLE_KEY_FPS: f32 = 30.0;
 pub fn read_glb_animation(bytes: &[u8]) -> Result<Animation, ExportError> {
     let gltf = gltf::Gltf::from_slice(bytes)?;
     let buffers = load_buffers(&gltf)?;
-    let skin = gltf.document.skins().next().ok_or_else(|| unsupported("no skin"))?;
+    let skin = gltf
+        .document
+        .skins()
+        .next()
+        .ok_or_else(|| unsupported("no skin"))?;
     let (skeleton, node_to_joint, rest_rot) = skin_skeleton(&gltf.document, &skin)?;
-    let anim = gltf.document.animations().next().ok_or_else(|| unsupported("no animation"))?;
+    let anim = gltf
+        .document
+        .animations()
+        .next()
+        .ok_or_else(|| unsupported("no animation"))?;
     let tracks = read_tracks(&anim, &buffers, &node_to_joint)?;
     let fps = frame_rate(&tracks.times, stated_fps(&anim))?;
     let mut animation = Animation::new(skeleton, fps)?;
@@ -34,19 +42,37 @@ pub fn read_glb_animation(bytes: &[u8]) -> Result<Animation, ExportError> {
     let root_rest = animation.skeleton().offsets_in_parent()[0];
     for k in 0..tracks.times.len() {
         let rot_local = (0..rest_rot.len())
-            .map(|j| tracks.rotations.get(&j).and_then(|r| r.get(k)).map_or(rest_rot[j], |q| Quat::from_array(*q)))
+            .map(|j| {
+                tracks
+                    .rotations
+                    .get(&j)
+                    .and_then(|r| r.get(k))
+                    .map_or(rest_rot[j], |q| Quat::from_array(*q))
+            })
             .collect();
-        let root_pos_world = tracks.root.as_ref().and_then(|r| r.get(k)).map_or(root_rest, |p| Vec3::from_array(*p));
-        animation.push(&Pose { rot_local, root_pos_world })?;
+        let root_pos_world = tracks
+            .root
+            .as_ref()
+            .and_then(|r| r.get(k))
+            .map_or(root_rest, |p| Vec3::from_array(*p));
+        animation.push(&Pose {
+            rot_local,
+            root_pos_world,
+        })?;
     }
     Ok(animation)
 }
 
 /// Reads an animation from a `.glb`, `.gltf` (embedded buffers) or `.bvh` file.
 pub fn read_animation_file(path: &Path) -> Result<Animation, ExportError> {
-    let io = |source| ExportError::Io { path: path.to_path_buf(), source };
+    let io = |source| ExportError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
     match crate::OutputFormat::from_path(path) {
-        Some(crate::OutputFormat::Bvh) => crate::animation_from_bvh(&tracksuit_bvh::read_file(path)?),
+        Some(crate::OutputFormat::Bvh) => {
+            crate::animation_from_bvh(&tracksuit_bvh::read_file(path)?)
+        }
         Some(_) => read_glb_animation(&std::fs::read(path).map_err(io)?),
         None => Err(ExportError::UnknownFormat(path.to_path_buf())),
     }
@@ -60,7 +86,10 @@ fn load_buffers(gltf: &gltf::Gltf) -> Result<Vec<Vec<u8>>, ExportError> {
     gltf.document
         .buffers()
         .map(|buffer| match buffer.source() {
-            gltf::buffer::Source::Bin => gltf.blob.clone().ok_or_else(|| unsupported("GLB has no BIN chunk")),
+            gltf::buffer::Source::Bin => gltf
+                .blob
+                .clone()
+                .ok_or_else(|| unsupported("GLB has no BIN chunk")),
             gltf::buffer::Source::Uri(uri) => decode_data_uri(uri),
         })
         .collect()
@@ -72,7 +101,9 @@ fn decode_data_uri(uri: &str) -> Result<Vec<u8>, ExportError> {
         .and_then(|rest| rest.split_once(";base64,"))
         .map(|(_, data)| data)
         .ok_or_else(|| unsupported("only embedded (base64 data URI) buffers are read"))?;
-    base64::engine::general_purpose::STANDARD.decode(data).map_err(|e| unsupported(format!("bad base64 buffer: {e}")))
+    base64::engine::general_purpose::STANDARD
+        .decode(data)
+        .map_err(|e| unsupported(format!("bad base64 buffer: {e}")))
 }
 
 /// A skin as a skeleton: the skeleton, glTF node index to joint index, each joint's node rotation.
@@ -86,19 +117,35 @@ fn skin_skeleton(doc: &gltf::Document, skin: &gltf::Skin) -> Result<SkinSkeleton
         }
     }
     let joints: Vec<gltf::Node> = skin.joints().collect();
-    let node_to_joint: HashMap<usize, usize> = joints.iter().enumerate().map(|(j, n)| (n.index(), j)).collect();
+    let node_to_joint: HashMap<usize, usize> = joints
+        .iter()
+        .enumerate()
+        .map(|(j, n)| (n.index(), j))
+        .collect();
     let mut names = Vec::new();
     let mut parents = Vec::new();
     let mut offsets = Vec::new();
     let mut rest_rot = Vec::new();
     for (j, node) in joints.iter().enumerate() {
-        names.push(node.name().map_or_else(|| format!("joint_{j}"), str::to_string));
-        parents.push(parent_of.get(&node.index()).and_then(|p| node_to_joint.get(p)).copied());
+        names.push(
+            node.name()
+                .map_or_else(|| format!("joint_{j}"), str::to_string),
+        );
+        parents.push(
+            parent_of
+                .get(&node.index())
+                .and_then(|p| node_to_joint.get(p))
+                .copied(),
+        );
         let (t, r, _) = node.transform().decomposed();
         offsets.push(Vec3::from_array(t));
         rest_rot.push(Quat::from_array(r));
     }
-    Ok((Skeleton::new(names, parents, offsets)?, node_to_joint, rest_rot))
+    Ok((
+        Skeleton::new(names, parents, offsets)?,
+        node_to_joint,
+        rest_rot,
+    ))
 }
 
 /// Key times and the sampled values per joint.
@@ -108,15 +155,28 @@ struct Tracks {
     root: Option<Vec<[f32; 3]>>,
 }
 
-fn read_tracks(anim: &gltf::Animation, buffers: &[Vec<u8>], node_to_joint: &HashMap<usize, usize>) -> Result<Tracks, ExportError> {
-    let mut tracks = Tracks { times: Vec::new(), rotations: HashMap::new(), root: None };
+fn read_tracks(
+    anim: &gltf::Animation,
+    buffers: &[Vec<u8>],
+    node_to_joint: &HashMap<usize, usize>,
+) -> Result<Tracks, ExportError> {
+    let mut tracks = Tracks {
+        times: Vec::new(),
+        rotations: HashMap::new(),
+        root: None,
+    };
     for channel in anim.channels() {
-        let Some(&joint) = node_to_joint.get(&channel.target().node().index()) else { continue };
+        let Some(&joint) = node_to_joint.get(&channel.target().node().index()) else {
+            continue;
+        };
         if channel.sampler().interpolation() == Interpolation::CubicSpline {
             return Err(unsupported("CUBICSPLINE samplers"));
         }
         let reader = channel.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
-        let times: Vec<f32> = reader.read_inputs().ok_or_else(|| unsupported("unreadable key times"))?.collect();
+        let times: Vec<f32> = reader
+            .read_inputs()
+            .ok_or_else(|| unsupported("unreadable key times"))?
+            .collect();
         if tracks.times.is_empty() {
             tracks.times = times;
         } else if times != tracks.times {
@@ -125,24 +185,39 @@ fn read_tracks(anim: &gltf::Animation, buffers: &[Vec<u8>], node_to_joint: &Hash
         let n = tracks.times.len();
         match (channel.target().property(), reader.read_outputs()) {
             (Property::Rotation, Some(ReadOutputs::Rotations(r))) => {
-                tracks.rotations.insert(joint, checked_len(r.into_f32().collect(), n)?);
+                tracks
+                    .rotations
+                    .insert(joint, checked_len(r.into_f32().collect(), n)?);
             }
             (Property::Translation, Some(ReadOutputs::Translations(t))) if joint == 0 => {
                 tracks.root = Some(checked_len(t.collect(), n)?);
             }
-            (Property::Translation, _) => return Err(unsupported("translation animated on a joint other than the root")),
+            (Property::Translation, _) => {
+                return Err(unsupported(
+                    "translation animated on a joint other than the root",
+                ));
+            }
             (Property::Scale | Property::MorphTargetWeights, _) => {}
             _ => return Err(unsupported("unreadable sampler output")),
         }
     }
     if tracks.times.is_empty() {
-        return Err(unsupported("the animation has no keys on the skin's joints"));
+        return Err(unsupported(
+            "the animation has no keys on the skin's joints",
+        ));
     }
     Ok(tracks)
 }
 
 fn checked_len<T>(values: Vec<T>, n: usize) -> Result<Vec<T>, ExportError> {
-    if values.len() == n { Ok(values) } else { Err(unsupported(format!("{} values for {n} key times", values.len()))) }
+    if values.len() == n {
+        Ok(values)
+    } else {
+        Err(unsupported(format!(
+            "{} values for {n} key times",
+            values.len()
+        )))
+    }
 }
 
 fn stated_fps(anim: &gltf::Animation) -> Option<f32> {
@@ -153,7 +228,9 @@ fn stated_fps(anim: &gltf::Animation) -> Option<f32> {
 
 /// The rate of evenly spaced key times (within 1 % of a frame), else an error.
 fn frame_rate(times: &[f32], stated: Option<f32>) -> Result<f32, ExportError> {
-    let (Some(first), Some(last)) = (times.first(), times.last()) else { return Err(unsupported("no key times")) };
+    let (Some(first), Some(last)) = (times.first(), times.last()) else {
+        return Err(unsupported("no key times"));
+    };
     if times.len() < 2 {
         return Ok(stated.unwrap_or(SINGLE_KEY_FPS));
     }
@@ -164,9 +241,13 @@ fn frame_rate(times: &[f32], stated: Option<f32>) -> Result<f32, ExportError> {
     }
     for (k, t) in times.iter().enumerate() {
         if (f64::from(t - first) - k as f64 / fps).abs() > 0.01 / fps {
-            return Err(unsupported(format!("key {k} at {t} s is off the fixed rate of {fps:.3} fps")));
+            return Err(unsupported(format!(
+                "key {k} at {t} s is off the fixed rate of {fps:.3} fps"
+            )));
         }
     }
     // Prefer the exact stated rate when the keys agree with it.
-    Ok(stated.filter(|s| (f64::from(*s) - fps).abs() < 1e-3 * fps).unwrap_or(fps as f32))
+    Ok(stated
+        .filter(|s| (f64::from(*s) - fps).abs() < 1e-3 * fps)
+        .unwrap_or(fps as f32))
 }

@@ -12,7 +12,7 @@
 
 use std::io::{self, Write};
 
-use serde_json::{json, Value};
+use serde_json::{Value, json};
 
 use crate::{Animation, ExportError, SkinnedMesh};
 
@@ -74,7 +74,10 @@ pub fn glb_bytes(animation: &Animation, mesh: &SkinnedMesh) -> Result<Vec<u8>, E
 }
 
 /// The `.gltf` text of `animation` on `mesh`, its buffer embedded as a base64 data URI.
-pub fn gltf_json_embedded(animation: &Animation, mesh: &SkinnedMesh) -> Result<String, ExportError> {
+pub fn gltf_json_embedded(
+    animation: &Animation,
+    mesh: &SkinnedMesh,
+) -> Result<String, ExportError> {
     let writer = GltfWriter::new(animation, mesh)?;
     let mut out = Vec::new();
     writer.write_gltf_embedded(&mut out).map_err(io_in_memory)?;
@@ -82,7 +85,10 @@ pub fn gltf_json_embedded(animation: &Animation, mesh: &SkinnedMesh) -> Result<S
 }
 
 fn io_in_memory(source: io::Error) -> ExportError {
-    ExportError::Io { path: "<memory>".into(), source }
+    ExportError::Io {
+        path: "<memory>".into(),
+        source,
+    }
 }
 
 fn pad4(n: usize) -> usize {
@@ -100,7 +106,14 @@ impl<'a> GltfWriter<'a> {
         mesh.validate(joints)?;
         let wide_joints = joints > 256;
         let wide_indices = mesh.vertex_count() >= 65535;
-        let mut writer = Self { animation, mesh, wide_joints, wide_indices, views: Vec::new(), buffer_len: 0 };
+        let mut writer = Self {
+            animation,
+            mesh,
+            wide_joints,
+            wide_indices,
+            views: Vec::new(),
+            buffer_len: 0,
+        };
         let mut offset = 0;
         for view in VIEWS {
             let len = writer.view_len(view);
@@ -136,7 +149,10 @@ impl<'a> GltfWriter<'a> {
     pub fn glb_len(&self) -> Result<u64, ExportError> {
         let total = 12 + 8 + pad4(self.json(None).len()) as u64 + 8 + self.buffer_len as u64;
         if total > u64::from(u32::MAX) {
-            return Err(ExportError::TooLarge { format: "GLB", bytes: total });
+            return Err(ExportError::TooLarge {
+                format: "GLB",
+                bytes: total,
+            });
         }
         Ok(total)
     }
@@ -159,11 +175,16 @@ impl<'a> GltfWriter<'a> {
     /// Writes the `.gltf` JSON with the buffer as a base64 data URI.
     pub fn write_gltf_embedded(&self, out: &mut impl Write) -> io::Result<()> {
         let text = self.json(Some(URI_PLACEHOLDER));
-        let (head, tail) = text.split_once(URI_PLACEHOLDER).ok_or_else(|| io::Error::other("data URI placeholder lost"))?;
+        let (head, tail) = text
+            .split_once(URI_PLACEHOLDER)
+            .ok_or_else(|| io::Error::other("data URI placeholder lost"))?;
         out.write_all(head.as_bytes())?;
         out.write_all(b"data:application/octet-stream;base64,")?;
         {
-            let mut encoder = base64::write::EncoderWriter::new(&mut *out, &base64::engine::general_purpose::STANDARD);
+            let mut encoder = base64::write::EncoderWriter::new(
+                &mut *out,
+                &base64::engine::general_purpose::STANDARD,
+            );
             self.write_buffer(&mut encoder)?;
             encoder.finish()?;
         }
@@ -189,21 +210,61 @@ impl<'a> GltfWriter<'a> {
         let a = self.animation;
         let mut put = |bytes: &[u8], chunk: &mut Vec<u8>| -> io::Result<()> {
             chunk.extend_from_slice(bytes);
-            if chunk.len() >= 1 << 16 { flush_chunk(chunk, out) } else { Ok(()) }
+            if chunk.len() >= 1 << 16 {
+                flush_chunk(chunk, out)
+            } else {
+                Ok(())
+            }
         };
         match view {
-            View::Positions => m.positions.iter().flatten().try_for_each(|x| put(&x.to_le_bytes(), chunk)),
-            View::Normals => m.normals.iter().flatten().try_for_each(|x| put(&x.to_le_bytes(), chunk)),
-            View::Joints if self.wide_joints => m.joints.iter().flatten().try_for_each(|x| put(&x.to_le_bytes(), chunk)),
-            View::Joints => m.joints.iter().flatten().try_for_each(|x| put(&[*x as u8], chunk)),
-            View::Weights => m.weights.iter().flatten().try_for_each(|x| put(&x.to_le_bytes(), chunk)),
-            View::Indices if self.wide_indices => m.indices.iter().try_for_each(|x| put(&x.to_le_bytes(), chunk)),
-            View::Indices => m.indices.iter().try_for_each(|x| put(&(*x as u16).to_le_bytes(), chunk)),
-            View::InverseBind => inverse_bind_matrices(a).iter().flatten().try_for_each(|x| put(&x.to_le_bytes(), chunk)),
+            View::Positions => m
+                .positions
+                .iter()
+                .flatten()
+                .try_for_each(|x| put(&x.to_le_bytes(), chunk)),
+            View::Normals => m
+                .normals
+                .iter()
+                .flatten()
+                .try_for_each(|x| put(&x.to_le_bytes(), chunk)),
+            View::Joints if self.wide_joints => m
+                .joints
+                .iter()
+                .flatten()
+                .try_for_each(|x| put(&x.to_le_bytes(), chunk)),
+            View::Joints => m
+                .joints
+                .iter()
+                .flatten()
+                .try_for_each(|x| put(&[*x as u8], chunk)),
+            View::Weights => m
+                .weights
+                .iter()
+                .flatten()
+                .try_for_each(|x| put(&x.to_le_bytes(), chunk)),
+            View::Indices if self.wide_indices => m
+                .indices
+                .iter()
+                .try_for_each(|x| put(&x.to_le_bytes(), chunk)),
+            View::Indices => m
+                .indices
+                .iter()
+                .try_for_each(|x| put(&(*x as u16).to_le_bytes(), chunk)),
+            View::InverseBind => inverse_bind_matrices(a)
+                .iter()
+                .flatten()
+                .try_for_each(|x| put(&x.to_le_bytes(), chunk)),
             View::Times => (0..a.len()).try_for_each(|k| put(&key_time(a, k).to_le_bytes(), chunk)),
-            View::Rotations => (0..a.skeleton().len())
-                .try_for_each(|j| a.joint_rotations(j).flatten().try_for_each(|x| put(&x.to_le_bytes(), chunk))),
-            View::RootTranslations => a.root_positions().iter().flatten().try_for_each(|x| put(&x.to_le_bytes(), chunk)),
+            View::Rotations => (0..a.skeleton().len()).try_for_each(|j| {
+                a.joint_rotations(j)
+                    .flatten()
+                    .try_for_each(|x| put(&x.to_le_bytes(), chunk))
+            }),
+            View::RootTranslations => a
+                .root_positions()
+                .iter()
+                .flatten()
+                .try_for_each(|x| put(&x.to_le_bytes(), chunk)),
         }
     }
 
@@ -254,7 +315,9 @@ impl<'a> GltfWriter<'a> {
         let samplers: Vec<Value> = (0..=joints)
             .map(|k| json!({ "input": 6, "output": 7 + k, "interpolation": "LINEAR" }))
             .collect();
-        let mut channels: Vec<Value> = (0..joints).map(|j| json!({ "sampler": j, "target": { "node": j, "path": "rotation" } })).collect();
+        let mut channels: Vec<Value> = (0..joints)
+            .map(|j| json!({ "sampler": j, "target": { "node": j, "path": "rotation" } }))
+            .collect();
         channels.push(json!({ "sampler": joints, "target": { "node": 0, "path": "translation" } }));
         json!({ "name": "tracksuit", "samplers": samplers, "channels": channels, "extras": { "fps": self.animation.fps() } })
     }
@@ -264,8 +327,16 @@ impl<'a> GltfWriter<'a> {
         let m = self.mesh;
         let (v, f, joints) = (m.vertex_count(), a.len(), a.skeleton().len());
         let (lo, hi) = m.bounds();
-        let joint_type = if self.wide_joints { UNSIGNED_SHORT } else { UNSIGNED_BYTE };
-        let index_type = if self.wide_indices { UNSIGNED_INT } else { UNSIGNED_SHORT };
+        let joint_type = if self.wide_joints {
+            UNSIGNED_SHORT
+        } else {
+            UNSIGNED_BYTE
+        };
+        let index_type = if self.wide_indices {
+            UNSIGNED_INT
+        } else {
+            UNSIGNED_SHORT
+        };
         let mut out = vec![
             json!({ "bufferView": 0, "componentType": FLOAT, "count": v, "type": "VEC3", "min": lo, "max": hi }),
             json!({ "bufferView": 1, "componentType": FLOAT, "count": v, "type": "VEC3" }),
@@ -290,7 +361,9 @@ impl<'a> GltfWriter<'a> {
             .map(|(view, &(offset, len))| {
                 let mut v = json!({ "buffer": 0, "byteOffset": offset, "byteLength": len });
                 match view {
-                    View::Positions | View::Normals | View::Joints | View::Weights => v["target"] = json!(ARRAY_BUFFER),
+                    View::Positions | View::Normals | View::Joints | View::Weights => {
+                        v["target"] = json!(ARRAY_BUFFER)
+                    }
                     View::Indices => v["target"] = json!(ELEMENT_ARRAY_BUFFER),
                     _ => {}
                 }

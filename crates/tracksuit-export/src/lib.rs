@@ -27,12 +27,12 @@ mod mannequin;
 mod mesh;
 mod write;
 
-pub use animation::{rest_pose_animation, Animation};
+pub use animation::{Animation, rest_pose_animation};
 pub use bvh_out::{animation_from_bvh, animation_to_bvh, bvh_string};
 pub use error::ExportError;
 pub use format::OutputFormat;
 pub use gltf_read::{read_animation_file, read_glb_animation};
-pub use gltf_write::{glb_bytes, gltf_json_embedded, GltfWriter};
-pub use mannequin::{mannequin, MANNEQUIN_COLOR};
+pub use gltf_write::{GltfWriter, glb_bytes, gltf_json_embedded};
+pub use mannequin::{MANNEQUIN_COLOR, mannequin};
 pub use mesh::SkinnedMesh;
 pub use write::{write_animation, write_animation_with_mesh};

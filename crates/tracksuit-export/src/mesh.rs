@@ -55,7 +55,8 @@ impl SkinnedMesh {
     }
 
     fn validate_vertices(&self, joint_count: usize) -> Result<(), ExportError> {
-        let bad = |v: usize, what: &str| Err(ExportError::InvalidMesh(format!("vertex {v}: {what}")));
+        let bad =
+            |v: usize, what: &str| Err(ExportError::InvalidMesh(format!("vertex {v}: {what}")));
         for v in 0..self.positions.len() {
             if !self.positions[v].iter().all(|x| x.is_finite()) {
                 return bad(v, "non-finite position");
@@ -65,10 +66,15 @@ impl SkinnedMesh {
                 return bad(v, "normal is not unit length");
             }
             let w = self.weights[v];
-            if !w.iter().all(|x| x.is_finite() && *x >= 0.0) || (w.iter().sum::<f32>() - 1.0).abs() > WEIGHT_SUM_TOLERANCE {
+            if !w.iter().all(|x| x.is_finite() && *x >= 0.0)
+                || (w.iter().sum::<f32>() - 1.0).abs() > WEIGHT_SUM_TOLERANCE
+            {
                 return bad(v, "weights are not non-negative with sum 1");
             }
-            if self.joints[v].iter().any(|&j| usize::from(j) >= joint_count) {
+            if self.joints[v]
+                .iter()
+                .any(|&j| usize::from(j) >= joint_count)
+            {
                 return bad(v, "joint index past the skeleton");
             }
         }
@@ -77,15 +83,22 @@ impl SkinnedMesh {
 
     fn validate_triangles(&self) -> Result<(), ExportError> {
         if self.indices.is_empty() || !self.indices.len().is_multiple_of(3) {
-            return Err(ExportError::InvalidMesh(format!("{} indices is not a whole number of triangles", self.indices.len())));
+            return Err(ExportError::InvalidMesh(format!(
+                "{} indices is not a whole number of triangles",
+                self.indices.len()
+            )));
         }
         let n = self.positions.len();
         for (t, tri) in self.indices.chunks_exact(3).enumerate() {
             if tri.iter().any(|&i| i as usize >= n) {
-                return Err(ExportError::InvalidMesh(format!("triangle {t}: index past the vertices")));
+                return Err(ExportError::InvalidMesh(format!(
+                    "triangle {t}: index past the vertices"
+                )));
             }
             if tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
-                return Err(ExportError::InvalidMesh(format!("triangle {t} is degenerate")));
+                return Err(ExportError::InvalidMesh(format!(
+                    "triangle {t} is degenerate"
+                )));
             }
         }
         Ok(())

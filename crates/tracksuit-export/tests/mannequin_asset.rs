@@ -19,6 +19,14 @@ fn committed_mannequin_matches_the_code() {
         made.len()
     );
     let back = read_glb_animation(&committed).unwrap();
-    assert_eq!(back.skeleton(), &skeleton, "the asset carries the character skeleton");
-    assert!(committed.len() < 400_000, "the asset stays small: {} bytes", committed.len());
+    assert_eq!(
+        back.skeleton(),
+        &skeleton,
+        "the asset carries the character skeleton"
+    );
+    assert!(
+        committed.len() < 400_000,
+        "the asset stays small: {} bytes",
+        committed.len()
+    );
 }

@@ -5,8 +5,8 @@
 mod common;
 
 use tracksuit_export::{
-    bvh_string, glb_bytes, gltf_json_embedded, mannequin, read_animation_file, read_glb_animation, write_animation,
-    Animation, OutputFormat,
+    Animation, OutputFormat, bvh_string, glb_bytes, gltf_json_embedded, mannequin,
+    read_animation_file, read_glb_animation, write_animation,
 };
 use tracksuit_math::forward_kinematics;
 
@@ -18,11 +18,21 @@ const TOLERANCE: f32 = 1e-4;
 fn worst_difference(a: &Animation, b: &Animation) -> (f32, f32) {
     assert_eq!(a.skeleton().names(), b.skeleton().names(), "joint names");
     assert_eq!(a.skeleton().parents(), b.skeleton().parents(), "hierarchy");
-    for (oa, ob) in a.skeleton().offsets_in_parent().iter().zip(b.skeleton().offsets_in_parent()) {
+    for (oa, ob) in a
+        .skeleton()
+        .offsets_in_parent()
+        .iter()
+        .zip(b.skeleton().offsets_in_parent())
+    {
         assert!((*oa - *ob).length() < TOLERANCE, "offsets {oa:?} vs {ob:?}");
     }
     assert_eq!(a.len(), b.len(), "frame count");
-    assert!((a.fps() - b.fps()).abs() < 1e-3, "fps {} vs {}", a.fps(), b.fps());
+    assert!(
+        (a.fps() - b.fps()).abs() < 1e-3,
+        "fps {} vs {}",
+        a.fps(),
+        b.fps()
+    );
     let (mut pos, mut rot) = (0.0f32, 0.0f32);
     for k in 0..a.len() {
         let (pa, pb) = (a.pose(k).unwrap(), b.pose(k).unwrap());
@@ -30,7 +40,10 @@ fn worst_difference(a: &Animation, b: &Animation) -> (f32, f32) {
         for (qa, qb) in pa.rot_local.iter().zip(&pb.rot_local) {
             rot = rot.max(angle_between(*qa, *qb));
         }
-        let (fa, fb) = (forward_kinematics(a.skeleton(), &pa), forward_kinematics(b.skeleton(), &pb));
+        let (fa, fb) = (
+            forward_kinematics(a.skeleton(), &pa),
+            forward_kinematics(b.skeleton(), &pb),
+        );
         for (ta, tb) in fa.iter().zip(&fb) {
             pos = pos.max((ta.pos_world - tb.pos_world).length());
             rot = rot.max(angle_between(ta.rot_world, tb.rot_world));
@@ -47,8 +60,14 @@ fn angle_between(a: glam::Quat, b: glam::Quat) -> f32 {
 
 fn assert_close(label: &str, a: &Animation, b: &Animation) {
     let (pos, rot) = worst_difference(a, b);
-    eprintln!("{label}: worst position difference {:.2e} m, rotation {:.2e} rad", pos, rot);
-    assert!(pos < TOLERANCE && rot < TOLERANCE, "{label}: {pos} m, {rot} rad");
+    eprintln!(
+        "{label}: worst position difference {:.2e} m, rotation {:.2e} rad",
+        pos, rot
+    );
+    assert!(
+        pos < TOLERANCE && rot < TOLERANCE,
+        "{label}: {pos} m, {rot} rad"
+    );
 }
 
 #[test]
@@ -58,7 +77,11 @@ fn glb_round_trip_recovers_the_animation() {
     assert_eq!(&bytes[..4], b"glTF");
     let back = read_glb_animation(&bytes).unwrap();
     assert_close("glb", &animation, &back);
-    assert_eq!(back.fps(), animation.fps(), "the stated rate is kept exactly");
+    assert_eq!(
+        back.fps(),
+        animation.fps(),
+        "the stated rate is kept exactly"
+    );
 }
 
 #[test]
@@ -74,7 +97,9 @@ fn embedded_gltf_round_trip_recovers_the_animation() {
 fn bvh_round_trip_recovers_the_animation() {
     let animation = common::synthetic_animation();
     let text = bvh_string(&animation).unwrap();
-    assert!(text.contains("CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation"));
+    assert!(
+        text.contains("CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation")
+    );
     let bvh = tracksuit_bvh::parse_str(&text, "synthetic.bvh").unwrap();
     let back = tracksuit_export::animation_from_bvh(&bvh).unwrap();
     assert_close("bvh", &animation, &back);

@@ -9,7 +9,7 @@ mod common;
 
 use std::path::Path;
 
-use tracksuit_export::{gltf_json_embedded, mannequin, write_animation, OutputFormat};
+use tracksuit_export::{OutputFormat, gltf_json_embedded, mannequin, write_animation};
 use tracksuit_testkit::gltf_validator;
 
 #[test]
@@ -29,11 +29,24 @@ fn written_gltf_passes_the_khronos_validator() {
         Ok(v) => v,
         Err(why) => return eprintln!("skipping the glTF validator: {why}"),
     };
-    for line in verdict.stdout.lines().filter(|l| l.contains("\"file\"") || l.contains("\"num")) {
+    for line in verdict
+        .stdout
+        .lines()
+        .filter(|l| l.contains("\"file\"") || l.contains("\"num"))
+    {
         eprintln!("{line}");
     }
-    assert!(verdict.passed(), "glTF-Validator found errors or warnings:\n{}\n{}", verdict.stdout, verdict.stderr);
-    assert_eq!(verdict.stdout.matches("\"numErrors\": 0").count(), files.len(), "one clean report per file");
+    assert!(
+        verdict.passed(),
+        "glTF-Validator found errors or warnings:\n{}\n{}",
+        verdict.stdout,
+        verdict.stderr
+    );
+    assert_eq!(
+        verdict.stdout.matches("\"numErrors\": 0").count(),
+        files.len(),
+        "one clean report per file"
+    );
 }
 
 /// The check can fail: a file with a dangling node index is reported and the script exits 1.
@@ -51,5 +64,9 @@ fn validator_script_fails_on_a_broken_file() {
         Err(why) => return eprintln!("skipping the glTF validator: {why}"),
     };
     assert_eq!(verdict.code, Some(1), "{}", verdict.stdout);
-    assert!(verdict.stdout.contains("UNRESOLVED_REFERENCE"), "{}", verdict.stdout);
+    assert!(
+        verdict.stdout.contains("UNRESOLVED_REFERENCE"),
+        "{}",
+        verdict.stdout
+    );
 }

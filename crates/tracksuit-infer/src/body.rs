@@ -52,11 +52,29 @@ impl BodyModel {
         let pose = (BODY_OUTPUT_NAME, &[BODY_FRAMES, BODY_POSE_6D][..]);
         let root = (BODY_ROOT_OUTPUT_NAME, &[BODY_FRAMES, BODY_ROOT_POSE][..]);
         let has_root = model.outputs().len() == 2;
-        let outputs = if has_root { vec![pose, root] } else { vec![pose] };
+        let outputs = if has_root {
+            vec![pose, root]
+        } else {
+            vec![pose]
+        };
         let body_aware = BODY_FEATURES + BODY_MEASUREMENTS;
         let reads_body = model.inputs().first().and_then(|i| i.row_size()) == Some(body_aware);
-        model.signature_check_outputs(BODY_INPUT_NAME, &[if reads_body { body_aware } else { BODY_FEATURES }], &outputs)?;
-        Ok(Self { model, has_root, measurements: None, reads_body, rows: Vec::new() })
+        model.signature_check_outputs(
+            BODY_INPUT_NAME,
+            &[if reads_body {
+                body_aware
+            } else {
+                BODY_FEATURES
+            }],
+            &outputs,
+        )?;
+        Ok(Self {
+            model,
+            has_root,
+            measurements: None,
+            reads_body,
+            rows: Vec::new(),
+        })
     }
 
     /// Whether the model reads the body measurements after each window.
@@ -115,7 +133,12 @@ impl BodyModel {
 
     /// Runs `batch` windows into `outs`: `features` as they are, or for a body-aware model each
     /// window followed by the body measurements.
-    fn run_rows(&mut self, features: &[f32], batch: usize, outs: &mut [&mut [f32]]) -> Result<(), InferError> {
+    fn run_rows(
+        &mut self,
+        features: &[f32],
+        batch: usize,
+        outs: &mut [&mut [f32]],
+    ) -> Result<(), InferError> {
         if !self.reads_body {
             return self.model.run_f32_outputs_into(features, batch, outs);
         }
@@ -149,6 +172,10 @@ fn windows_check(features: &[f32], batch: usize) -> Result<(), InferError> {
     if features.len() == expected {
         Ok(())
     } else {
-        Err(InferError::ShapeMismatch { what: "input", expected, got: features.len() })
+        Err(InferError::ShapeMismatch {
+            what: "input",
+            expected,
+            got: features.len(),
+        })
     }
 }

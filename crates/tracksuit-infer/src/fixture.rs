@@ -35,7 +35,11 @@ pub fn fixture_check_output(
     let rows = input_shape.first().copied().unwrap_or(0);
     let outputs = model.output_row_sizes()?.len();
     if output >= outputs {
-        return Err(InferError::ShapeMismatch { what: "fixture output index", expected: outputs, got: output });
+        return Err(InferError::ShapeMismatch {
+            what: "fixture output index",
+            expected: outputs,
+            got: output,
+        });
     }
     let actual = model.run_f32_outputs(&input, rows)?.swap_remove(output);
     if actual.len() != expected.len() {

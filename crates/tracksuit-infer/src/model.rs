@@ -162,7 +162,11 @@ impl OnnxModel {
     ) -> Result<(), InferError> {
         let (in_row, out_rows) = self.io_sizes()?;
         length_check("input", rows_len(batch, in_row), input.len())?;
-        length_check("outputs asked for", outs.len().min(out_rows.len()), outs.len())?;
+        length_check(
+            "outputs asked for",
+            outs.len().min(out_rows.len()),
+            outs.len(),
+        )?;
         for (out, row) in outs.iter().zip(&out_rows) {
             length_check("output buffer", rows_len(batch, *row), out.len())?;
         }
@@ -180,12 +184,13 @@ impl OnnxModel {
             .run(ort::inputs![tensor])
             .map_err(InferError::ort("running the model"))?;
         for (out, info) in outs.iter_mut().zip(&self.outputs) {
-            let value = results
-                .get(info.name.as_str())
-                .ok_or_else(|| InferError::UnsupportedModel {
-                    path: self.path.clone(),
-                    reason: format!("output `{}` missing from the run's results", info.name),
-                })?;
+            let value =
+                results
+                    .get(info.name.as_str())
+                    .ok_or_else(|| InferError::UnsupportedModel {
+                        path: self.path.clone(),
+                        reason: format!("output `{}` missing from the run's results", info.name),
+                    })?;
             let (_, data) = value
                 .try_extract_tensor::<f32>()
                 .map_err(InferError::ort("reading the output"))?;
@@ -217,7 +222,11 @@ impl OnnxModel {
     ) -> Result<(), InferError> {
         let ok = matches!(self.inputs.as_slice(), [i] if i.matches(input_name, input_dims))
             && self.outputs.len() == outputs.len()
-            && self.outputs.iter().zip(outputs).all(|(o, (name, dims))| o.matches(name, dims));
+            && self
+                .outputs
+                .iter()
+                .zip(outputs)
+                .all(|(o, (name, dims))| o.matches(name, dims));
         if ok {
             return Ok(());
         }
@@ -229,7 +238,10 @@ impl OnnxModel {
             .join(", ");
         Err(InferError::WrongSignature {
             path: self.path.clone(),
-            expected: format!("{input_name}: f32[batch{}] -> {expected_outputs}", dims(input_dims)),
+            expected: format!(
+                "{input_name}: f32[batch{}] -> {expected_outputs}",
+                dims(input_dims)
+            ),
             found: self.signature(),
         })
     }
@@ -280,7 +292,11 @@ impl OnnxModel {
             })
         };
         let in_row = fixed(input)?;
-        let out_rows = self.outputs.iter().map(fixed).collect::<Result<Vec<_>, _>>()?;
+        let out_rows = self
+            .outputs
+            .iter()
+            .map(fixed)
+            .collect::<Result<Vec<_>, _>>()?;
         Ok((in_row, out_rows))
     }
 

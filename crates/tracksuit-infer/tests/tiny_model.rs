@@ -223,32 +223,58 @@ fn body_model_with_root_output_runs_both() {
     }
     use tracksuit_infer::{BODY_FEATURES, BODY_OUTPUT_SIZE, BODY_ROOT_OUTPUT_SIZE};
     let features: Vec<f32> = (0..2 * BODY_FEATURES).map(|i| i as f32 * 0.5).collect();
-    let mut plain = BodyModel::load(&data("body_like.onnx"), &ModelOptions::default()).expect("body_like");
+    let mut plain =
+        BodyModel::load(&data("body_like.onnx"), &ModelOptions::default()).expect("body_like");
     assert!(!plain.has_root());
     let mut pose = vec![0.0; 2 * BODY_OUTPUT_SIZE];
     let mut root = vec![-1.0; 2 * BODY_ROOT_OUTPUT_SIZE];
-    assert!(!plain.run_with_root_into(&features, 2, &mut pose, &mut root).expect("run"));
-    assert!(root.iter().all(|v| *v == -1.0), "no root output: buffer untouched");
+    assert!(
+        !plain
+            .run_with_root_into(&features, 2, &mut pose, &mut root)
+            .expect("run")
+    );
+    assert!(
+        root.iter().all(|v| *v == -1.0),
+        "no root output: buffer untouched"
+    );
 
-    let mut body = BodyModel::load(&data("body_root_like.onnx"), &ModelOptions::default()).expect("body_root_like");
+    let mut body = BodyModel::load(&data("body_root_like.onnx"), &ModelOptions::default())
+        .expect("body_root_like");
     assert!(body.has_root());
     let mut pose_root = vec![0.0; 2 * BODY_OUTPUT_SIZE];
-    assert!(body.run_with_root_into(&features, 2, &mut pose_root, &mut root).expect("run"));
-    assert_eq!(pose_root, pose, "the pose output is the same graph as body_like's");
+    assert!(
+        body.run_with_root_into(&features, 2, &mut pose_root, &mut root)
+            .expect("run")
+    );
+    assert_eq!(
+        pose_root, pose,
+        "the pose output is the same graph as body_like's"
+    );
     for row in 0..2 {
         let want = &features[row * BODY_FEATURES..row * BODY_FEATURES + BODY_ROOT_OUTPUT_SIZE];
-        assert_eq!(&root[row * BODY_ROOT_OUTPUT_SIZE..(row + 1) * BODY_ROOT_OUTPUT_SIZE], want);
+        assert_eq!(
+            &root[row * BODY_ROOT_OUTPUT_SIZE..(row + 1) * BODY_ROOT_OUTPUT_SIZE],
+            want
+        );
     }
     // The single-output call still returns the pose alone.
     assert_eq!(body.run(&features, 2).expect("run"), pose);
     let mut short = vec![0.0; BODY_ROOT_OUTPUT_SIZE];
     assert!(matches!(
         body.run_with_root_into(&features, 2, &mut pose_root, &mut short),
-        Err(InferError::ShapeMismatch { what: "output buffer", .. })
+        Err(InferError::ShapeMismatch {
+            what: "output buffer",
+            ..
+        })
     ));
     // A body model whose second output is something else is refused.
-    let error = HandModel::load(&data("body_root_like.onnx"), &ModelOptions::default()).err().expect("not a hand model");
-    assert!(matches!(error, InferError::WrongSignature { .. }), "{error}");
+    let error = HandModel::load(&data("body_root_like.onnx"), &ModelOptions::default())
+        .err()
+        .expect("not a hand model");
+    assert!(
+        matches!(error, InferError::WrongSignature { .. }),
+        "{error}"
+    );
 }
 
 #[test]
@@ -256,27 +282,48 @@ fn body_aware_model_appends_the_measurements_to_every_window() {
     if Runtime::get().is_err() {
         return;
     }
-    use tracksuit_infer::{BODY_FEATURES, BODY_MEASUREMENTS, BODY_OUTPUT_SIZE, BODY_ROOT_OUTPUT_SIZE};
-    assert!(!BodyModel::load(&data("body_like.onnx"), &ModelOptions::default()).expect("body_like").reads_body());
-    let mut body = BodyModel::load(&data("body_aware_like.onnx"), &ModelOptions::default()).expect("body_aware_like");
+    use tracksuit_infer::{
+        BODY_FEATURES, BODY_MEASUREMENTS, BODY_OUTPUT_SIZE, BODY_ROOT_OUTPUT_SIZE,
+    };
+    assert!(
+        !BodyModel::load(&data("body_like.onnx"), &ModelOptions::default())
+            .expect("body_like")
+            .reads_body()
+    );
+    let mut body = BodyModel::load(&data("body_aware_like.onnx"), &ModelOptions::default())
+        .expect("body_aware_like");
     assert!(body.reads_body() && body.has_root());
     let features: Vec<f32> = (0..2 * BODY_FEATURES).map(|i| i as f32).collect();
     let mut pose = vec![0.0; 2 * BODY_OUTPUT_SIZE];
     let mut root = vec![0.0; 2 * BODY_ROOT_OUTPUT_SIZE];
-    let error = body.run_with_root_into(&features, 2, &mut pose, &mut root).expect_err("no measurements yet");
+    let error = body
+        .run_with_root_into(&features, 2, &mut pose, &mut root)
+        .expect_err("no measurements yet");
     assert!(error.to_string().contains("body measurements"), "{error}");
 
     let measurements: [f32; BODY_MEASUREMENTS] = std::array::from_fn(|k| -1.0 - k as f32);
     body.set_body_measurements(&measurements);
-    assert!(body.run_with_root_into(&features, 2, &mut pose, &mut root).expect("run"));
+    assert!(
+        body.run_with_root_into(&features, 2, &mut pose, &mut root)
+            .expect("run")
+    );
     for row in 0..2 {
         let window = &features[row * BODY_FEATURES..(row + 1) * BODY_FEATURES];
         let out = &pose[row * BODY_OUTPUT_SIZE..(row + 1) * BODY_OUTPUT_SIZE];
         assert_eq!(&out[..BODY_FEATURES], window);
-        assert_eq!(&out[BODY_FEATURES..BODY_FEATURES + BODY_MEASUREMENTS], &measurements);
+        assert_eq!(
+            &out[BODY_FEATURES..BODY_FEATURES + BODY_MEASUREMENTS],
+            &measurements
+        );
         let root_row = &root[row * BODY_ROOT_OUTPUT_SIZE..(row + 1) * BODY_ROOT_OUTPUT_SIZE];
-        assert_eq!(&root_row[BODY_ROOT_OUTPUT_SIZE - BODY_MEASUREMENTS..], &measurements);
+        assert_eq!(
+            &root_row[BODY_ROOT_OUTPUT_SIZE - BODY_MEASUREMENTS..],
+            &measurements
+        );
     }
     assert_eq!(body.run(&features, 2).expect("run"), pose);
-    assert!(matches!(body.run(&features, 3), Err(InferError::ShapeMismatch { .. })));
+    assert!(matches!(
+        body.run(&features, 3),
+        Err(InferError::ShapeMismatch { .. })
+    ));
 }

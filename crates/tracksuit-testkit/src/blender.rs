@@ -22,11 +22,23 @@ pub fn find_blender() -> Option<PathBuf> {
 
 /// Runs `tests/blender/SCRIPT` under `blender` with `args` after `--`, its output kept in
 /// `work/LABEL.stdout|stderr`; returns stdout, or an error with the tail of both streams.
-pub fn run_script(blender: &Path, script: &str, args: &[String], work: &Path, label: &str) -> Result<String, String> {
+pub fn run_script(
+    blender: &Path,
+    script: &str,
+    args: &[String],
+    work: &Path,
+    label: &str,
+) -> Result<String, String> {
     let out_path = work.join(format!("{label}.stdout"));
     let err_path = work.join(format!("{label}.stderr"));
     let mut child = Command::new(blender)
-        .args(["-b", "--factory-startup", "--python-exit-code", "3", "--python"])
+        .args([
+            "-b",
+            "--factory-startup",
+            "--python-exit-code",
+            "3",
+            "--python",
+        ])
         .arg(repo_root().join("tests/blender").join(script))
         .arg("--")
         .args(args)
@@ -49,8 +61,15 @@ pub fn run_script(blender: &Path, script: &str, args: &[String], work: &Path, la
     };
     let stdout = std::fs::read_to_string(&out_path).unwrap_or_default();
     let stderr = std::fs::read_to_string(&err_path).unwrap_or_default();
-    let output = format!("--- stdout (tail) ---\n{}\n--- stderr (tail) ---\n{}", tail(&stdout, 40), tail(&stderr, 40));
-    eprintln!("{label}: Blender took {:.1} s", started.elapsed().as_secs_f32());
+    let output = format!(
+        "--- stdout (tail) ---\n{}\n--- stderr (tail) ---\n{}",
+        tail(&stdout, 40),
+        tail(&stderr, 40)
+    );
+    eprintln!(
+        "{label}: Blender took {:.1} s",
+        started.elapsed().as_secs_f32()
+    );
     match status {
         Some(s) if s.success() => Ok(stdout),
         Some(s) => Err(format!("Blender failed ({s}) on {label}\n{output}")),
@@ -81,8 +100,12 @@ impl Report {
     pub fn parse(stdout: &str) -> Result<Report, String> {
         let mut report = Report::default();
         for line in stdout.lines() {
-            let Some(rest) = line.strip_prefix("TRACKSUIT ") else { continue };
-            report.add_line(rest).map_err(|why| format!("{why} in line {line:?}"))?;
+            let Some(rest) = line.strip_prefix("TRACKSUIT ") else {
+                continue;
+            };
+            report
+                .add_line(rest)
+                .map_err(|why| format!("{why} in line {line:?}"))?;
         }
         Ok(report)
     }
@@ -90,11 +113,26 @@ impl Report {
     fn add_line(&mut self, rest: &str) -> Result<(), String> {
         let words: Vec<&str> = rest.split_whitespace().collect();
         let num = |i: usize| -> Result<f32, String> {
-            words.get(i).and_then(|w| w.parse::<f64>().ok()).map(|v| v as f32).ok_or_else(|| format!("no number at word {i}"))
+            words
+                .get(i)
+                .and_then(|w| w.parse::<f64>().ok())
+                .map(|v| v as f32)
+                .ok_or_else(|| format!("no number at word {i}"))
         };
-        let count = |i: usize| -> Result<usize, String> { words.get(i).and_then(|w| w.parse().ok()).ok_or_else(|| format!("no count at word {i}")) };
-        let vec = |i: usize| -> Result<Vec3, String> { Ok(Vec3::new(num(i)?, num(i + 1)?, num(i + 2)?)) };
-        let name = |i: usize| -> Result<String, String> { words.get(i).map(|w| w.to_string()).ok_or_else(|| format!("no name at word {i}")) };
+        let count = |i: usize| -> Result<usize, String> {
+            words
+                .get(i)
+                .and_then(|w| w.parse().ok())
+                .ok_or_else(|| format!("no count at word {i}"))
+        };
+        let vec =
+            |i: usize| -> Result<Vec3, String> { Ok(Vec3::new(num(i)?, num(i + 1)?, num(i + 2)?)) };
+        let name = |i: usize| -> Result<String, String> {
+            words
+                .get(i)
+                .map(|w| w.to_string())
+                .ok_or_else(|| format!("no name at word {i}"))
+        };
         match (words.first().copied(), words.len()) {
             (Some("armatures"), 2) => self.armatures = Some(count(1)?),
             (Some("bones"), 2) => self.bones = Some(count(1)?),
@@ -114,7 +152,11 @@ impl Report {
 
 /// `[0, 1, 2]` as `"0,1,2"`, the scripts' list arguments.
 pub fn csv_arg<T: ToString>(items: &[T]) -> String {
-    items.iter().map(ToString::to_string).collect::<Vec<_>>().join(",")
+    items
+        .iter()
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join(",")
 }
 
 #[cfg(test)]
@@ -127,17 +169,30 @@ mod tests {
             TRACKSUIT meshes 1\nTRACKSUIT skinned_vertices 3484\nTRACKSUIT frame_range 1.0 48.0\nTRACKSUIT fps 30.0\n\
             TRACKSUIT head 3 pelvis 0.5 -1.25 0.93\nTRACKSUIT mesh_bounds 3 -1 -2 0 1 2 1.8\nTRACKSUIT missing toe\nBlender quit\n";
         let r = Report::parse(stdout).unwrap();
-        assert_eq!((r.armatures, r.bones, r.meshes, r.skinned_vertices), (Some(1), Some(64), Some(1), Some(3484)));
+        assert_eq!(
+            (r.armatures, r.bones, r.meshes, r.skinned_vertices),
+            (Some(1), Some(64), Some(1), Some(3484))
+        );
         assert_eq!(r.bone_names, ["pelvis"]);
         assert_eq!((r.frame_range, r.fps), (Some((1.0, 48.0)), Some(30.0)));
-        assert_eq!(r.heads, [(3, "pelvis".to_string(), Vec3::new(0.5, -1.25, 0.93))]);
-        assert_eq!(r.mesh_bounds, [(3, Vec3::new(-1.0, -2.0, 0.0), Vec3::new(1.0, 2.0, 1.8))]);
+        assert_eq!(
+            r.heads,
+            [(3, "pelvis".to_string(), Vec3::new(0.5, -1.25, 0.93))]
+        );
+        assert_eq!(
+            r.mesh_bounds,
+            [(3, Vec3::new(-1.0, -2.0, 0.0), Vec3::new(1.0, 2.0, 1.8))]
+        );
         assert_eq!(r.missing, ["toe"]);
     }
 
     #[test]
     fn a_malformed_or_unknown_line_is_an_error_naming_it() {
-        for bad in ["TRACKSUIT head 3 pelvis 0.5 x 0.9", "TRACKSUIT bones", "TRACKSUIT colour red"] {
+        for bad in [
+            "TRACKSUIT head 3 pelvis 0.5 x 0.9",
+            "TRACKSUIT bones",
+            "TRACKSUIT colour red",
+        ] {
             let err = Report::parse(bad).unwrap_err();
             assert!(err.contains(bad), "{err}");
         }

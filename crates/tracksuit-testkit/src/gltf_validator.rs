@@ -11,7 +11,10 @@ pub fn validator() -> Result<(PathBuf, PathBuf), String> {
     let node = find_on_path("node").ok_or("node not found (apt-get install nodejs npm)")?;
     let dir = repo_root().join("tests/gltf");
     if !dir.join("node_modules/gltf-validator").is_dir() {
-        return Err(format!("{}/node_modules has no gltf-validator (run: npm ci --prefix tests/gltf)", dir.display()));
+        return Err(format!(
+            "{}/node_modules has no gltf-validator (run: npm ci --prefix tests/gltf)",
+            dir.display()
+        ));
     }
     Ok((node, dir.join("validate.mjs")))
 }
@@ -34,7 +37,11 @@ impl Verdict {
 /// Validates `files` in one run. `Err` when the validator is not installed or does not start.
 pub fn validate(files: &[&Path]) -> Result<Verdict, String> {
     let (node, script) = validator()?;
-    let output = Command::new(&node).arg(&script).args(files).output().map_err(|e| format!("cannot run {}: {e}", node.display()))?;
+    let output = Command::new(&node)
+        .arg(&script)
+        .args(files)
+        .output()
+        .map_err(|e| format!("cannot run {}: {e}", node.display()))?;
     Ok(Verdict {
         code: output.status.code(),
         stdout: String::from_utf8_lossy(&output.stdout).into_owned(),
@@ -51,7 +58,13 @@ pub fn assert_valid(file: &Path) -> bool {
             false
         }
         Ok(v) => {
-            assert!(v.passed(), "glTF-Validator on {}:\n{}{}", file.display(), v.stdout, v.stderr);
+            assert!(
+                v.passed(),
+                "glTF-Validator on {}:\n{}{}",
+                file.display(),
+                v.stdout,
+                v.stderr
+            );
             true
         }
     }

@@ -22,19 +22,31 @@ pub const SKIP_LOG_ENV: &str = "TRACKSUIT_SKIP_LOG";
 /// returns, and the test passes.
 pub fn skip(reason: impl std::fmt::Display) {
     eprintln!("skipping: {reason}");
-    let Some(log) = std::env::var_os(SKIP_LOG_ENV) else { return };
+    let Some(log) = std::env::var_os(SKIP_LOG_ENV) else {
+        return;
+    };
     let line = format!("{}: {reason}\n", test_binary_name());
     // several test threads append at once: one write per line, in append mode
-    let written = std::fs::OpenOptions::new().create(true).append(true).open(&log).and_then(|mut f| f.write_all(line.as_bytes()));
+    let written = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&log)
+        .and_then(|mut f| f.write_all(line.as_bytes()));
     if let Err(e) = written {
-        eprintln!("could not record the skip in {}: {e}", Path::new(&log).display());
+        eprintln!(
+            "could not record the skip in {}: {e}",
+            Path::new(&log).display()
+        );
     }
 }
 
 /// The running test binary's name without cargo's hash (`shared_data` of `shared_data-0a1b2c`).
 fn test_binary_name() -> String {
     let arg0 = std::env::args().next().unwrap_or_default();
-    let stem = Path::new(&arg0).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let stem = Path::new(&arg0)
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
     match stem.rsplit_once('-') {
         Some((name, _hash)) => name.to_string(),
         None => stem,
@@ -49,7 +61,9 @@ pub fn repo_root() -> PathBuf {
 /// An executable called `name` on `PATH`.
 pub fn find_on_path(name: &str) -> Option<PathBuf> {
     let path = std::env::var_os("PATH")?;
-    std::env::split_paths(&path).map(|dir| dir.join(name)).find(|p| p.is_file())
+    std::env::split_paths(&path)
+        .map(|dir| dir.join(name))
+        .find(|p| p.is_file())
 }
 
 /// The last `n` lines of `text`.

@@ -1,7 +1,7 @@
 //! A synthetic animation of the character for export and import tests.
 
 use glam::{EulerRot, Quat, Vec3};
-use tracksuit_math::{character, Pose, Skeleton};
+use tracksuit_math::{Pose, Skeleton, character};
 
 /// Frames of [`walking_poses`] (1.6 s).
 pub const FRAMES: usize = 48;
@@ -14,14 +14,23 @@ pub const FPS: f32 = 30.0;
 /// exercise Euler orders (the neck passes 90 degrees about X).
 pub fn walking_poses() -> (Skeleton, Vec<Pose>) {
     let skeleton = character::skeleton();
-    let poses = (0..FRAMES).map(|k| walking_pose(&skeleton, k as f32 / FPS)).collect();
+    let poses = (0..FRAMES)
+        .map(|k| walking_pose(&skeleton, k as f32 / FPS))
+        .collect();
     (skeleton, poses)
 }
 
 fn walking_pose(skeleton: &Skeleton, t: f32) -> Pose {
-    let j = |name: &str| skeleton.index_of(name).unwrap_or_else(|| panic!("character has {name}"));
+    let j = |name: &str| {
+        skeleton
+            .index_of(name)
+            .unwrap_or_else(|| panic!("character has {name}"))
+    };
     let phase = t * std::f32::consts::TAU;
-    let mut pose = Pose::rest(skeleton.len(), Vec3::new(0.3 * t.sin(), 0.93 + 0.02 * phase.sin(), 0.8 * t));
+    let mut pose = Pose::rest(
+        skeleton.len(),
+        Vec3::new(0.3 * t.sin(), 0.93 + 0.02 * phase.sin(), 0.8 * t),
+    );
     let r = &mut pose.rot_local;
     r[j("pelvis")] = Quat::from_rotation_y(0.9 * t) * Quat::from_rotation_x(0.1 * phase.sin());
     r[j("spine")] = Quat::from_euler(EulerRot::YXZ, 0.3 * phase.cos(), 0.25, 0.1 * phase.sin());
@@ -35,7 +44,8 @@ fn walking_pose(skeleton: &Skeleton, t: f32) -> Pose {
     r[j("left_upper_leg")] = Quat::from_rotation_x(-0.6 * phase.sin());
     r[j("left_lower_leg")] = Quat::from_rotation_x(1.3 * (0.5 + 0.5 * phase.sin()));
     r[j("left_foot")] = Quat::from_rotation_x(-0.3);
-    r[j("right_upper_leg")] = Quat::from_rotation_x(0.6 * phase.sin()) * Quat::from_rotation_z(0.15);
+    r[j("right_upper_leg")] =
+        Quat::from_rotation_x(0.6 * phase.sin()) * Quat::from_rotation_z(0.15);
     r[j("right_lower_leg")] = Quat::from_rotation_x(1.3 * (0.5 - 0.5 * phase.sin()));
     r[j("right_toes")] = Quat::from_rotation_x(0.4);
     for finger in character::FINGERS {
