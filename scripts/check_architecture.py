@@ -2,8 +2,8 @@
 """Checks the workspace's layering against ARCHITECTURE.md and every crate's Cargo.toml:
 
 - every crate is listed, and its tracksuit dependencies (dev-dependencies too) are in lower layers;
-- the test-support crate (tracksuit-testkit) is a dev-dependency only, depends only on layer-0
-  crates, and so may be a dev-dependency of any crate above layer 0;
+- the test-support crate (tracksuit-testkit) is a dev-dependency only, of crates above every crate
+  it depends on itself;
 - the outside crates that carry a concern stay in the crate of that concern: ONNX Runtime only in
   the inference crate, the GUI stack only in the viewer, OSC and HID only in live I/O;
 - the crates table lists the crates in layer order."""
@@ -52,7 +52,16 @@ def all_deps(package: dict) -> dict[str, str]:
     return found
 
 
-def check_crate(name: str, package: dict, layers: dict[str, int]) -> list[str]:
+def testkit_floor(root: pathlib.Path, layers: dict[str, int]) -> int:
+    """The highest layer among the crates the test-support crate depends on (-1 for none)."""
+    manifest = root / "crates" / TESTKIT / "Cargo.toml"
+    if not manifest.is_file():
+        return -1
+    deps = all_deps(tomllib.loads(manifest.read_text()))
+    return max((layers.get(dep, -1) for dep in deps if dep.startswith("tracksuit-")), default=-1)
+
+
+def check_crate(name: str, package: dict, layers: dict[str, int], floor: int) -> list[str]:
     problems = []
     deps = all_deps(package)
     for dep, kind in deps.items():
@@ -66,14 +75,10 @@ def check_crate(name: str, package: dict, layers: dict[str, int]) -> list[str]:
         elif dep == TESTKIT:
             if kind != "dev-dependencies":
                 problems.append(f"{name} depends on {TESTKIT}: test support is a dev-dependency only")
-            elif layers[name] == 0:
-                problems.append(f"{name} (layer 0) dev-depends on {TESTKIT}, which sits on layer 0")
+            elif layers[name] <= floor:
+                problems.append(f"{name} (layer {layers[name]}) dev-depends on {TESTKIT}, which depends on layer {floor}")
         elif layers[dep] >= layers[name]:
             problems.append(f"{name} (layer {layers[name]}) depends on {dep} (layer {layers[dep]}): not a lower layer")
-    if name == TESTKIT:
-        for dep in deps:
-            if dep.startswith("tracksuit-") and layers.get(dep, 0) != 0:
-                problems.append(f"{TESTKIT} depends on {dep}: test support may use layer-0 crates only")
     return problems
 
 
@@ -91,7 +96,7 @@ def check(root: pathlib.Path) -> list[str]:
         if name not in layers:
             problems.append(f"{name} is not listed in ARCHITECTURE.md")
             continue
-        problems += check_crate(name, package, layers)
+        problems += check_crate(name, package, layers, testkit_floor(root, layers))
     return problems
 
 

@@ -7,7 +7,9 @@ use tracksuit_engine::Calibration;
 
 fuzz_target!(|data: &[u8]| {
     // the file reader checks the size, then reads the text as UTF-8 and parses it with this
-    let Ok(text) = std::str::from_utf8(data) else { return };
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
     if let Ok(calibration) = Calibration::from_json_str(text, "fuzz") {
         assert!(
             calibration.scale.is_finite() && calibration.scale > 0.0,

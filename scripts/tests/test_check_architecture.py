@@ -46,16 +46,15 @@ def test_gui_and_live_crates_are_confined(tmp_path):
     ]
 
 
-def test_testkit_is_dev_only_and_sits_on_layer_0_crates(tmp_path):
+def test_testkit_is_dev_only_and_above_its_own_dependencies(tmp_path):
     root = workspace(tmp_path, [("tracksuit-math", 0), ("tracksuit-bvh", 1), ("tracksuit-testkit", 1), ("tracksuit-io", 1)], {
-        "tracksuit-math": "",
+        "tracksuit-math": '[dev-dependencies]\ntracksuit-testkit = "1"',
         "tracksuit-bvh": '[dev-dependencies]\ntracksuit-testkit = "1"',
         "tracksuit-io": '[dependencies]\ntracksuit-testkit = "1"',
-        "tracksuit-testkit": '[dependencies]\ntracksuit-math = "1"\ntracksuit-bvh = "1"'})
+        "tracksuit-testkit": '[dependencies]\ntracksuit-math = "1"'})
     assert sorted(arch.check(root)) == [
         "tracksuit-io depends on tracksuit-testkit: test support is a dev-dependency only",
-        "tracksuit-testkit (layer 1) depends on tracksuit-bvh (layer 1): not a lower layer",
-        "tracksuit-testkit depends on tracksuit-bvh: test support may use layer-0 crates only",
+        "tracksuit-math (layer 0) dev-depends on tracksuit-testkit, which depends on layer 0",
     ]
 
 

@@ -158,10 +158,10 @@ fn parses_every_shared_bvh_file() {
         .map(|dataset| dataset_files(&root, dataset))
         .collect();
     if per_dataset.iter().all(Vec::is_empty) {
-        println!(
-            "skipping: TRACKSUIT_DATA ({}) not found; run ../shared/data/unpack.sh",
+        tracksuit_testkit::skip(format_args!(
+            "TRACKSUIT_DATA ({}) not found; run ../shared/data/unpack.sh",
             root.display()
-        );
+        ));
         return;
     }
     let files: Vec<PathBuf> = per_dataset.concat();

@@ -44,7 +44,7 @@ fn runtime_missing() -> bool {
     match tracksuit_infer::Runtime::get() {
         Ok(_) => false,
         Err(e) => {
-            eprintln!("skipping: {e}");
+            tracksuit_testkit::skip(format_args!("{e}"));
             true
         }
     }

@@ -265,7 +265,7 @@ fn runtime_available() -> bool {
     match tracksuit_infer::Runtime::get() {
         Ok(_) => true,
         Err(e) => {
-            eprintln!("skipping the convert runs of the hostile corpus: {e}");
+            tracksuit_testkit::skip(format_args!("the convert runs of the hostile corpus: {e}"));
             false
         }
     }

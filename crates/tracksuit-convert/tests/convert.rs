@@ -28,7 +28,7 @@ fn converter(skeleton: tracksuit_math::Skeleton) -> Option<Converter> {
 /// As [`converter`], with the body model at `body_model` (relative to the repository).
 fn converter_with(skeleton: tracksuit_math::Skeleton, body_model: &str) -> Option<Converter> {
     if let Err(e) = Runtime::get() {
-        eprintln!("skipping: {e}");
+        tracksuit_testkit::skip(format_args!("{e}"));
         return None;
     }
     let options = ModelOptions::default();
@@ -101,14 +101,17 @@ fn written_files_read_back_as_the_computed_animation() {
 #[test]
 fn a_test_clip_converts_to_a_valid_glb_that_follows_the_motion() {
     let Some(data) = shared_data_dir() else {
-        eprintln!("skipping: no shared motion data (TRACKSUIT_DATA)");
+        tracksuit_testkit::skip("no shared motion data (TRACKSUIT_DATA)");
         return;
     };
     let Some(clip_path) = bvh_files(&data.join("bandai-namco/test"))
         .into_iter()
         .find(|p| p.to_string_lossy().contains("walk"))
     else {
-        eprintln!("skipping: no Bandai Namco test walk in {}", data.display());
+        tracksuit_testkit::skip(format_args!(
+            "no Bandai Namco test walk in {}",
+            data.display()
+        ));
         return;
     };
     let clip = load_clip(&clip_path).expect("the clip loads");

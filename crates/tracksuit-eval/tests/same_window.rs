@@ -42,12 +42,12 @@ fn sample_log() -> Vec<TrackerSample> {
 /// The default model, `None` (with a message) when it or ONNX Runtime is missing.
 fn default_model() -> Option<BodyModel> {
     if let Err(e) = Runtime::get() {
-        eprintln!("skipping: {e}");
+        tracksuit_testkit::skip(format_args!("{e}"));
         return None;
     }
     let path = repo_root().join("models/body_int8.onnx");
     if !path.is_file() {
-        eprintln!("skipping: no {}", path.display());
+        tracksuit_testkit::skip(format_args!("no {}", path.display()));
         return None;
     }
     Some(BodyModel::load(&path, &ModelOptions::default()).expect("default model loads"))

@@ -206,7 +206,7 @@ fn check_bvh(blender: &Path, animation: &Animation, work: &Path) -> Result<(), S
 #[test]
 fn blender_imports_written_glb_and_bvh() {
     let Some(blender) = find_blender() else {
-        eprintln!("skipping: blender not found (apt-get install blender python3-numpy)");
+        tracksuit_testkit::skip("blender not found (apt-get install blender python3-numpy)");
         return;
     };
     let work = tempfile::tempdir().expect("temp dir");

@@ -27,7 +27,7 @@ fn written_gltf_passes_the_khronos_validator() {
     }
     let verdict = match gltf_validator::validate(&files) {
         Ok(v) => v,
-        Err(why) => return eprintln!("skipping the glTF validator: {why}"),
+        Err(why) => return tracksuit_testkit::skip(format_args!("the glTF validator: {why}")),
     };
     for line in verdict
         .stdout
@@ -61,7 +61,7 @@ fn validator_script_fails_on_a_broken_file() {
     std::fs::write(&path, broken).unwrap();
     let verdict = match gltf_validator::validate(&[&path]) {
         Ok(v) => v,
-        Err(why) => return eprintln!("skipping the glTF validator: {why}"),
+        Err(why) => return tracksuit_testkit::skip(format_args!("the glTF validator: {why}")),
     };
     assert_eq!(verdict.code, Some(1), "{}", verdict.stdout);
     assert!(

@@ -24,11 +24,11 @@ fn models_dir() -> PathBuf {
 fn setup() -> Option<(PathBuf, Vec<f32>)> {
     let path = models_dir().join("body_int8.onnx");
     if !path.is_file() {
-        println!("skipping: models/body_int8.onnx not made yet");
+        tracksuit_testkit::skip("models/body_int8.onnx not made yet");
         return None;
     }
     if let Err(error) = Runtime::get() {
-        println!("skipping models/body_int8.onnx: {error}");
+        tracksuit_testkit::skip(format_args!("models/body_int8.onnx: {error}"));
         return None;
     }
     let fixture = models_dir().join("fixtures/body_int8_input.npy");

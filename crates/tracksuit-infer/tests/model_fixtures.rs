@@ -53,7 +53,7 @@ fn parity(name: &str) {
     let dir = models_dir();
     let model_path = dir.join(format!("{name}.onnx"));
     if !model_path.is_file() {
-        println!("skipping: models/{name}.onnx not trained yet");
+        tracksuit_testkit::skip(format_args!("models/{name}.onnx not trained yet"));
         return;
     }
     let input = dir.join(format!("fixtures/{name}_input.npy"));
@@ -65,7 +65,7 @@ fn parity(name: &str) {
         output.display()
     );
     if let Err(error) = Runtime::get() {
-        println!("skipping models/{name}.onnx: {error}");
+        tracksuit_testkit::skip(format_args!("models/{name}.onnx: {error}"));
         return;
     }
     let check = fixture_run(name, &model_path, &input, &output).unwrap_or_else(|e| panic!("{e}"));

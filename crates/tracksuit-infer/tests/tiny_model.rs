@@ -16,7 +16,7 @@ fn data(name: &str) -> PathBuf {
 /// Loads tiny.onnx, or `None` (printing why) when the runtime library is not installed.
 fn tiny() -> Option<OnnxModel> {
     if let Err(error) = Runtime::get() {
-        eprintln!("skipping: {error}");
+        tracksuit_testkit::skip(format_args!("{error}"));
         return None;
     }
     match OnnxModel::load(&data("tiny.onnx"), &ModelOptions::default()) {

@@ -146,7 +146,7 @@ fn check_clip_in_blender(
 #[test]
 fn blender_imports_written_bvh() {
     let Some(blender) = find_blender() else {
-        eprintln!("skipping: blender not found (apt-get install blender)");
+        tracksuit_testkit::skip("blender not found (apt-get install blender)");
         return;
     };
     let work = tempfile::tempdir().expect("temp dir");

@@ -11,8 +11,8 @@ use tracksuit_mocap::{
 
 fn data_split(set: &str, split: &str) -> Option<PathBuf> {
     let Some(dir) = shared_data_dir() else {
-        eprintln!(
-            "skipping: TRACKSUIT_DATA (or ~/.cache/tracksuit-data) not found; run ../shared/data/unpack.sh"
+        tracksuit_testkit::skip(
+            "TRACKSUIT_DATA (or ~/.cache/tracksuit-data) not found; run ../shared/data/unpack.sh",
         );
         return None;
     };
@@ -270,8 +270,8 @@ fn bandai_palms_face_the_body_when_arms_hang() {
 #[test]
 fn every_shared_file_retargets() {
     let Some(root) = shared_data_dir() else {
-        eprintln!(
-            "skipping: TRACKSUIT_DATA (or ~/.cache/tracksuit-data) not found; run ../shared/data/unpack.sh"
+        tracksuit_testkit::skip(
+            "TRACKSUIT_DATA (or ~/.cache/tracksuit-data) not found; run ../shared/data/unpack.sh",
         );
         return;
     };

@@ -30,7 +30,7 @@ pub fn model_path(name: &str, stand_in_name: &str) -> PathBuf {
 /// ONNX Runtime is missing.
 pub fn engine(config: EngineConfig) -> Option<Engine> {
     if let Err(e) = Runtime::get() {
-        eprintln!("skipping: {e}");
+        tracksuit_testkit::skip(format_args!("{e}"));
         return None;
     }
     let options = ModelOptions::default();
