@@ -3,6 +3,7 @@
 use std::fmt;
 use std::path::PathBuf;
 
+use tracksuit_fs::encoding::TextEncodingProblem;
 use tracksuit_fs::escape::Escaped;
 
 use crate::limits::{
@@ -163,6 +164,13 @@ pub enum ParseErrorKind {
     /// A second `ROOT` block: a BVH holds one skeleton.
     #[error("a second ROOT: a BVH file holds one skeleton (one ROOT)")]
     SecondRoot,
+    /// A joint with the name of an earlier one: joints are found by name (retargeting, the
+    /// tracker mapping), so two of one name would be ambiguous.
+    #[error("a second joint named `{}`: joint names must be unique", Quoted(.name))]
+    DuplicateJointName {
+        /// The repeated name (at most [`MAX_TOKEN_BYTES`] bytes).
+        name: String,
+    },
     /// More joints than [`MAX_JOINTS`].
     #[error("more than {MAX_JOINTS} joints")]
     TooManyJoints,
@@ -181,18 +189,9 @@ pub enum ParseErrorKind {
     /// The file is larger than [`MAX_FILE_BYTES`].
     #[error("the file is larger than {MAX_FILE_BYTES} bytes")]
     FileTooLarge,
-    /// The file starts with a UTF-16 byte-order mark or has NUL-interleaved text.
-    #[error("the file is UTF-16 ({byte_order}): save it as UTF-8")]
-    Utf16 {
-        /// `"little-endian"` or `"big-endian"`.
-        byte_order: &'static str,
-    },
-    /// The file holds NUL bytes that are not UTF-16 text.
-    #[error("the file holds NUL bytes: it is binary, not BVH text")]
-    Binary,
-    /// The first line holds carriage returns followed by more text.
-    #[error("lines end with CR only (classic Mac): save the file with LF or CRLF line endings")]
-    CrOnlyLineEndings,
+    /// The text is UTF-16, binary or has CR-only line endings (see [`tracksuit_fs::encoding::sniff`]).
+    #[error("{0}")]
+    Encoding(TextEncodingProblem),
 }
 
 /// Text from a file quoted in a message: at most 60 characters, control characters escaped.

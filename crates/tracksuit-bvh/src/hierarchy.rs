@@ -1,5 +1,7 @@
 //! [`HierarchyParser`]: the `HIERARCHY` section of BVH text.
 
+use std::collections::HashSet;
+
 use glam::Vec3;
 
 use crate::channel::Channel;
@@ -20,6 +22,8 @@ pub(crate) struct HierarchyParser<'a> {
     source_name: &'a str,
     /// Joints found so far, in file order.
     joints: Vec<BvhJoint>,
+    /// The names of `joints`, to refuse a second joint of the same name.
+    joint_names: HashSet<String>,
     /// Blocks opened and not yet closed, innermost last.
     open_blocks: Vec<Block>,
 }
@@ -81,6 +85,7 @@ impl<'a> HierarchyParser<'a> {
             cursor: TokenCursor::new(text),
             source_name,
             joints: Vec::new(),
+            joint_names: HashSet::new(),
             open_blocks: Vec::new(),
         };
         parser.expect_header()?;
@@ -217,6 +222,9 @@ impl<'a> HierarchyParser<'a> {
             return Err(self.error(ParseErrorKind::TokenTooLong {
                 token: bounded(&name),
             }));
+        }
+        if !self.joint_names.insert(name.clone()) {
+            return Err(self.error(ParseErrorKind::DuplicateJointName { name }));
         }
         if !brace_on_name_line {
             self.expect_open_brace()?;

@@ -14,7 +14,6 @@
 
 mod bvh;
 mod channel;
-mod encoding;
 mod error;
 mod euler;
 mod hierarchy;

@@ -3,8 +3,9 @@
 use std::io::Read;
 use std::path::Path;
 
+use tracksuit_fs::encoding::{SNIFF_BYTES, sniff, strip_utf8_bom};
+
 use crate::bvh::Bvh;
-use crate::encoding::{SNIFF_BYTES, sniff};
 use crate::error::{BvhError, ParseErrorKind};
 use crate::hierarchy::HierarchyParser;
 use crate::limits::{MAX_ABS_VALUE, MAX_FILE_BYTES, MAX_TOKEN_BYTES};
@@ -78,7 +79,7 @@ fn check_size_and_encoding(bytes: &[u8], source_name: &str) -> Result<(), BvhErr
     let kind = if bytes.len() > MAX_FILE_BYTES {
         Some(ParseErrorKind::FileTooLarge)
     } else {
-        sniff(bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes))
+        sniff(strip_utf8_bom(bytes)).map(ParseErrorKind::Encoding)
     };
     match kind {
         Some(kind) => Err(BvhError::Parse {

@@ -6,6 +6,7 @@ use std::time::{Duration, Instant};
 use tracksuit_bvh::{
     BvhError, MAX_JOINTS, MAX_TOKEN_BYTES, ParseErrorKind, parse_bytes, parse_str, read_file,
 };
+use tracksuit_fs::encoding::TextEncodingProblem;
 
 /// A small, valid file: root with 6 channels, one child with 3, an End Site, 2 frames.
 const SMALL: &str = "HIERARCHY
@@ -63,7 +64,7 @@ fn dev_zero_is_refused_at_once() {
             error,
             BvhError::Parse {
                 line: 1,
-                kind: ParseErrorKind::Binary,
+                kind: ParseErrorKind::Encoding(TextEncodingProblem::Binary),
                 ..
             }
         ),
@@ -160,6 +161,31 @@ fn a_second_root_is_refused_on_its_line() {
     assert!(message.contains("one ROOT"), "{message}");
 }
 
+/// Hostile corpus `bvh/063_duplicate_joint_name.bvh`: two joints of one name are refused at
+/// the second, with the name quoted (escaped); the same name in another case is a new name.
+#[test]
+fn a_second_joint_of_the_same_name_is_refused() {
+    let text = SMALL.replace("JOINT Spine", "JOINT Hips");
+    let (line, kind, message) = error_of(text.as_bytes());
+    let name = "Hips".to_owned();
+    assert_eq!(
+        (line, kind),
+        (6, ParseErrorKind::DuplicateJointName { name })
+    );
+    assert!(
+        message.starts_with("evil.bvh:6: a second joint named `Hips`"),
+        "{message}"
+    );
+    let escapes = SMALL
+        .replace("ROOT Hips", "ROOT a\x1b[2J")
+        .replace("JOINT Spine", "JOINT a\x1b[2J");
+    let (line, _, message) = error_of(escapes.as_bytes());
+    assert_eq!(line, 6);
+    assert!(message.contains("`a\\x1b[2J`"), "{message}");
+    assert!(!message.contains('\x1b'), "{message}");
+    assert!(parse_str(&SMALL.replace("JOINT Spine", "JOINT hips"), "case.bvh").is_ok());
+}
+
 #[test]
 fn encodings_are_named() {
     let with_bom = format!("\u{feff}{SMALL}");
@@ -189,14 +215,23 @@ fn encodings_are_named() {
         let (line, kind, message) = error_of(&bytes);
         assert_eq!(
             (line, kind),
-            (1, ParseErrorKind::Utf16 { byte_order: order })
+            (
+                1,
+                ParseErrorKind::Encoding(TextEncodingProblem::Utf16 { byte_order: order })
+            )
         );
         assert!(message.contains("the file is UTF-16"), "{message}");
         assert!(message.contains("save it as UTF-8"), "{message}");
     }
     let classic_mac = SMALL.replace('\n', "\r");
     let (line, kind, message) = error_of(classic_mac.as_bytes());
-    assert_eq!((line, kind), (1, ParseErrorKind::CrOnlyLineEndings));
+    assert_eq!(
+        (line, kind),
+        (
+            1,
+            ParseErrorKind::Encoding(TextEncodingProblem::CrOnlyLineEndings)
+        )
+    );
     assert!(
         message.contains("lines end with CR only (classic Mac)"),
         "{message}"

@@ -1,4 +1,5 @@
-//! Files: [`npy`] arrays, [`escape`] for quoting input in messages, and atomic writes: everything tracksuit writes goes to a temporary file in the target's
+//! Files: [`npy`] arrays, [`escape`] for quoting input in messages, [`encoding`] for naming
+//! text that is UTF-16, binary or CR-only, and atomic writes: everything tracksuit writes goes to a temporary file in the target's
 //! folder, is flushed to disk, and is renamed over the target only when complete, so an
 //! interrupted run never leaves a half-written file (and an existing one stays intact).
 //! Only new paths and regular files are written ([`check_output_target`]: never a device, a
@@ -10,6 +11,7 @@ use std::path::{Path, PathBuf};
 
 use tempfile::NamedTempFile;
 
+pub mod encoding;
 pub mod escape;
 pub mod npy;
 mod output_target;

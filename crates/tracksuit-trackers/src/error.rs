@@ -3,6 +3,7 @@
 use std::io;
 
 use thiserror::Error;
+use tracksuit_fs::encoding::TextEncodingProblem;
 use tracksuit_fs::escape::Escaped;
 
 use crate::TrackerRole;
@@ -55,18 +56,10 @@ pub enum HeaderError {
         /// The offending line (shortened, invalid bytes as `\xNN`).
         found: String,
     },
-    /// The file starts with a UTF-16 byte-order mark or has NUL-interleaved text.
-    #[error("the file is UTF-16 ({byte_order}): save it as UTF-8")]
-    Utf16 {
-        /// `"little-endian"` or `"big-endian"`.
-        byte_order: &'static str,
-    },
-    /// The first line holds NUL bytes that are not UTF-16 text.
-    #[error("the file holds NUL bytes: it is binary, not a tracker log")]
-    Binary,
-    /// The first line holds carriage returns followed by more text.
-    #[error("lines end with CR only (classic Mac): save the file with LF or CRLF line endings")]
-    CrOnlyLineEndings,
+    /// The first line is UTF-16, binary or has CR-only line endings (see
+    /// [`tracksuit_fs::encoding::sniff`]).
+    #[error("{0}")]
+    Encoding(TextEncodingProblem),
 }
 
 /// Something wrong with one data row of a tracker log.
@@ -135,6 +128,20 @@ pub enum RowError {
         previous_secs: f64,
         /// The limit, seconds.
         limit_secs: f64,
+    },
+    /// The time is before the latest accepted row of the same role: each tracker's rows must be
+    /// in time order (equal times are fine; rows of different roles may interleave).
+    #[error(
+        "time {} s is before the previous {role} row's {} s: each tracker's rows must be in time order",
+        Number(*.time_secs), Number(*.previous_secs)
+    )]
+    TimeBackwards {
+        /// The row's role.
+        role: TrackerRole,
+        /// The time read.
+        time_secs: f64,
+        /// The latest accepted time of that role.
+        previous_secs: f64,
     },
     /// The row would make the log span more than [`crate::MAX_TIME_SPAN_SECS`].
     #[error(

@@ -11,7 +11,6 @@
 
 #![warn(missing_docs)]
 
-mod encoding;
 mod error;
 mod filter;
 mod frame;

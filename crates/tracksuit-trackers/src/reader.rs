@@ -5,8 +5,9 @@ use std::fs::File;
 use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 
+use tracksuit_fs::encoding::{sniff, strip_utf8_bom};
+
 use crate::TrackerSample;
-use crate::encoding::{sniff_first_line, strip_utf8_bom};
 use crate::error::{HeaderError, RowError, TrackerLogError, shorten_bytes};
 use crate::limits::{MAX_LINE_BYTES, MAX_SKIPPED_LINE_BYTES};
 use crate::row::parse_row;
@@ -27,7 +28,7 @@ const READ_BUFFER_BYTES: usize = 64 * 1024;
 pub enum ReadMode {
     /// The first malformed row is returned as an error and ends iteration.
     Strict,
-    /// Malformed and implausible rows are skipped and counted; see
+    /// Malformed, implausible and out-of-order rows are skipped and counted; see
     /// [`TrackerLogReader::skipped_rows`].
     Lenient,
 }
@@ -52,9 +53,10 @@ struct Pending {
 ///
 /// The header is checked on construction. Header problems and I/O errors are always fatal;
 /// malformed rows, and rows beyond the bounds of `crate::limits` (absolute time, the gap to the
-/// previous accepted row, the whole span, position magnitude), are fatal in
-/// [`ReadMode::Strict`] and skipped and counted in [`ReadMode::Lenient`]. Timestamps need not
-/// be in order. After an error has been yielded the iterator returns `None`.
+/// previous accepted row, the whole span, position magnitude), and rows whose time is before
+/// the latest accepted row of the same role (time going backwards; equal times are fine), are
+/// fatal in [`ReadMode::Strict`] and skipped and counted in [`ReadMode::Lenient`], so each
+/// role's samples come out in time order. After an error has been yielded the iterator returns `None`.
 pub struct TrackerLogReader<R> {
     input: R,
     source_name: String,
@@ -136,7 +138,7 @@ impl<R: BufRead> TrackerLogReader<R> {
         self.units.position_to_m
     }
 
-    /// Number of malformed or implausible rows skipped so far (lenient mode only).
+    /// Number of malformed, implausible or out-of-order rows skipped so far (lenient mode only).
     pub fn skipped_rows(&self) -> u64 {
         self.skipped_rows
     }
@@ -161,7 +163,7 @@ impl<R: BufRead> TrackerLogReader<R> {
     pub fn skip_summary(&self) -> Option<String> {
         let first = self.skip_reasons.first()?;
         Some(format!(
-            "{}: skipped {} malformed or implausible row(s); first: {first}",
+            "{}: skipped {} malformed, implausible or out-of-order row(s); first: {first}",
             tracksuit_fs::escape::Escaped(&self.source_name),
             self.skipped_rows
         ))
@@ -196,8 +198,8 @@ impl<R: BufRead> TrackerLogReader<R> {
         let line = self.read_line()?;
         let bytes = if self.line_no == 1 {
             let bytes = strip_utf8_bom(&self.buf);
-            if let Some(kind) = sniff_first_line(bytes) {
-                return Err(self.header_error(kind));
+            if let Some(problem) = sniff(bytes) {
+                return Err(self.header_error(HeaderError::Encoding(problem)));
             }
             bytes
         } else {
@@ -314,9 +316,9 @@ impl<R: BufRead> TrackerLogReader<R> {
     /// Checks `sample`'s time against the rows accepted before: `Ok(true)` when accepted,
     /// `Ok(false)` when skipped (lenient), an error in strict mode.
     fn accept(&mut self, sample: TrackerSample, line: usize) -> Result<bool, TrackerLogError> {
-        match self.timeline.check(sample.time_secs) {
+        match self.timeline.check(sample.role, sample.time_secs) {
             Ok(()) => {
-                self.timeline.accept(sample.time_secs);
+                self.timeline.accept(sample.role, sample.time_secs);
                 self.accepted_rows += 1;
                 Ok(true)
             }

@@ -1,15 +1,20 @@
-//! [`Timeline`]: the bounds on a log's timestamps that need the rows before (gap and span).
+//! [`Timeline`]: the bounds on a log's timestamps that need the rows before (gap, each
+//! tracker's time order, span).
 
+use crate::TrackerRole;
 use crate::error::RowError;
 use crate::limits::{MAX_TIME_GAP_SECS, MAX_TIME_SPAN_SECS};
 
-/// The accepted rows' times so far: the previous one and the earliest and latest.
+/// The accepted rows' times so far: the previous one, the earliest and latest, and each
+/// role's latest.
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct Timeline {
     /// Time of the previous accepted row (or the lenient reader's anchor).
     previous_secs: Option<f64>,
     /// Earliest and latest accepted times.
     range_secs: Option<(f64, f64)>,
+    /// Latest accepted time of each role (by [`TrackerRole::index`]).
+    latest_by_role_secs: [Option<f64>; TrackerRole::COUNT],
 }
 
 impl Timeline {
@@ -23,8 +28,10 @@ impl Timeline {
         self.previous_secs = Some(time_secs);
     }
 
-    /// Whether a row at `time_secs` keeps the gap and span within their limits.
-    pub(crate) fn check(&self, time_secs: f64) -> Result<(), RowError> {
+    /// Whether a row of `role` at `time_secs` keeps the gap and span within their limits and is
+    /// not before the latest accepted row of that role (an equal time is fine; other roles'
+    /// rows may interleave a little out of order, as asynchronous trackers write them).
+    pub(crate) fn check(&self, role: TrackerRole, time_secs: f64) -> Result<(), RowError> {
         if let Some(previous_secs) = self.previous_secs
             && (time_secs - previous_secs).abs() > MAX_TIME_GAP_SECS
         {
@@ -32,6 +39,15 @@ impl Timeline {
                 time_secs,
                 previous_secs,
                 limit_secs: MAX_TIME_GAP_SECS,
+            });
+        }
+        if let Some(previous_secs) = self.latest_secs(role)
+            && time_secs < previous_secs
+        {
+            return Err(RowError::TimeBackwards {
+                role,
+                time_secs,
+                previous_secs,
             });
         }
         if let Some((first_secs, last_secs)) = self.range_secs {
@@ -47,13 +63,24 @@ impl Timeline {
         Ok(())
     }
 
-    /// Records an accepted row at `time_secs`.
-    pub(crate) fn accept(&mut self, time_secs: f64) {
+    /// Records an accepted row of `role` at `time_secs`.
+    pub(crate) fn accept(&mut self, role: TrackerRole, time_secs: f64) {
         self.previous_secs = Some(time_secs);
+        if let Some(latest) = self.latest_by_role_secs.get_mut(role.index()) {
+            *latest = Some(time_secs);
+        }
         self.range_secs = Some(match self.range_secs {
             None => (time_secs, time_secs),
             Some((first, last)) => (first.min(time_secs), last.max(time_secs)),
         });
+    }
+
+    /// The latest accepted time of `role`, if any.
+    fn latest_secs(&self, role: TrackerRole) -> Option<f64> {
+        self.latest_by_role_secs
+            .get(role.index())
+            .copied()
+            .flatten()
     }
 
     /// Earliest and latest accepted times; `None` before any row was accepted.
@@ -82,35 +109,83 @@ pub(crate) fn consensus_time(times_secs: impl Iterator<Item = f64> + Clone) -> O
 mod tests {
     use super::*;
 
+    const HEAD: TrackerRole = TrackerRole::Head;
+
     #[test]
     fn gap_is_measured_from_the_previous_accepted_row() {
         let mut timeline = Timeline::default();
-        assert!(timeline.check(5.0).is_ok());
-        timeline.accept(5.0);
-        assert!(timeline.check(5.0 + MAX_TIME_GAP_SECS).is_ok());
+        assert!(timeline.check(HEAD, 5.0).is_ok());
+        timeline.accept(HEAD, 5.0);
+        assert!(timeline.check(HEAD, 5.0 + MAX_TIME_GAP_SECS).is_ok());
         assert!(matches!(
-            timeline.check(5.0 + MAX_TIME_GAP_SECS + 0.001),
+            timeline.check(HEAD, 5.0 + MAX_TIME_GAP_SECS + 0.001),
             Err(RowError::TimeGap { .. })
         ));
         assert!(matches!(
-            timeline.check(5.0 - MAX_TIME_GAP_SECS - 0.001),
+            timeline.check(HEAD, 5.0 - MAX_TIME_GAP_SECS - 0.001),
             Err(RowError::TimeGap { .. })
         ));
         assert_eq!(timeline.range_secs(), Some((5.0, 5.0)));
     }
 
+    /// Hostile corpus `csv/036_time_backwards_one_row.csv`: a row before the latest accepted
+    /// one is refused, naming both times; equal times (one instant, several roles) are fine.
+    #[test]
+    fn time_must_not_go_backwards() {
+        let mut timeline = Timeline::default();
+        timeline.accept(HEAD, 0.8);
+        timeline.accept(HEAD, 0.9);
+        assert!(timeline.check(HEAD, 0.9).is_ok(), "an equal time is fine");
+        let error = timeline.check(HEAD, 0.0).expect_err("time went backwards");
+        assert_eq!(
+            error,
+            RowError::TimeBackwards {
+                role: HEAD,
+                time_secs: 0.0,
+                previous_secs: 0.9
+            }
+        );
+        assert_eq!(
+            error.to_string(),
+            "time 0 s is before the previous head row's 0.9 s: each tracker's rows must be in time order"
+        );
+        assert!(
+            timeline.check(HEAD, 0.85).is_err(),
+            "before the latest, not just the last"
+        );
+    }
+
+    /// Asynchronous trackers: one role's row may be a little older than another's before it.
+    #[test]
+    fn roles_are_ordered_each_on_its_own() {
+        let mut timeline = Timeline::default();
+        timeline.accept(TrackerRole::LeftWrist, 0.000412);
+        assert!(timeline.check(TrackerRole::RightWrist, 0.000390).is_ok());
+        assert!(timeline.check(TrackerRole::LeftWrist, 0.000390).is_err());
+    }
+
+    #[test]
+    fn an_anchor_alone_does_not_order() {
+        let mut timeline = Timeline::default();
+        timeline.anchor(5.0);
+        assert!(
+            timeline.check(HEAD, 4.0).is_ok(),
+            "the anchor bounds the gap only"
+        );
+    }
+
     #[test]
     fn span_is_bounded() {
         let mut timeline = Timeline::default();
-        timeline.accept(0.0);
+        timeline.accept(HEAD, 0.0);
         let mut time_secs = 0.0;
         while time_secs + 20.0 <= MAX_TIME_SPAN_SECS {
             time_secs += 20.0;
-            assert!(timeline.check(time_secs).is_ok());
-            timeline.accept(time_secs);
+            assert!(timeline.check(HEAD, time_secs).is_ok());
+            timeline.accept(HEAD, time_secs);
         }
         assert!(matches!(
-            timeline.check(time_secs + 20.0),
+            timeline.check(HEAD, time_secs + 20.0),
             Err(RowError::TimeSpan { .. })
         ));
     }

@@ -4,9 +4,10 @@
 use std::io::{self, BufReader, Read};
 use std::time::{Duration, Instant};
 
+use tracksuit_fs::encoding::TextEncodingProblem;
 use tracksuit_trackers::{
     HeaderError, MAX_SKIPPED_LINE_BYTES, MAX_TIME_GAP_SECS, ReadMode, RowError, TrackerLogError,
-    TrackerLogReader, TrackerSample,
+    TrackerLogReader, TrackerRole, TrackerSample,
 };
 
 const HEADER: &str = "# tracksuit tracker log v1\n\
@@ -133,6 +134,51 @@ fn a_one_hour_gap_is_refused_not_filled() {
     assert!(read.range.unwrap().1 < 1.0);
 }
 
+/// Hostile corpus `csv/036_time_backwards_one_row.csv`: a row whose time goes back is an
+/// error with its line in strict mode, and dropped and counted in lenient mode.
+#[test]
+fn a_row_going_back_in_time_is_refused_or_dropped() {
+    let text = log_with(20, &[(10, "0.000000,head,0,1.6,0,0,0,0,1")]);
+    let err = strict_error(&text);
+    assert_eq!(err.line(), Some(FIRST_ROW_LINE + 10), "{err}");
+    assert!(
+        err.to_string()
+            .ends_with("time 0 s is before the previous head row's 0.1 s: each tracker's rows must be in time order"),
+        "{err}"
+    );
+    let read = read_lenient(&text);
+    assert_eq!((read.samples.len(), read.skipped), (19, 1));
+    assert!(
+        read.reasons[0].contains("rows must be in time order"),
+        "{:?}",
+        read.reasons
+    );
+    let times: Vec<f64> = read.samples.iter().map(|s| s.time_secs).collect();
+    assert!(times.is_sorted(), "{times:?}");
+}
+
+/// Hostile corpus `csv/037_time_backwards_all.csv`: in reverse order only the first row (the
+/// latest time) is kept in lenient mode; rows of one instant stay fine.
+#[test]
+fn rows_in_reverse_order_are_refused_and_equal_times_kept() {
+    let rows: Vec<String> = (0..20)
+        .rev()
+        .map(|i| format!("{:.6},head,0,1.6,0,0,0,0,1", i as f64 / 90.0))
+        .collect();
+    let text = format!("{HEADER}{}\n", rows.join("\n"));
+    assert_eq!(strict_error(&text).line(), Some(FIRST_ROW_LINE + 1));
+    let read = read_lenient(&text);
+    assert_eq!((read.samples.len(), read.skipped), (1, 19));
+
+    let one_instant = TrackerRole::ALL
+        .map(|role| format!("0.500000,{},0,1,0,0,0,0,1", role.name()))
+        .join("\n");
+    let text = format!("{HEADER}{one_instant}\n");
+    let reader =
+        TrackerLogReader::from_reader(text.as_bytes(), "instant.csv", ReadMode::Strict).unwrap();
+    assert_eq!(reader.collect::<Result<Vec<_>, _>>().unwrap().len(), 6);
+}
+
 #[test]
 fn the_whole_span_is_bounded() {
     let mut text = String::from(HEADER);
@@ -172,7 +218,7 @@ fn endless_input_ends_with_an_error() {
             err,
             Some(TrackerLogError::Header {
                 line: 1,
-                kind: HeaderError::Binary,
+                kind: HeaderError::Encoding(TextEncodingProblem::Binary),
                 ..
             })
         ),
@@ -316,14 +362,20 @@ fn encodings_are_named() {
         (true, false, "big-endian"),
     ] {
         let kind = header_kind(&utf16(&text, big_endian, bom));
-        assert_eq!(kind, HeaderError::Utf16 { byte_order: order });
+        assert_eq!(
+            kind,
+            HeaderError::Encoding(TextEncodingProblem::Utf16 { byte_order: order })
+        );
         assert!(kind.to_string().contains("the file is UTF-16"), "{kind}");
         assert!(kind.to_string().contains("save it as UTF-8"), "{kind}");
     }
 
     let classic_mac = text.replace('\n', "\r");
     let kind = header_kind(classic_mac.as_bytes());
-    assert_eq!(kind, HeaderError::CrOnlyLineEndings);
+    assert_eq!(
+        kind,
+        HeaderError::Encoding(TextEncodingProblem::CrOnlyLineEndings)
+    );
     assert!(
         kind.to_string()
             .contains("lines end with CR only (classic Mac)")
@@ -331,7 +383,7 @@ fn encodings_are_named() {
     let long_mac = log_with(500, &[]).replace('\n', "\r");
     assert_eq!(
         header_kind(long_mac.as_bytes()),
-        HeaderError::CrOnlyLineEndings
+        HeaderError::Encoding(TextEncodingProblem::CrOnlyLineEndings)
     );
 
     let crlf = text.replace('\n', "\r\n");

@@ -197,21 +197,24 @@ fn lenient_mode_skips_and_counts_bad_rows() -> Result<(), TrackerLogError> {
     );
     let summary = reader.skip_summary().unwrap_or_default();
     assert!(
-        summary.contains("skipped 13 malformed or implausible row(s)"),
+        summary.contains("skipped 13 malformed, implausible or out-of-order row(s)"),
         "{summary}"
     );
     Ok(())
 }
 
 #[test]
-fn timestamps_in_any_order_are_accepted_in_both_modes() -> Result<(), TrackerLogError> {
+fn roles_may_interleave_but_each_keeps_time_order() -> Result<(), TrackerLogError> {
     let text = format!(
-        "{HEADER}1.0,head,0,0,0,0,0,0,1\n0.5,head,0,0,0,0,0,0,1\n0.5,head,0,0,0,0,0,0,1\n0.7,pelvis,0,0,0,0,0,0,1\n"
+        "{HEADER}1.0,head,0,0,0,0,0,0,1\n0.5,pelvis,0,0,0,0,0,0,1\n0.5,pelvis,0,0,0,0,0,0,1\n1.0,pelvis,0,0,0,0,0,0,1\n0.7,head,0,0,0,0,0,0,1\n"
     );
-    for mode in [ReadMode::Strict, ReadMode::Lenient] {
-        let times: Vec<f64> = read_all(&text, mode)?.iter().map(|s| s.time_secs).collect();
-        assert_eq!(times, [1.0, 0.5, 0.5, 0.7]);
-    }
+    let err = read_all(&text, ReadMode::Strict).expect_err("head goes back from 1 s to 0.7 s");
+    assert_eq!(err.line(), Some(8), "{err}");
+    let times: Vec<f64> = read_all(&text, ReadMode::Lenient)?
+        .iter()
+        .map(|s| s.time_secs)
+        .collect();
+    assert_eq!(times, [1.0, 0.5, 0.5, 1.0]);
     Ok(())
 }
 
