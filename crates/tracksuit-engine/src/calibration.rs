@@ -1,11 +1,16 @@
 //! [`Calibration`]: each tracker's rigid offset to its joint and the user's body scale,
 //! estimated from a T-pose capture and saved to / loaded from a JSON file.
 
+use std::fmt;
 use std::io::Read;
+use std::marker::PhantomData;
 use std::path::Path;
 
 use glam::{Mat3, Quat, Vec3};
-use serde::{Deserialize, Serialize};
+use serde::de::value::MapAccessDeserializer;
+use serde::de::{MapAccess, Visitor};
+use serde::{Deserialize, Deserializer, Serialize};
+use tracksuit_fs::encoding::{TextEncodingProblem, sniff, strip_utf8_bom};
 use tracksuit_fs::escape::escaped;
 
 use tracksuit_math::Skeleton;
@@ -197,6 +202,7 @@ impl Calibration {
                 format!("larger than {MAX_CALIBRATION_BYTES} bytes: not a tracksuit calibration"),
             ));
         }
+        check_encoding(&bytes, &name)?;
         let text = std::str::from_utf8(&bytes)
             .map_err(|_| file_error(&name, "not UTF-8 text: not a tracksuit calibration"))?;
         Self::from_json_str(text, &name)
@@ -215,9 +221,12 @@ impl Calibration {
                 format!("larger than {MAX_CALIBRATION_BYTES} bytes: not a tracksuit calibration"),
             ));
         }
-        let file: CalibrationJson =
-            serde_json::from_str(text.strip_prefix('\u{feff}').unwrap_or(text))
-                .map_err(|e| file_error(source_name, e))?;
+        check_encoding(text.as_bytes(), source_name)?;
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        let mut json = serde_json::Deserializer::from_str(text);
+        let file: CalibrationJson = object_only(&mut json, "a JSON object (a calibration file)")
+            .and_then(|file| json.end().map(|()| file))
+            .map_err(|e| file_error(source_name, e))?;
         file.into_calibration()
             .map_err(|reason| file_error(source_name, reason))
     }
@@ -231,6 +240,7 @@ struct CalibrationJson {
     format: Option<String>,
     version: u32,
     scale: f32,
+    #[serde(deserialize_with = "offsets_object")]
     offsets: OffsetsJson,
 }
 
@@ -238,12 +248,78 @@ struct CalibrationJson {
 #[derive(Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct OffsetsJson {
+    #[serde(deserialize_with = "offset_object")]
     head: OffsetJson,
+    #[serde(deserialize_with = "offset_object")]
     pelvis: OffsetJson,
+    #[serde(deserialize_with = "offset_object")]
     left_wrist: OffsetJson,
+    #[serde(deserialize_with = "offset_object")]
     right_wrist: OffsetJson,
+    #[serde(deserialize_with = "offset_object")]
     left_ankle: OffsetJson,
+    #[serde(deserialize_with = "offset_object")]
     right_ankle: OffsetJson,
+}
+
+/// Refuses `bytes` that are UTF-16 or binary; CR-only line endings are fine (CR is JSON
+/// whitespace).
+fn check_encoding(bytes: &[u8], source_name: &str) -> Result<(), CalibrationError> {
+    match sniff(strip_utf8_bom(bytes)) {
+        None | Some(TextEncodingProblem::CrOnlyLineEndings) => Ok(()),
+        Some(problem) => Err(file_error(
+            source_name,
+            format!("{problem} (not a tracksuit calibration)"),
+        )),
+    }
+}
+
+/// `T` read from a JSON object only. serde's derived struct `Deserialize` also accepts an
+/// array of the fields in declaration order, which would let `"offsets": [...]` silently bind
+/// offsets to roles by position; `what` names the object expected in the error.
+fn object_only<'de, D, T>(deserializer: D, what: &'static str) -> Result<T, D::Error>
+where
+    D: Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    deserializer.deserialize_map(ObjectOnly {
+        what,
+        value: PhantomData,
+    })
+}
+
+/// `offsets`: an object keyed by role name, never an array.
+fn offsets_object<'de, D: Deserializer<'de>>(deserializer: D) -> Result<OffsetsJson, D::Error> {
+    object_only(
+        deserializer,
+        "an object keyed by role name (head, pelvis, left_wrist, right_wrist, left_ankle, right_ankle)",
+    )
+}
+
+/// One role's offset: an object with `pos_local_m` and `rot_local_xyzw`, never an array.
+fn offset_object<'de, D: Deserializer<'de>>(deserializer: D) -> Result<OffsetJson, D::Error> {
+    object_only(
+        deserializer,
+        "an object with pos_local_m and rot_local_xyzw",
+    )
+}
+
+/// The [`Visitor`] of [`object_only`]: a map handed to `T`'s own `Deserialize`.
+struct ObjectOnly<T> {
+    what: &'static str,
+    value: PhantomData<T>,
+}
+
+impl<'de, T: Deserialize<'de>> Visitor<'de> for ObjectOnly<T> {
+    type Value = T;
+
+    fn expecting(&self, formatter: &mut fmt::Formatter<'_>) -> fmt::Result {
+        formatter.write_str(self.what)
+    }
+
+    fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<T, A::Error> {
+        T::deserialize(MapAccessDeserializer::new(map))
+    }
 }
 
 /// One tracker's offset from its joint, in the joint's frame.

@@ -155,3 +155,66 @@ fn size_is_bounded() {
     assert!(start.elapsed().as_secs() < 2);
     assert!(error.contains("larger than 65536 bytes"), "{error}");
 }
+
+/// Hostile corpus `calibration/046_offsets_array.json`: serde's derived `Deserialize` takes an
+/// array of a struct's fields in order, which would bind offsets to roles by position. Arrays
+/// are refused for the offsets, one offset and the whole file.
+#[test]
+fn objects_given_as_arrays_are_refused() {
+    let offset = r#"{ "pos_local_m": [0.0, 0.1, 0.08], "rot_local_xyzw": [0.0, 0.0, 0.0, 1.0] }"#;
+    let offsets_array = format!(
+        r#"{{"format": "tracksuit calibration", "version": 1, "scale": 1.07, "offsets": [{}]}}"#,
+        [offset; 6].join(", ")
+    );
+    let error = error_of(&offsets_array);
+    assert!(
+        error.contains("expected an object keyed by role name (head, pelvis,"),
+        "{error}"
+    );
+    let offset_array = SAVED_V1.replacen(
+        r#"{ "pos_local_m": [0.0, 0.1, 0.08], "rot_local_xyzw": [0.0, 0.0, 0.0, 1.0] }"#,
+        "[[0.0, 0.1, 0.08], [0.0, 0.0, 0.0, 1.0]]",
+        1,
+    );
+    let error = error_of(&offset_array);
+    assert!(
+        error.contains("expected an object with pos_local_m and rot_local_xyzw"),
+        "{error}"
+    );
+    let top_level = r#"["tracksuit calibration", 1, 1.07, {}]"#;
+    let error = error_of(top_level);
+    assert!(error.contains("expected a JSON object"), "{error}");
+    assert!(error_of(&format!("{SAVED_V1} x")).contains("trailing characters"));
+    assert!(Calibration::from_json_str(&SAVED_V1.replace('\n', "\r"), "cr.json").is_ok());
+}
+
+/// Hostile corpus `calibration/084_utf16_le.json`, `085_utf16_be.json`: UTF-16 and binary
+/// files are named as such, not as "not UTF-8".
+#[test]
+fn utf16_and_binary_files_are_named() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, big_endian, order) in [
+        ("le.json", false, "little-endian"),
+        ("be.json", true, "big-endian"),
+    ] {
+        let mut bytes = vec![];
+        for unit in "\u{feff}".encode_utf16().chain(SAVED_V1.encode_utf16()) {
+            bytes.extend(if big_endian {
+                unit.to_be_bytes()
+            } else {
+                unit.to_le_bytes()
+            });
+        }
+        let path = dir.path().join(name);
+        std::fs::write(&path, bytes).unwrap();
+        let error = Calibration::load(&path).unwrap_err().to_string();
+        assert!(
+            error.contains(&format!("the file is UTF-16 ({order}): save it as UTF-8")),
+            "{error}"
+        );
+    }
+    let path = dir.path().join("nul.json");
+    std::fs::write(&path, [0u8; 100]).unwrap();
+    let error = Calibration::load(&path).unwrap_err().to_string();
+    assert!(error.contains("binary"), "{error}");
+}
