@@ -59,7 +59,8 @@ pub struct Args {
     /// Replace outputs that exist (otherwise they are skipped, or an error for one file).
     #[arg(long)]
     force: bool,
-    /// Skip malformed rows (reported) instead of failing the file at the first one.
+    /// Skip malformed, implausible and out-of-order rows (reported) instead of failing the file
+    /// at the first one.
     #[arg(long)]
     lenient: bool,
     /// Files converted at once (default: one per core; capped at twice the cores).

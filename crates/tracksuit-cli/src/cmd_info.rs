@@ -16,7 +16,8 @@ use crate::output::shown;
 pub struct Args {
     /// A `.bvh` motion or a `.csv` tracker log.
     file: PathBuf,
-    /// For tracker logs: skip and count malformed rows instead of stopping at the first.
+    /// For tracker logs: skip and count malformed, implausible and out-of-order rows instead of
+    /// stopping at the first.
     #[arg(long)]
     lenient: bool,
 }

@@ -38,7 +38,10 @@ pub enum Outcome {
 fn notes(report: &FileReport) -> String {
     let r = &report.repairs;
     let counts = [
-        (report.skipped_rows, "malformed rows skipped"),
+        (
+            report.skipped_rows,
+            "rows skipped (malformed, implausible or out of order)",
+        ),
         (r.invalid_samples, "non-finite readings dropped"),
         (
             r.out_of_order_samples,

@@ -229,7 +229,10 @@ fn a_folder_converts_in_parallel_and_one_bad_file_stops_nothing() {
         stdout.contains("skipped 2:") && stdout.contains("--force"),
         "existing outputs are kept: {stdout}"
     );
-    assert!(stdout.contains("1 malformed rows skipped"), "{stdout}");
+    assert!(
+        stdout.contains("1 rows skipped (malformed, implausible or out of order)"),
+        "{stdout}"
+    );
     assert!(out_dir.join("bad.glb").is_file());
 }
 

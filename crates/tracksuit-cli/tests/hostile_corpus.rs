@@ -834,7 +834,8 @@ fn the_checks_catch_panics_hangs_escapes_and_leftovers() {
     );
     let reported = Outcome {
         code: Some(0),
-        stdout: b"x -> y: 30 frames, 1 malformed rows skipped\n".to_vec(),
+        stdout: b"x -> y: 30 frames, 1 rows skipped (malformed, implausible or out of order)\n"
+            .to_vec(),
         ..silent_repair
     };
     assert!(problems(&entry, Run::ConvertGlbLenient, &reported, timeout).is_empty());
