@@ -1,6 +1,7 @@
 //! Files: [`npy`] arrays, [`escape`] for quoting input in messages, [`encoding`] for naming
-//! text that is UTF-16, binary or CR-only, and atomic writes: everything tracksuit writes goes to a temporary file in the target's
-//! folder, is flushed to disk, and is renamed over the target only when complete, so an
+//! text that is UTF-16, binary or CR-only (one rule for every reader), and atomic writes:
+//! everything tracksuit writes goes to a temporary file in the target's folder, is flushed to
+//! disk, and is renamed over the target only when complete, so an
 //! interrupted run never leaves a half-written file (and an existing one stays intact).
 //! Only new paths and regular files are written ([`check_output_target`]: never a device, a
 //! pipe or a folder), and a temporary left by a killed run is removed by the next write into
