@@ -23,7 +23,10 @@ pub use limbs::Limbs;
 
 pub use history::PoseHistory;
 
-pub use calibration::{CALIBRATION_VERSION, Calibration, CalibrationError, CalibrationOptions};
+pub use calibration::{
+    CALIBRATION_QUAT_LENGTH_RANGE, CALIBRATION_SCALE_RANGE, CALIBRATION_VERSION, Calibration,
+    CalibrationError, CalibrationOptions, MAX_CALIBRATION_BYTES, MAX_CALIBRATION_OFFSET_M,
+};
 pub use config::EngineConfig;
 pub use delay::SmoothDelay;
 pub use engine::{Engine, Models, limb_targets};
