@@ -1,6 +1,8 @@
 //! Hostile BVH files (issue 12): endless or huge input, binary bytes and terminal escapes in
 //! messages, implausible values, two ROOTs, other encodings, tiny frame times.
 
+mod common;
+
 use std::time::{Duration, Instant};
 
 use tracksuit_bvh::{
@@ -8,28 +10,7 @@ use tracksuit_bvh::{
 };
 use tracksuit_fs::encoding::TextEncodingProblem;
 
-/// A small, valid file: root with 6 channels, one child with 3, an End Site, 2 frames.
-const SMALL: &str = "HIERARCHY
-ROOT Hips
-{
-  OFFSET 0 0 0
-  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation
-  JOINT Spine
-  {
-    OFFSET 0 10 0
-    CHANNELS 3 Zrotation Xrotation Yrotation
-    End Site
-    {
-      OFFSET 0 5 0
-    }
-  }
-}
-MOTION
-Frames: 2
-Frame Time: 0.0333333
-1 2 3 10 20 30 4 5 6
--1 -2 -3 -10 -20 -30 -4 -5 -6
-";
+use common::SMALL;
 
 /// The error's line, kind and message for `bytes`.
 fn error_of(bytes: &[u8]) -> (usize, ParseErrorKind, String) {

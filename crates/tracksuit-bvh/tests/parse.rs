@@ -1,30 +1,11 @@
 //! Parsing: accepted variations of real-world BVH text, and every error kind.
 
+mod common;
+
 use glam::Vec3;
 use tracksuit_bvh::{BvhError, Channel, ParseErrorKind, parse_str};
 
-/// A small, valid file: root with 6 channels, one child with 3, an End Site, 2 frames.
-const SMALL: &str = "HIERARCHY
-ROOT Hips
-{
-  OFFSET 0 0 0
-  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation
-  JOINT Spine
-  {
-    OFFSET 0 10 0
-    CHANNELS 3 Zrotation Xrotation Yrotation
-    End Site
-    {
-      OFFSET 0 5 0
-    }
-  }
-}
-MOTION
-Frames: 2
-Frame Time: 0.0333333
-1 2 3 10 20 30 4 5 6
--1 -2 -3 -10 -20 -30 -4 -5 -6
-";
+use common::SMALL;
 
 /// Parses, panicking with the error message on failure.
 fn parse_ok(text: &str) -> tracksuit_bvh::Bvh {
