@@ -83,6 +83,16 @@ class Corpus:
         self.cases.append(Case(file, self.fmt, mutation, expect, data, **extra))
 
 
+
+def add_byte_order_marks(c: Corpus, base: str) -> None:
+    """The same text with a UTF-8 byte-order mark (a repair allowed), and as UTF-16 LE and BE
+    (an error that must say UTF-16): the same three cases for every format."""
+    c.add("utf8_bom", "\ufeff" + base, "ok_or_error", "a UTF-8 byte-order mark", error_mentions=["bom", "byte-order", "byte order"])
+    c.add("utf16_le", "\ufeff".encode("utf-16-le") + base.encode("utf-16-le"), "error", "UTF-16 LE with a BOM",
+          error_mentions=["utf-16", "utf16"])
+    c.add("utf16_be", "\ufeff".encode("utf-16-be") + base.encode("utf-16-be"), "error", "UTF-16 BE with a BOM",
+          error_mentions=["utf-16", "utf16"])
+
 def replace_once(text: str, old: str, new: str) -> str:
     """`text` with the first `old` replaced; fails loudly when `old` is absent (a stale base)."""
     index = text.find(old)
@@ -253,11 +263,7 @@ def bvh_cases(rng: random.Random) -> Corpus:
     c.add("escapes_in_value", with_frame_value(base, 1, 3, ESCAPES), "error", "terminal escape sequences as a channel value")
     c.add("latin1_joint_name", base.encode().replace(b"JOINT spine", b"JOINT sp\xe9ine", 1), "ok_or_error",
           "a joint name in Latin-1 (not UTF-8)")
-    c.add("utf8_bom", "\ufeff" + base, "ok_or_error", "a UTF-8 byte-order mark", error_mentions=["bom", "byte-order", "byte order"])
-    c.add("utf16_le", "\ufeff".encode("utf-16-le") + base.encode("utf-16-le"), "error", "UTF-16 LE with a BOM",
-          error_mentions=["utf-16", "utf16"])
-    c.add("utf16_be", "\ufeff".encode("utf-16-be") + base.encode("utf-16-be"), "error", "UTF-16 BE with a BOM",
-          error_mentions=["utf-16", "utf16"])
+    add_byte_order_marks(c, base)
     c.add("crlf", base.replace("\n", "\r\n"), "ok", "CRLF line endings")
     c.add("cr_only", base.replace("\n", "\r"), "ok_or_error", "CR-only line endings (classic Mac)", error_mentions=["carriage return", "cr-only", "cr only", "\\r", "line ending"])
     c.add("mixed_endings", "".join(line + ("\r\n" if k % 2 else "\n") for k, line in enumerate(base.split("\n")[:-1])), "ok",
@@ -411,11 +417,7 @@ def csv_cases(rng: random.Random) -> Corpus:
     c.add("bvh_given", SAMPLE_BVH.read_bytes()[:4096], "error", "a BVH where a tracker log belongs")
 
     # Encodings and line endings.
-    c.add("utf8_bom", "\ufeff" + base, "ok_or_error", "a UTF-8 byte-order mark", error_mentions=["bom", "byte-order", "byte order"])
-    c.add("utf16_le", "\ufeff".encode("utf-16-le") + base.encode("utf-16-le"), "error", "UTF-16 LE with a BOM",
-          error_mentions=["utf-16", "utf16"])
-    c.add("utf16_be", "\ufeff".encode("utf-16-be") + base.encode("utf-16-be"), "error", "UTF-16 BE with a BOM",
-          error_mentions=["utf-16", "utf16"])
+    add_byte_order_marks(c, base)
     c.add("crlf", base.replace("\n", "\r\n"), "ok", "CRLF line endings (documented as accepted)")
     c.add("cr_only", base.replace("\n", "\r"), "ok_or_error", "CR-only line endings (classic Mac)", error_mentions=["carriage return", "cr-only", "cr only", "\\r", "line ending"])
     c.add("no_final_newline", base.rstrip("\n"), "ok", "no newline after the last row")
@@ -537,11 +539,7 @@ def calibration_cases(rng: random.Random) -> Corpus:
           "bytes that are not UTF-8 inside a string")
     c.add("nul_bytes_only", b"\x00" * 65536, "error", "64 KiB of NUL bytes")
     c.add("binary_garbage", rng.randbytes(65536), "error", "64 KiB of random bytes")
-    c.add("utf8_bom", "\ufeff" + base, "ok_or_error", "a UTF-8 byte-order mark", error_mentions=["bom", "byte-order", "byte order"])
-    c.add("utf16_le", "\ufeff".encode("utf-16-le") + base.encode("utf-16-le"), "error", "UTF-16 LE with a BOM",
-          error_mentions=["utf-16", "utf16"])
-    c.add("utf16_be", "\ufeff".encode("utf-16-be") + base.encode("utf-16-be"), "error", "UTF-16 BE with a BOM",
-          error_mentions=["utf-16", "utf16"])
+    add_byte_order_marks(c, base)
     c.add("crlf", base.replace("\n", "\r\n"), "ok", "CRLF line endings")
     c.add("cr_only", base.replace("\n", "\r"), "ok", "CR-only line endings (CR is JSON whitespace)")
     c.add("minified", json.dumps(base_calibration(), separators=(",", ":")), "ok", "no whitespace at all")
