@@ -10,21 +10,14 @@ use tracksuit_bvh::{
 };
 use tracksuit_fs::encoding::TextEncodingProblem;
 
-use common::SMALL;
+use common::{SMALL, parse_error_parts};
 
 /// The error's line, kind and message for `bytes`.
 fn error_of(bytes: &[u8]) -> (usize, ParseErrorKind, String) {
-    match parse_bytes(bytes, "evil.bvh") {
-        Err(error @ BvhError::Parse { .. }) => {
-            let message = error.to_string();
-            let BvhError::Parse { line, kind, .. } = error else {
-                unreachable!()
-            };
-            (line, kind, message)
-        }
-        Err(other) => panic!("unexpected error kind: {other}"),
-        Ok(_) => panic!("parsed invalid text:\n{}", String::from_utf8_lossy(bytes)),
-    }
+    parse_error_parts(
+        parse_bytes(bytes, "evil.bvh"),
+        &String::from_utf8_lossy(bytes),
+    )
 }
 
 fn assert_printable(message: &str) {

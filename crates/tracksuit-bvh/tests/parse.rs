@@ -3,9 +3,9 @@
 mod common;
 
 use glam::Vec3;
-use tracksuit_bvh::{BvhError, Channel, ParseErrorKind, parse_str};
+use tracksuit_bvh::{Channel, ParseErrorKind, parse_str};
 
-use common::SMALL;
+use common::{SMALL, parse_error_parts};
 
 /// Parses, panicking with the error message on failure.
 fn parse_ok(text: &str) -> tracksuit_bvh::Bvh {
@@ -17,17 +17,7 @@ fn parse_ok(text: &str) -> tracksuit_bvh::Bvh {
 
 /// Parses expecting an error; returns its line, kind and message.
 fn parse_err(text: &str) -> (usize, ParseErrorKind, String) {
-    match parse_str(text, "walk.bvh") {
-        Err(error @ BvhError::Parse { .. }) => {
-            let message = error.to_string();
-            let BvhError::Parse { line, kind, .. } = error else {
-                unreachable!()
-            };
-            (line, kind, message)
-        }
-        Err(other) => panic!("unexpected error kind: {other}"),
-        Ok(_) => panic!("parsed invalid text:\n{text}"),
-    }
+    parse_error_parts(parse_str(text, "walk.bvh"), text)
 }
 
 #[test]
