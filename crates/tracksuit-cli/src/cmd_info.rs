@@ -72,19 +72,15 @@ fn log_info(path: &Path, lenient: bool) -> Result<ExitCode> {
     };
     let mut reader = TrackerLogReader::open(path, mode)?;
     let mut per_role: BTreeMap<&'static str, u64> = BTreeMap::new();
-    let (mut first, mut last) = (f64::INFINITY, f64::NEG_INFINITY);
     for sample in reader.by_ref() {
-        let sample = sample?;
-        *per_role.entry(sample.role.name()).or_default() += 1;
-        first = first.min(sample.time_secs);
-        last = last.max(sample.time_secs);
+        *per_role.entry(sample?.role.name()).or_default() += 1;
     }
-    if per_role.is_empty() {
+    let Some((first, last)) = reader.time_range_secs() else {
         let skipped = reader
             .skip_summary()
             .map_or(String::new(), |s| format!(" (skipped: {s})"));
         bail!("{} has no valid tracker readings{skipped}", shown(path));
-    }
+    };
     let span = (last - first).max(0.0);
     println!("{}", shown(path));
     for (role, count) in &per_role {
