@@ -1,5 +1,6 @@
-//! [`Calibration`]: each tracker's rigid offset to its joint and the user's body scale,
-//! estimated from a T-pose capture and saved to / loaded from a JSON file.
+//! [`Calibration`]: each tracker's rigid offset to its joint and the user's body (its
+//! [`BodyShape`]: segment lengths, or a uniform scale in old files), estimated from a T-pose
+//! capture or from motion (`motion_fit`) and saved to / loaded from a JSON file.
 
 use std::fmt;
 use std::io::Read;
@@ -18,8 +19,11 @@ use tracksuit_trackers::{TrackerFrame, TrackerOffset, TrackerPose, TrackerRole};
 
 use tracksuit_math::character::tracked_rest_positions;
 
-/// Format version of calibration files.
-pub const CALIBRATION_VERSION: u32 = 1;
+use crate::proportions::{BodyProportions, Segment};
+
+/// Format version of calibration files written (version 2: segment lengths; version 1, a
+/// uniform `scale`, still reads).
+pub const CALIBRATION_VERSION: u32 = 2;
 
 /// The `format` value of calibration files.
 const CALIBRATION_FORMAT: &str = "tracksuit calibration";
@@ -45,6 +49,12 @@ pub enum CalibrationError {
     /// The capture does not look like a T-pose (e.g. the wrists are not apart).
     #[error("the capture is not a T-pose: {0}")]
     NotATPose(String),
+    /// The motion does not fix the body (too few usable frames, or no movement).
+    #[error("the motion cannot calibrate the body: {0}")]
+    NotEnoughMotion(String),
+    /// Posing the frames for a motion fit failed.
+    #[error("posing the frames for the fit failed: {0}")]
+    Engine(String),
     /// The skeleton lacks a tracked joint.
     #[error("the skeleton lacks joint {0}")]
     Skeleton(String),
@@ -68,22 +78,25 @@ pub struct CalibrationOptions {
     pub head_offset: Option<TrackerOffset>,
 }
 
-/// Rigid tracker-to-joint offsets (in the joint's frame) and a uniform body scale.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Calibration {
-    /// The user's size relative to the character skeleton.
-    pub scale: f32,
-    /// `tracker = joint * offset`, per role in [`TrackerRole::ALL`] order.
-    pub offsets: [TrackerOffset; TrackerRole::COUNT],
+/// The user's body relative to the base skeleton the engine is given.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum BodyShape {
+    /// The base skeleton as it is (the `given` body of an evaluation, or no calibration).
+    #[default]
+    AsBase,
+    /// The base uniformly scaled (version 1 files, `"scale"`).
+    Scaled(f32),
+    /// Segment by segment, along the base's bone directions.
+    Measured(BodyProportions),
 }
 
-impl Default for Calibration {
-    fn default() -> Self {
-        Self {
-            scale: 1.0,
-            offsets: [TrackerOffset::IDENTITY; TrackerRole::COUNT],
-        }
-    }
+/// Rigid tracker-to-joint offsets (in the joint's frame) and the user's body.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Calibration {
+    /// The user's body.
+    pub body: BodyShape,
+    /// `tracker = joint * offset`, per role in [`TrackerRole::ALL`] order.
+    pub offsets: [TrackerOffset; TrackerRole::COUNT],
 }
 
 impl Calibration {
@@ -104,18 +117,40 @@ impl Calibration {
         out
     }
 
-    /// `base` scaled to the user.
+    /// `base` with the user's body: as it is, uniformly scaled, or with the measured
+    /// segment lengths along its own bone directions ([`BodyProportions::apply`]).
     pub fn skeleton(&self, base: &Skeleton) -> Skeleton {
-        let offsets = base
-            .offsets_in_parent()
-            .iter()
-            .map(|o| *o * self.scale)
-            .collect();
-        base.with_offsets(offsets).unwrap_or_else(|_| base.clone())
+        match &self.body {
+            BodyShape::AsBase => base.clone(),
+            BodyShape::Scaled(scale) => {
+                let offsets = base
+                    .offsets_in_parent()
+                    .iter()
+                    .map(|o| *o * *scale)
+                    .collect();
+                base.with_offsets(offsets).unwrap_or_else(|_| base.clone())
+            }
+            BodyShape::Measured(proportions) => proportions.apply(base),
+        }
+    }
+
+    /// The segment lengths of the user's body on `base` (measured, or read off the scaled or
+    /// unchanged base).
+    pub fn proportions(&self, base: &Skeleton) -> BodyProportions {
+        match &self.body {
+            BodyShape::Measured(p) => *p,
+            _ => BodyProportions::of_skeleton(&self.skeleton(base)),
+        }
     }
 
     /// Estimates the calibration from frames of the user standing in the character's T-pose
     /// (arms out, palms down, facing any direction).
+    ///
+    /// A T-pose shows totals only, and those only up to the trackers' own offsets (a wrist
+    /// tracker 3 cm out looks like an arm 3 cm longer), so the body comes out as the base's
+    /// proportions at the fitted size ([`BodyShape::Measured`], every segment in the base's
+    /// ratios); the split into thigh and shin, upper and lower arm, trunk and neck comes from
+    /// motion ([`crate::fit_calibration`], which starts from this estimate when given it).
     ///
     /// One T-pose cannot tell a shift common to every tracker from where the user stands, so
     /// something must anchor the body: with `options.head_offset` (the headset's known place on
@@ -155,14 +190,17 @@ impl Calibration {
                 (inv * trackers[k].rot_world).normalize(),
             )
         });
-        let mut calibration = Self { scale, offsets };
+        let body = BodyShape::Measured(BodyProportions::of_skeleton(base).scaled(scale));
+        let mut calibration = Self { body, offsets };
         if let Some(head) = options.head_offset {
             calibration.offsets[TrackerRole::Head.index()] = head;
         }
         Ok(calibration)
     }
 
-    /// The calibration as the JSON text of a calibration file.
+    /// The calibration as the JSON text of a calibration file (version
+    /// [`CALIBRATION_VERSION`]: `segments_m` for a measured body, `scale` for a scaled one,
+    /// neither for the base as it is).
     pub fn to_json_string(&self) -> String {
         let offsets = OffsetsJson::from_fn(|role| {
             let offset = &self.offsets[role.index()];
@@ -171,10 +209,16 @@ impl Calibration {
                 rot_local_xyzw: offset.rot_local.to_array(),
             }
         });
+        let (scale, segments_m) = match &self.body {
+            BodyShape::AsBase => (None, None),
+            BodyShape::Scaled(scale) => (Some(*scale), None),
+            BodyShape::Measured(p) => (None, Some(SegmentsJson::of(p))),
+        };
         let file = CalibrationJson {
             format: Some(CALIBRATION_FORMAT.to_owned()),
             version: CALIBRATION_VERSION,
-            scale: self.scale,
+            scale,
+            segments_m,
             offsets,
         };
         // Plain structs of numbers and strings always serialise.
@@ -232,16 +276,80 @@ impl Calibration {
     }
 }
 
-/// A calibration file as stored: `{"format", "version", "scale", "offsets": {role: ...}}`.
+/// A calibration file as stored: `{"format", "version", "segments_m": {segment: metres} or
+/// "scale" (version 1: required), "offsets": {role: ...}}`.
 #[derive(Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct CalibrationJson {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     format: Option<String>,
     version: u32,
-    scale: f32,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    scale: Option<f32>,
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "segments_object"
+    )]
+    segments_m: Option<SegmentsJson>,
     #[serde(deserialize_with = "offsets_object")]
     offsets: OffsetsJson,
+}
+
+/// The segment lengths, metres, by [`Segment::key`].
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SegmentsJson {
+    pelvis_to_hip_m: f32,
+    thigh_m: f32,
+    shin_m: f32,
+    ankle_height_m: f32,
+    pelvis_to_neck_m: f32,
+    neck_to_head_m: f32,
+    shoulder_m: f32,
+    upper_arm_m: f32,
+    lower_arm_m: f32,
+}
+
+impl SegmentsJson {
+    fn of(p: &BodyProportions) -> Self {
+        Self {
+            pelvis_to_hip_m: p.get(Segment::PelvisToHip),
+            thigh_m: p.get(Segment::Thigh),
+            shin_m: p.get(Segment::Shin),
+            ankle_height_m: p.get(Segment::AnkleHeight),
+            pelvis_to_neck_m: p.get(Segment::PelvisToNeck),
+            neck_to_head_m: p.get(Segment::NeckToHead),
+            shoulder_m: p.get(Segment::Shoulder),
+            upper_arm_m: p.get(Segment::UpperArm),
+            lower_arm_m: p.get(Segment::LowerArm),
+        }
+    }
+
+    fn proportions(&self) -> BodyProportions {
+        BodyProportions::from_lengths([
+            self.pelvis_to_hip_m,
+            self.thigh_m,
+            self.shin_m,
+            self.ankle_height_m,
+            self.pelvis_to_neck_m,
+            self.neck_to_head_m,
+            self.shoulder_m,
+            self.upper_arm_m,
+            self.lower_arm_m,
+        ])
+    }
+}
+
+/// `segments_m`: an object keyed by segment name, never an array.
+fn segments_object<'de, D: Deserializer<'de>>(
+    deserializer: D,
+) -> Result<Option<SegmentsJson>, D::Error> {
+    object_only(
+        deserializer,
+        "an object of segment lengths in metres (pelvis_to_hip_m, thigh_m, ...)",
+    )
+    .map(Some)
 }
 
 /// The six offsets, by role name.
@@ -363,27 +471,47 @@ impl CalibrationJson {
                 escaped(&format.chars().take(60).collect::<String>())
             ));
         }
-        if self.version != CALIBRATION_VERSION {
-            return Err(format!(
-                "version {} is not understood (this reader reads version {CALIBRATION_VERSION})",
-                self.version
-            ));
-        }
-        let (min_scale, max_scale) = CALIBRATION_SCALE_RANGE;
-        if !(self.scale.is_finite() && self.scale > min_scale && self.scale < max_scale) {
-            return Err(format!(
-                "scale {} is outside {min_scale} .. {max_scale}",
-                shown(self.scale.into())
-            ));
-        }
+        let body = self.body()?;
         let mut offsets = [TrackerOffset::IDENTITY; TrackerRole::COUNT];
         for role in TrackerRole::ALL {
             offsets[role.index()] = offset_from_json(role, self.offsets.get(role))?;
         }
-        Ok(Calibration {
-            scale: self.scale,
-            offsets,
-        })
+        Ok(Calibration { body, offsets })
+    }
+
+    /// The body the file describes: version 1 a required `scale`; version 2 `segments_m`, a
+    /// `scale`, or neither (the base as it is), never both.
+    fn body(&self) -> Result<BodyShape, String> {
+        let body = match (self.version, self.scale, &self.segments_m) {
+            (1, Some(scale), None) => BodyShape::Scaled(scale),
+            (1, None, _) => return Err("missing field `scale` (version 1)".into()),
+            (1, Some(_), Some(_)) => return Err("segments_m needs version 2".into()),
+            (2, None, None) => BodyShape::AsBase,
+            (2, Some(scale), None) => BodyShape::Scaled(scale),
+            (2, None, Some(segments)) => {
+                let proportions = segments.proportions();
+                proportions.check()?;
+                BodyShape::Measured(proportions)
+            }
+            (2, Some(_), Some(_)) => {
+                return Err("give either scale or segments_m, not both".into());
+            }
+            (version, ..) => {
+                return Err(format!(
+                    "version {version} is not understood (this reader reads versions 1 and {CALIBRATION_VERSION})"
+                ));
+            }
+        };
+        if let BodyShape::Scaled(scale) = body {
+            let (min_scale, max_scale) = CALIBRATION_SCALE_RANGE;
+            if !(scale.is_finite() && scale > min_scale && scale < max_scale) {
+                return Err(format!(
+                    "scale {} is outside {min_scale} .. {max_scale}",
+                    shown(scale.into())
+                ));
+            }
+        }
+        Ok(body)
     }
 }
 

@@ -8,6 +8,8 @@
 //! shown, the hand model adds the fingers, and the root comes from the pelvis tracker.
 
 mod calibration;
+mod calibration_lsq;
+mod calibration_summary;
 mod config;
 mod delay;
 mod engine;
@@ -17,6 +19,8 @@ mod frame;
 mod guard;
 mod history;
 mod limbs;
+mod motion_fit;
+mod proportions;
 mod recovery;
 
 pub use limbs::Limbs;
@@ -24,8 +28,9 @@ pub use limbs::Limbs;
 pub use history::PoseHistory;
 
 pub use calibration::{
-    CALIBRATION_QUAT_LENGTH_RANGE, CALIBRATION_SCALE_RANGE, CALIBRATION_VERSION, Calibration,
-    CalibrationError, CalibrationOptions, MAX_CALIBRATION_BYTES, MAX_CALIBRATION_OFFSET_M,
+    BodyShape, CALIBRATION_QUAT_LENGTH_RANGE, CALIBRATION_SCALE_RANGE, CALIBRATION_VERSION,
+    Calibration, CalibrationError, CalibrationOptions, MAX_CALIBRATION_BYTES,
+    MAX_CALIBRATION_OFFSET_M,
 };
 pub use config::EngineConfig;
 pub use delay::SmoothDelay;
@@ -34,4 +39,6 @@ pub use error::EngineError;
 pub use foot_lock::FootLock;
 pub use frame::{EngineFrame, EngineStats, StageTimes, TrackerStatus};
 pub use guard::TrackerGuard;
+pub use motion_fit::{BodyPoser, CalibrationFit, FitOptions, FitWarning, fit_calibration_with};
+pub use proportions::{BodyProportions, Segment};
 pub use recovery::{RECOVERY_FRAMES, Recovery};

@@ -3,7 +3,9 @@
 use glam::{Quat, Vec3};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
-use tracksuit_engine::{Calibration, CalibrationError, CalibrationOptions};
+use tracksuit_engine::{
+    BodyProportions, BodyShape, Calibration, CalibrationError, CalibrationOptions, Segment,
+};
 use tracksuit_math::rotation::geodesic_angle;
 use tracksuit_math::{Pose, Skeleton, character, forward_kinematics};
 use tracksuit_trackers::{TrackerFrame, TrackerNoise, TrackerOffset, TrackerPose, TrackerRole};
@@ -50,6 +52,13 @@ fn capture(
         .collect()
 }
 
+/// The uniform size a T-pose calibration found (every segment is the base's at one scale).
+fn scale_of(found: &Calibration) -> f32 {
+    let base = character::skeleton();
+    found.proportions(&base).get(Segment::Thigh)
+        / BodyProportions::of_skeleton(&base).get(Segment::Thigh)
+}
+
 fn worst_errors(found: &Calibration, truth: &[TrackerOffset; 6]) -> (f32, f32) {
     let mut pos = 0.0f32;
     let mut rot = 0.0f32;
@@ -91,9 +100,9 @@ fn recovers_random_offsets_within_1cm_and_3deg_with_a_known_headset() {
             pos * 1e3
         );
         assert!(
-            (found.scale - scale).abs() < 0.005,
+            (scale_of(&found) - scale).abs() < 0.005,
             "trial {trial}: scale {} vs {scale}",
-            found.scale
+            scale_of(&found)
         );
     }
 }
@@ -124,7 +133,7 @@ fn without_an_anchor_errors_stay_at_the_offsets_size() {
         let (pos, rot) = worst_errors(&found, &truth);
         assert!(rot < 3.0);
         worst_pos = worst_pos.max(pos);
-        worst_scale = worst_scale.max((found.scale / scale - 1.0).abs());
+        worst_scale = worst_scale.max((scale_of(&found) / scale - 1.0).abs());
     }
     eprintln!(
         "no anchor: worst offset error {:.1} mm, worst scale error {:.2} %",
@@ -152,14 +161,19 @@ fn joint_from_tracker_undoes_the_offset() {
 fn save_load_round_trip_and_bad_files() {
     let dir = tempfile::tempdir().unwrap();
     let mut rng = StdRng::seed_from_u64(1);
+    let base = character::skeleton();
+    let mut proportions = BodyProportions::of_skeleton(&base).scaled(1.07);
+    proportions.set(Segment::Shin, 0.47);
     let c = Calibration {
-        scale: 1.07,
+        body: BodyShape::Measured(proportions),
         offsets: std::array::from_fn(|_| TrackerOffset::random(0.02, 0.1, &mut rng)),
     };
     let path = dir.path().join("me.calibration.json");
     c.save(&path).unwrap();
     let back = Calibration::load(&path).unwrap();
-    assert!((back.scale - c.scale).abs() < 1e-6);
+    assert_eq!(back.body, c.body);
+    let shin = back.skeleton(&base);
+    assert!((BodyProportions::of_skeleton(&shin).get(Segment::Shin) - 0.47).abs() < 1e-6);
     let (pos, rot) = worst_errors(&back, &c.offsets);
     assert!(pos < 1e-6 && rot < 1e-3);
     std::fs::write(&path, "{\"version\": 1, \"scale\": 1.0}").unwrap();

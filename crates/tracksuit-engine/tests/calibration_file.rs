@@ -2,7 +2,7 @@
 //! a clear, escaped error (unknown fields, implausible numbers, huge or endless input).
 
 use glam::{Quat, Vec3};
-use tracksuit_engine::{Calibration, CalibrationError};
+use tracksuit_engine::{BodyShape, Calibration, CalibrationError};
 use tracksuit_trackers::{TrackerOffset, TrackerRole};
 
 /// A file as `Calibration::save` wrote it before the serde structs (keys sorted by serde_json).
@@ -31,7 +31,7 @@ fn error_of(text: &str) -> String {
 #[test]
 fn the_saved_format_still_reads_and_round_trips() {
     let c = Calibration::from_json_str(SAVED_V1, "old.json").unwrap();
-    assert_eq!(c.scale, 1.07);
+    assert_eq!(c.body, BodyShape::Scaled(1.07));
     let ankle = c.offsets[TrackerRole::LeftAnkle.index()];
     assert!((ankle.pos_local - Vec3::new(0.0, 0.05, 0.1)).length() < 1e-7);
     assert!(
@@ -46,7 +46,7 @@ fn the_saved_format_still_reads_and_round_trips() {
         text.contains("\"format\": \"tracksuit calibration\""),
         "{text}"
     );
-    assert!(text.contains("\"version\": 1"), "{text}");
+    assert!(text.contains("\"version\": 2"), "{text}");
     assert_eq!(Calibration::from_json_str(&text, "new.json").unwrap(), c);
 
     let dir = tempfile::tempdir().unwrap();
@@ -75,8 +75,8 @@ fn unknown_and_missing_fields_are_refused() {
     assert!(error_of(&without_head).contains("missing field `head`"));
     assert!(error_of("{\"version\": 1, \"scale\": 1.0}").contains("missing field `offsets`"));
     assert!(
-        error_of(&SAVED_V1.replace("\"version\": 1", "\"version\": 2"))
-            .contains("version 2 is not understood")
+        error_of(&SAVED_V1.replace("\"version\": 1", "\"version\": 3"))
+            .contains("version 3 is not understood")
     );
     assert!(
         error_of(&SAVED_V1.replace("tracksuit calibration", "other")).contains("format is 'other'")
@@ -217,4 +217,58 @@ fn utf16_and_binary_files_are_named() {
     std::fs::write(&path, [0u8; 100]).unwrap();
     let error = Calibration::load(&path).unwrap_err().to_string();
     assert!(error.contains("binary"), "{error}");
+}
+
+/// Version 2: named segment lengths in metres, each within its plausible range; the default
+/// calibration (the base as it is) writes neither a scale nor segments.
+#[test]
+fn version_2_segments_read_and_implausible_lengths_are_refused() {
+    use tracksuit_engine::{BodyProportions, Segment};
+    let base = tracksuit_math::character::skeleton();
+    let mut proportions = BodyProportions::of_skeleton(&base);
+    proportions.set(Segment::Thigh, 0.47);
+    let c = Calibration {
+        body: BodyShape::Measured(proportions),
+        ..Calibration::default()
+    };
+    let text = c.to_json_string();
+    assert!(text.contains("\"thigh_m\": 0.47"), "{text}");
+    assert!(!text.contains("scale"), "{text}");
+    assert_eq!(Calibration::from_json_str(&text, "v2.json").unwrap(), c);
+
+    let plain = Calibration::default().to_json_string();
+    assert!(
+        !plain.contains("segments_m") && !plain.contains("scale"),
+        "{plain}"
+    );
+    assert_eq!(
+        Calibration::from_json_str(&plain, "plain.json").unwrap(),
+        Calibration::default()
+    );
+
+    for (edit, expected) in [
+        (("0.47", "4.7"), "thigh_m is 4.7 m, outside"),
+        (("0.47", "-0.47"), "thigh_m is -0.47 m, outside"),
+        (
+            ("\"thigh_m\"", "\"tigh_m\": 1, \"thigh_m\""),
+            "unknown field `tigh_m`",
+        ),
+    ] {
+        let message = error_of(&text.replace(edit.0, edit.1));
+        assert!(message.contains(expected), "{message}");
+    }
+    let without_shin = text.replace("\"shin_m\": 0.4,", "");
+    assert!(error_of(&without_shin).contains("missing field `shin_m`"));
+    let both = text.replace("\"version\": 2,", "\"version\": 2, \"scale\": 1.0,");
+    assert!(error_of(&both).contains("not both"));
+    let v1_segments = text.replace("\"version\": 2,", "\"version\": 1, \"scale\": 1.0,");
+    assert!(error_of(&v1_segments).contains("needs version 2"));
+    let as_array = text
+        .replace("\"segments_m\": {", "\"segments_m\": [{")
+        .replace("\n  },\n  \"offsets\"", "\n  }],\n  \"offsets\"");
+    assert!(
+        error_of(&as_array).contains("segment lengths"),
+        "{}",
+        error_of(&as_array)
+    );
 }
