@@ -50,6 +50,14 @@ impl NormalEquations {
         self.atb[i] += weight * target;
     }
 
+    /// Adds `weight * (a * x[i] - b * x[j])^2` to the objective (ties two unknowns' ratio).
+    pub(crate) fn add_coupling(&mut self, (i, a): (usize, f64), (j, b): (usize, f64), weight: f64) {
+        self.ata[i * self.n + i] += weight * a * a;
+        self.ata[j * self.n + j] += weight * b * b;
+        self.ata[i * self.n + j] -= weight * a * b;
+        self.ata[j * self.n + i] -= weight * a * b;
+    }
+
     /// The data rows' mean squared residual at `x` (before any prior was added).
     pub(crate) fn mean_squared_residual(&self, x: &[f64]) -> f64 {
         if self.rows == 0 {

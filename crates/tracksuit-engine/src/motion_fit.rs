@@ -33,8 +33,22 @@ use crate::{BodyShape, Calibration, CalibrationError};
 /// Motion frames posed per contiguous stretch when the capture is subsampled.
 const STRETCH_FRAMES: usize = 300;
 
-/// Ridge weight toward the prior length, per m² of deviation (on the mean squared residual).
-const LENGTH_PRIOR_WEIGHT: f64 = 1e-3;
+/// Ridge weight toward the prior length, per squared relative deviation (a length 10 % off
+/// its prior costs `1e-2` times this), against the mean squared residual in m².
+const LENGTH_PRIOR_WEIGHT: f64 = 1e-5;
+
+/// Weight tying the relative lengths of neighbouring segments together (the split of a limb
+/// or of the trunk follows the prior's ratios unless the motion says otherwise), per squared
+/// difference of the two segments' length-over-prior ratios.
+const SPLIT_PRIOR_WEIGHT: f64 = 1e-5;
+
+/// Segments whose split the motion may not show (a straight limb, a rigid trunk).
+const SPLITS: [(Segment, Segment); 4] = [
+    (Segment::PelvisToNeck, Segment::NeckToHead),
+    (Segment::Thigh, Segment::Shin),
+    (Segment::UpperArm, Segment::LowerArm),
+    (Segment::Shoulder, Segment::UpperArm),
+];
 
 /// Ridge weight toward a zero position offset, per m².
 const OFFSET_PRIOR_WEIGHT: f64 = 1e-3;
@@ -407,11 +421,16 @@ fn solve(
     }
     let data = equations.scaled(1.0 / equations.rows() as f64);
     let mut regularised = data.clone();
+    let inverse = |s: Segment| 1.0 / f64::from(prior.get(s)).max(1e-3);
     for segment in Segment::ALL {
-        regularised.add_prior(
-            segment.index(),
-            f64::from(prior.get(segment)),
-            LENGTH_PRIOR_WEIGHT,
+        let weight = LENGTH_PRIOR_WEIGHT * inverse(segment).powi(2);
+        regularised.add_prior(segment.index(), f64::from(prior.get(segment)), weight);
+    }
+    for (a, b) in SPLITS {
+        regularised.add_coupling(
+            (a.index(), inverse(a)),
+            (b.index(), inverse(b)),
+            SPLIT_PRIOR_WEIGHT,
         );
     }
     for k in Segment::COUNT..UNKNOWNS {
@@ -420,7 +439,7 @@ fn solve(
     let x = regularised.solve().ok_or_else(|| {
         CalibrationError::NotEnoughMotion("the motion does not fix the body".into())
     })?;
-    let residual_rms_cm = (data.mean_squared_residual(&x).sqrt() * 100.0) as f32;
+    let residual_rms_cm = (equations.mean_squared_residual(&x).sqrt() * 100.0) as f32;
     let mut warnings = Vec::new();
     let mut lengths = *prior;
     for segment in Segment::ALL {

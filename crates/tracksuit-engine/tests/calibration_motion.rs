@@ -1,0 +1,148 @@
+//! The calibration from motion recovers a body the models never saw: segment lengths and
+//! tracker offsets from a walk, posed by the ground truth (the solver itself; no models) and
+//! by the shipped network (`calibration_recovery.rs` has the held-out data).
+
+mod common;
+
+use glam::Quat;
+use rand::SeedableRng;
+use rand::rngs::StdRng;
+use tracksuit_engine::{
+    BodyPoser, BodyProportions, Calibration, CalibrationError, FitOptions, Segment,
+    fit_calibration_with,
+};
+use tracksuit_math::rotation::geodesic_angle;
+use tracksuit_math::{Skeleton, forward_kinematics};
+use tracksuit_mocap::virtual_trackers::{VirtualTrackerOptions, tracker_frames};
+use tracksuit_mocap::{Clip, load_clip};
+use tracksuit_trackers::{TrackerFrame, TrackerNoise, TrackerOffset};
+
+/// The embedded sample walk on a body with longer legs, a shorter trunk and shorter arms.
+fn reproportioned_sample() -> Clip {
+    let clip = load_clip(&common::root().join("assets/samples/procedural_walk.bvh")).unwrap();
+    let mut body = BodyProportions::of_skeleton(&clip.skeleton);
+    for (segment, factor) in [
+        (Segment::Thigh, 1.12),
+        (Segment::Shin, 1.06),
+        (Segment::PelvisToNeck, 0.93),
+        (Segment::UpperArm, 0.9),
+        (Segment::LowerArm, 0.86),
+        (Segment::Shoulder, 1.1),
+        (Segment::PelvisToHip, 1.15),
+    ] {
+        body.set(segment, body.get(segment) * factor);
+    }
+    let skeleton = body.apply(&clip.skeleton);
+    // The motion keeps its rotations; the root rises with the legs.
+    let lift = skeleton.offsets_in_parent()[0].y - clip.skeleton.offsets_in_parent()[0].y;
+    let poses = clip
+        .poses
+        .iter()
+        .map(|p| {
+            let mut p = p.clone();
+            p.root_pos_world.y += lift;
+            p
+        })
+        .collect();
+    Clip {
+        skeleton,
+        fps: clip.fps,
+        poses,
+    }
+}
+
+/// Poses each frame with the clip's own rotations (as the network would at best).
+struct GroundTruth<'a> {
+    clip: &'a Clip,
+}
+
+impl BodyPoser for GroundTruth<'_> {
+    fn pose(
+        &mut self,
+        _calibration: &Calibration,
+        frames: &[TrackerFrame],
+    ) -> Result<Vec<Option<Vec<Quat>>>, CalibrationError> {
+        Ok(frames
+            .iter()
+            .map(|f| {
+                let pose = self.clip.sample(f.time_secs as f32)?;
+                let world = forward_kinematics(&self.clip.skeleton, &pose);
+                Some(world.iter().map(|t| t.rot_world).collect())
+            })
+            .collect())
+    }
+}
+
+/// The noisy trackers of `tracksuit eval`: offsets of 10 mm / 3 deg, noise 5 mm / 1 deg.
+fn noisy_trackers(clip: &Clip, seed: u64) -> (Vec<TrackerFrame>, [TrackerOffset; 6]) {
+    let mut rng = StdRng::seed_from_u64(seed);
+    let offsets = std::array::from_fn(|_| TrackerOffset::random(0.01, 3f32.to_radians(), &mut rng));
+    let options = VirtualTrackerOptions {
+        offsets: Some(offsets),
+        noise: Some(TrackerNoise::new(0.005, 1f32.to_radians())),
+    };
+    (
+        tracker_frames(clip, 30.0, &options, &mut rng).unwrap(),
+        offsets,
+    )
+}
+
+/// Worst segment error (cm) but the ankle height, and worst offset errors (cm, deg).
+fn errors(
+    found: &Calibration,
+    base: &Skeleton,
+    truth: &Skeleton,
+    offsets: &[TrackerOffset; 6],
+) -> (f32, f32, f32) {
+    let found_lengths = found.proportions(base);
+    let true_lengths = BodyProportions::of_skeleton(truth);
+    let mut worst_length = 0.0f32;
+    for segment in Segment::ALL {
+        let error = (found_lengths.get(segment) - true_lengths.get(segment)).abs() * 100.0;
+        eprintln!(
+            "{:<15} found {:6.2} cm, true {:6.2} cm",
+            segment.label(),
+            found_lengths.get(segment) * 100.0,
+            true_lengths.get(segment) * 100.0
+        );
+        if segment != Segment::AnkleHeight {
+            worst_length = worst_length.max(error);
+        }
+    }
+    let mut worst_pos = 0.0f32;
+    let mut worst_rot = 0.0f32;
+    for (f, t) in found.offsets.iter().zip(offsets) {
+        worst_pos = worst_pos.max((f.pos_local - t.pos_local).length() * 100.0);
+        worst_rot = worst_rot.max(geodesic_angle(f.rot_local, t.rot_local).to_degrees());
+    }
+    (worst_length, worst_pos, worst_rot)
+}
+
+#[test]
+fn ground_truth_rotations_give_back_the_lengths_and_offsets_of_a_new_body() {
+    let clip = reproportioned_sample();
+    let (frames, offsets) = noisy_trackers(&clip, 13);
+    let base = tracksuit_math::character::skeleton();
+    let fit = fit_calibration_with(
+        &mut GroundTruth { clip: &clip },
+        &base,
+        &frames,
+        &FitOptions::default(),
+    )
+    .unwrap();
+    for line in fit.summary_lines(&base) {
+        eprintln!("{line}");
+    }
+    let (length_cm, pos_cm, rot_deg) = errors(&fit.calibration, &base, &clip.skeleton, &offsets);
+    eprintln!("worst: segment {length_cm:.2} cm, offset {pos_cm:.2} cm / {rot_deg:.2} deg");
+    assert!(length_cm < 1.5, "segment off by {length_cm:.2} cm");
+    assert!(
+        pos_cm < 1.0 && rot_deg < 3.0,
+        "offsets off by {pos_cm:.2} cm, {rot_deg:.2} deg"
+    );
+    assert!(
+        fit.residual_rms_cm < 1.0,
+        "residual {}",
+        fit.residual_rms_cm
+    );
+}
