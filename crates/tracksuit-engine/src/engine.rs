@@ -47,6 +47,8 @@ enum Solver {
 /// The per-frame pipeline of the paper.
 pub struct Engine {
     solver: Solver,
+    /// The skeleton the calibration is applied to.
+    base: Skeleton,
     calibration: Calibration,
     limbs: Limbs,
     foot_lock: FootLock,
@@ -127,32 +129,27 @@ impl Engine {
         config: EngineConfig,
     ) -> Result<Self, EngineError> {
         config.validate()?;
-        let skeleton = calibration.skeleton(base);
+        let parts = BodyParts::of(calibration.skeleton(base))?;
         if let Solver::Network(models) = &mut solver {
-            let measurements = BodyMeasurements::of_skeleton(&skeleton)?;
-            models.body.set_body_measurements(measurements.values());
+            models
+                .body
+                .set_body_measurements(parts.measurements.values());
         }
-        let limbs = Limbs::of(&skeleton)?;
-        let body = PoseEncoding::body(&skeleton)?;
-        let fingers = PoseEncoding::fingers(&skeleton)?;
         let resampler = resampler_for(&config)?;
-        let guard = TrackerGuard::new(
-            rest_trackers_in_pelvis(&skeleton)?,
-            config.max_jump_m,
-            config.hold_secs,
-        );
+        let guard = TrackerGuard::new(parts.rest_in_pelvis, config.max_jump_m, config.hold_secs);
         let root_output = matches!(&solver, Solver::Network(m) if m.body.has_root())
             .then(|| vec![0.0; BODY_ROOT_OUTPUT_SIZE]);
         Ok(Self {
             solver,
+            base: base.clone(),
             calibration,
-            limbs,
+            limbs: parts.limbs,
             foot_lock: FootLock::default(),
-            skeleton,
+            skeleton: parts.skeleton,
             delay: SmoothDelay::new(config.delay),
             config,
-            body,
-            fingers,
+            body: parts.body,
+            fingers: parts.fingers,
             resampler,
             guard,
             filter: TrackerFilter::default(),
@@ -170,19 +167,88 @@ impl Engine {
         })
     }
 
+    /// Takes a new calibration live, without reloading the models: the skeleton posed, its IK
+    /// chains and pose encodings, the trackers' rest poses and the body measurements the model
+    /// is told all follow it. The stream goes on (window, filter, delay); each tracker's next
+    /// reading is accepted without the jump test, the joint under it having moved, and the
+    /// foot lock starts again. On an error nothing changes.
+    pub fn set_calibration(&mut self, calibration: Calibration) -> Result<(), EngineError> {
+        let parts = BodyParts::of(calibration.skeleton(&self.base))?;
+        match &mut self.solver {
+            Solver::Network(models) => {
+                models
+                    .body
+                    .set_body_measurements(parts.measurements.values());
+            }
+            Solver::IkOnly(ik) => {
+                let rebuilt = IkOnly::with_options(
+                    parts.skeleton.clone(),
+                    ik.neutral_pose().clone(),
+                    *ik.options(),
+                )?;
+                **ik = rebuilt;
+            }
+        }
+        self.guard.recalibrate(parts.rest_in_pelvis);
+        self.foot_lock.reset();
+        self.limbs = parts.limbs;
+        self.body = parts.body;
+        self.fingers = parts.fingers;
+        self.skeleton = parts.skeleton;
+        self.calibration = calibration;
+        Ok(())
+    }
+
+    /// Takes new settings live, without reloading the models (cheap: nothing is allocated
+    /// unless the model rate changes). A new delay is moved to smoothly, as by
+    /// [`Engine::set_delay`]; the filter starts afresh when turned on and the foot lock when
+    /// foot IK or the lock is turned on; jump and hold limits apply from the next frame. A
+    /// new model rate restarts the stream as [`Engine::reset`] does (the resampler's frame
+    /// times change). Invalid settings are refused and nothing changes.
+    pub fn set_config(&mut self, config: EngineConfig) -> Result<(), EngineError> {
+        config.validate()?;
+        let old = std::mem::replace(&mut self.config, config);
+        self.delay.set(self.config.delay);
+        self.guard
+            .set_limits(self.config.max_jump_m, self.config.hold_secs);
+        if self.config.filter && !old.filter {
+            self.filter.reset();
+        }
+        let locking = |c: &EngineConfig| c.foot_ik && c.foot_lock;
+        if locking(&self.config) && !locking(&old) {
+            self.foot_lock.release();
+        }
+        if self.config.model_rate_hz != old.model_rate_hz {
+            self.reset()?;
+        }
+        Ok(())
+    }
+
+    /// The calibration in use.
+    pub fn calibration(&self) -> &Calibration {
+        &self.calibration
+    }
+
+    /// The skeleton the calibration is applied to ([`Engine::skeleton`] is the result).
+    pub fn base_skeleton(&self) -> &Skeleton {
+        &self.base
+    }
+
     /// The skeleton being posed.
     pub fn skeleton(&self) -> &Skeleton {
         &self.skeleton
     }
 
-    /// The settings the engine was built with (the delay asked for since is [`Engine::delay`]).
+    /// The settings in use (`delay` is the delay asked for; the one in effect moves to it
+    /// smoothly and is each frame's [`EngineFrame::delay`]).
     pub fn config(&self) -> &EngineConfig {
         &self.config
     }
 
-    /// Asks for a new delay (1..=10); it takes effect smoothly over the next frames.
+    /// Asks for a new delay (clamped to 1..=10); it takes effect smoothly over the next frames.
     pub fn set_delay(&mut self, delay: usize) {
         self.delay.set(delay);
+        self.config.delay = self.delay.target();
     }
 
     /// The delay asked for.
@@ -542,6 +608,29 @@ impl Engine {
     fn slot_6d(&self, row: usize, slot: usize) -> &[f32] {
         let start = row * BODY_OUTPUT_SIZE + slot * BODY_POSE_6D;
         &self.body_output[start..start + BODY_POSE_6D]
+    }
+}
+
+/// What the engine derives from the skeleton it poses (rebuilt with each calibration).
+struct BodyParts {
+    skeleton: Skeleton,
+    limbs: Limbs,
+    body: PoseEncoding,
+    fingers: PoseEncoding,
+    rest_in_pelvis: [TrackerPose; TrackerRole::COUNT],
+    measurements: BodyMeasurements,
+}
+
+impl BodyParts {
+    fn of(skeleton: Skeleton) -> Result<Self, EngineError> {
+        Ok(Self {
+            limbs: Limbs::of(&skeleton)?,
+            body: PoseEncoding::body(&skeleton)?,
+            fingers: PoseEncoding::fingers(&skeleton)?,
+            rest_in_pelvis: rest_trackers_in_pelvis(&skeleton)?,
+            measurements: BodyMeasurements::of_skeleton(&skeleton)?,
+            skeleton,
+        })
     }
 }
 

@@ -13,6 +13,9 @@ struct RoleState {
     last_in_pelvis: TrackerPose,
     /// Seconds since the last accepted reading.
     since_good_secs: f32,
+    /// The next usable reading is accepted without the jump test (the joint it maps to moved
+    /// with a new calibration, so the last pose is no reference for it).
+    skip_jump_test: bool,
 }
 
 /// Turns resampled tracker frames into six usable poses and a status per tracker.
@@ -55,11 +58,30 @@ impl TrackerGuard {
             last_world: None,
             last_in_pelvis: rest,
             since_good_secs: f32::INFINITY,
+            skip_jump_test: false,
         });
         Self {
             roles,
             max_jump_m,
             hold_secs,
+        }
+    }
+
+    /// New limits for the jump test and the hold (checked by `EngineConfig::validate`).
+    pub fn set_limits(&mut self, max_jump_m: f32, hold_secs: f32) {
+        self.max_jump_m = max_jump_m;
+        self.hold_secs = hold_secs;
+    }
+
+    /// A new calibration maps the trackers to other joint poses: trackers never seen take the
+    /// new rest poses, and every tracker's next reading is accepted without the jump test
+    /// (held poses keep their last place until then).
+    pub fn recalibrate(&mut self, rest_in_pelvis: [TrackerPose; TrackerRole::COUNT]) {
+        for (state, rest) in self.roles.iter_mut().zip(rest_in_pelvis) {
+            if state.last_world.is_none() {
+                state.last_in_pelvis = rest;
+            }
+            state.skip_jump_test = true;
         }
     }
 
@@ -119,6 +141,7 @@ impl TrackerGuard {
         }
         let accepted = usable.filter(|p| match state.last_world {
             None => true,
+            Some(_) if state.skip_jump_test => true,
             Some(last) if (p.pos_world - last.pos_world).length() <= self.max_jump_m => true,
             Some(_) if state.since_good_secs > self.hold_secs => {
                 stats.relocks += 1;
@@ -133,6 +156,7 @@ impl TrackerGuard {
             Some(pose) => {
                 state.last_world = Some(pose);
                 state.since_good_secs = 0.0;
+                state.skip_jump_test = false;
                 Some(pose)
             }
             None => {
@@ -231,6 +255,27 @@ mod tests {
         );
         assert_eq!(status[TrackerRole::LeftWrist.index()], TrackerStatus::Held);
         assert!(poses.iter().all(|p| p.is_finite()));
+    }
+
+    #[test]
+    fn after_a_recalibration_the_next_reading_skips_the_jump_test_once() {
+        let mut guard = TrackerGuard::new([TrackerPose::IDENTITY; 6], 0.5, 1.0);
+        let mut stats = EngineStats::default();
+        let dt = 1.0 / 30.0;
+        let wrist = |x: f32| frame(Vec3::ZERO, Some(Vec3::new(x, 0.4, 0.0)));
+        guard.apply(&wrist(0.7), dt, &mut stats);
+        guard.recalibrate([TrackerPose::IDENTITY; 6]);
+        let (_, status) = guard.apply(&wrist(1.5), dt, &mut stats);
+        assert_eq!(status[TrackerRole::LeftWrist.index()], TrackerStatus::Ok);
+        let (_, status) = guard.apply(&wrist(2.3), dt, &mut stats);
+        assert_eq!(
+            status[TrackerRole::LeftWrist.index()],
+            TrackerStatus::Held,
+            "only the first reading after it"
+        );
+        guard.set_limits(5.0, 1.0);
+        let (_, status) = guard.apply(&wrist(2.3), dt, &mut stats);
+        assert_eq!(status[TrackerRole::LeftWrist.index()], TrackerStatus::Ok);
     }
 
     #[test]
