@@ -8,6 +8,7 @@
 //! shown, the hand model adds the fingers, and the root comes from the pelvis tracker.
 
 mod calibration;
+mod calibration_engine;
 mod calibration_lsq;
 mod calibration_summary;
 mod config;
@@ -32,6 +33,7 @@ pub use calibration::{
     Calibration, CalibrationError, CalibrationOptions, MAX_CALIBRATION_BYTES,
     MAX_CALIBRATION_OFFSET_M,
 };
+pub use calibration_engine::fit_calibration;
 pub use config::EngineConfig;
 pub use delay::SmoothDelay;
 pub use engine::{Engine, Models, limb_targets};

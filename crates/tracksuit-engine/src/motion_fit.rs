@@ -50,6 +50,10 @@ const SPLITS: [(Segment, Segment); 4] = [
     (Segment::Shoulder, Segment::UpperArm),
 ];
 
+/// The data's mean squared residual (m²) the prior weights are tuned at: exact rotations and
+/// trackers with 5 mm noise (0.7 cm RMS).
+const REFERENCE_MEAN_SQUARED_RESIDUAL_M2: f64 = 0.007 * 0.007;
+
 /// Ridge weight toward a zero position offset, per m².
 const OFFSET_PRIOR_WEIGHT: f64 = 1e-3;
 
@@ -81,6 +85,11 @@ pub struct FitOptions {
     /// A calibration to start from and regularise toward (e.g. [`Calibration::from_tpose`]);
     /// `None`: the base's proportions scaled to `height_m`, or to the head tracker's height.
     pub prior: Option<Calibration>,
+    /// Also estimate each tracker's rotation offset, as the mean rotation from the posed
+    /// joint to its tracker. Off by default: the network's joint rotations follow its inputs
+    /// with a bias of their own, and on held-out clips the estimate came out worse (10-100
+    /// degrees) than keeping the prior's (identity: the tracker's own frame is the joint's).
+    pub rotation_offsets: bool,
 }
 
 impl Default for FitOptions {
@@ -91,6 +100,7 @@ impl Default for FitOptions {
             height_m: None,
             floor_y_m: Some(0.0),
             prior: None,
+            rotation_offsets: false,
         }
     }
 }
@@ -211,8 +221,19 @@ pub fn fit_calibration_with(
     let mut last = None;
     for _ in 0..options.iterations.max(1) {
         let posed = pose_stretches(poser, &current, &stretches)?;
-        let solved = solve(&chains, &posed, &prior_lengths, &current)?;
+        let solved = solve(
+            &chains,
+            &posed,
+            &prior_lengths,
+            &current,
+            options.rotation_offsets,
+        )?;
         rounds += 1;
+        tracing::debug!(
+            "calibration round {rounds}: lengths {:?} m, residual {:.2} cm",
+            solved.calibration.proportions(base).lengths_m(),
+            solved.residual_rms_cm
+        );
         let moved = lengths_moved_m(
             &current.proportions(base),
             &solved.calibration.proportions(base),
@@ -401,6 +422,33 @@ fn offset_column(role: TrackerRole) -> usize {
     Segment::COUNT + 3 * role.index()
 }
 
+/// The least-squares solution with the priors, their weights times `strength`.
+fn regularised_solution(
+    data: &NormalEquations,
+    prior: &BodyProportions,
+    strength: f64,
+) -> Result<Vec<f64>, CalibrationError> {
+    let mut regularised = data.clone();
+    let inverse = |s: Segment| 1.0 / f64::from(prior.get(s)).max(1e-3);
+    for segment in Segment::ALL {
+        let weight = strength * LENGTH_PRIOR_WEIGHT * inverse(segment).powi(2);
+        regularised.add_prior(segment.index(), f64::from(prior.get(segment)), weight);
+    }
+    for (a, b) in SPLITS {
+        regularised.add_coupling(
+            (a.index(), inverse(a)),
+            (b.index(), inverse(b)),
+            strength * SPLIT_PRIOR_WEIGHT,
+        );
+    }
+    for k in Segment::COUNT..UNKNOWNS {
+        regularised.add_prior(k, 0.0, strength * OFFSET_PRIOR_WEIGHT);
+    }
+    regularised
+        .solve()
+        .ok_or_else(|| CalibrationError::NotEnoughMotion("the motion does not fix the body".into()))
+}
+
 /// Step 2 of the fit: lengths and position offsets by least squares, rotation offsets by
 /// averaging, with the rotations of `posed` fixed.
 fn solve(
@@ -408,6 +456,7 @@ fn solve(
     posed: &[Posed<'_>],
     prior: &BodyProportions,
     current: &Calibration,
+    estimate_rotations: bool,
 ) -> Result<Solved, CalibrationError> {
     let mut equations = NormalEquations::new(UNKNOWNS);
     let mut row = [0.0f64; UNKNOWNS];
@@ -420,25 +469,18 @@ fn solve(
         ));
     }
     let data = equations.scaled(1.0 / equations.rows() as f64);
-    let mut regularised = data.clone();
-    let inverse = |s: Segment| 1.0 / f64::from(prior.get(s)).max(1e-3);
-    for segment in Segment::ALL {
-        let weight = LENGTH_PRIOR_WEIGHT * inverse(segment).powi(2);
-        regularised.add_prior(segment.index(), f64::from(prior.get(segment)), weight);
-    }
-    for (a, b) in SPLITS {
-        regularised.add_coupling(
-            (a.index(), inverse(a)),
-            (b.index(), inverse(b)),
-            SPLIT_PRIOR_WEIGHT,
-        );
-    }
-    for k in Segment::COUNT..UNKNOWNS {
-        regularised.add_prior(k, 0.0, OFFSET_PRIOR_WEIGHT);
-    }
-    let x = regularised.solve().ok_or_else(|| {
-        CalibrationError::NotEnoughMotion("the motion does not fix the body".into())
-    })?;
+    // Priors as strong as the model's own error is large: tuned at the residual of exact
+    // rotations and tracker noise, and stronger with the square of the misfit when the poses
+    // explain the trackers less well (their errors are systematic, not averaged away over
+    // frames). Measured on held-out clips: the square halved the offset errors of a linear
+    // strengthening (docs/engine.md, Calibration).
+    let first = regularised_solution(&data, prior, 1.0)?;
+    let misfit = equations.mean_squared_residual(&first) / REFERENCE_MEAN_SQUARED_RESIDUAL_M2;
+    let x = if misfit > 1.0 {
+        regularised_solution(&data, prior, misfit * misfit)?
+    } else {
+        first
+    };
     let residual_rms_cm = (equations.mean_squared_residual(&x).sqrt() * 100.0) as f32;
     let mut warnings = Vec::new();
     let mut lengths = *prior;
@@ -455,7 +497,12 @@ fn solve(
         let role = TrackerRole::ALL[k];
         let c = offset_column(role);
         let in_tracker = Vec3::new(x[c] as f32, x[c + 1] as f32, x[c + 2] as f32);
-        let rot = mean_rotation_offset(chains, posed, role).unwrap_or(current.offsets[k].rot_local);
+        let kept = current.offsets[k].rot_local;
+        let rot = if estimate_rotations {
+            mean_rotation_offset(chains, posed, role).unwrap_or(kept)
+        } else {
+            kept
+        };
         TrackerOffset::new(rot * in_tracker, rot)
     });
     Ok(Solved {

@@ -18,7 +18,8 @@ use tracksuit_math::Skeleton;
 /// One named length of the body.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Segment {
-    /// Pelvis joint to each hip joint (`pelvis` -> `*_upper_leg`): sets the hip width.
+    /// Half the hip width: the sideways distance from the pelvis joint to each hip joint
+    /// (`pelvis` -> `*_upper_leg`; the bone scales as a whole, so the hip's drop follows).
     PelvisToHip,
     /// Hip to knee (`*_upper_leg` -> `*_lower_leg`).
     Thigh,
@@ -31,7 +32,8 @@ pub enum Segment {
     PelvisToNeck,
     /// Neck to head (`neck` -> `head`); the head's end follows.
     NeckToHead,
-    /// Chest to each shoulder joint (`chest` -> `*_shoulder` -> `*_upper_arm`), path length.
+    /// Half the shoulder width: the sideways distance from the chest's centre line to each
+    /// shoulder joint (`chest` -> `*_shoulder` -> `*_upper_arm`; both bones scale as a whole).
     Shoulder,
     /// Shoulder to elbow (`*_upper_arm` -> `*_lower_arm`).
     UpperArm,
@@ -94,12 +96,12 @@ impl Segment {
     /// Accepted length, metres (inclusive): generous bounds of adult and child bodies.
     pub fn range_m(self) -> (f32, f32) {
         match self {
-            Segment::PelvisToHip => (0.03, 0.30),
+            Segment::PelvisToHip => (0.03, 0.25),
             Segment::Thigh | Segment::Shin => (0.15, 0.80),
             Segment::AnkleHeight => (0.02, 0.20),
             Segment::PelvisToNeck => (0.20, 1.00),
             Segment::NeckToHead => (0.03, 0.40),
-            Segment::Shoulder => (0.05, 0.50),
+            Segment::Shoulder => (0.05, 0.40),
             Segment::UpperArm | Segment::LowerArm => (0.10, 0.60),
         }
     }
@@ -133,10 +135,11 @@ impl Segment {
     }
 
     /// How a bone counts toward the segment's length: its vertical drop for the ankle height,
-    /// its length otherwise.
+    /// its sideways extent for the half widths (hips, shoulders), its length otherwise.
     fn measure(self, bone: Vec3) -> f32 {
         match self {
             Segment::AnkleHeight => -bone.y,
+            Segment::PelvisToHip | Segment::Shoulder => bone.x.abs(),
             _ => bone.length(),
         }
     }

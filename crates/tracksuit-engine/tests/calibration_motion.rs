@@ -123,13 +123,12 @@ fn ground_truth_rotations_give_back_the_lengths_and_offsets_of_a_new_body() {
     let clip = reproportioned_sample();
     let (frames, offsets) = noisy_trackers(&clip, 13);
     let base = tracksuit_math::character::skeleton();
-    let fit = fit_calibration_with(
-        &mut GroundTruth { clip: &clip },
-        &base,
-        &frames,
-        &FitOptions::default(),
-    )
-    .unwrap();
+    let options = FitOptions {
+        rotation_offsets: true,
+        ..FitOptions::default()
+    };
+    let fit =
+        fit_calibration_with(&mut GroundTruth { clip: &clip }, &base, &frames, &options).unwrap();
     for line in fit.summary_lines(&base) {
         eprintln!("{line}");
     }
@@ -144,5 +143,77 @@ fn ground_truth_rotations_give_back_the_lengths_and_offsets_of_a_new_body() {
         fit.residual_rms_cm < 1.0,
         "residual {}",
         fit.residual_rms_cm
+    );
+}
+
+/// The mean absolute segment error (cm, ankle height apart) of `found` against `truth`.
+fn mean_segment_error_cm(found: &Calibration, base: &Skeleton, truth: &Skeleton) -> f32 {
+    let found = found.proportions(base);
+    let truth = BodyProportions::of_skeleton(truth);
+    let segments: Vec<Segment> = Segment::ALL
+        .into_iter()
+        .filter(|s| *s != Segment::AnkleHeight)
+        .collect();
+    segments
+        .iter()
+        .map(|s| (found.get(*s) - truth.get(*s)).abs() * 100.0)
+        .sum::<f32>()
+        / segments.len() as f32
+}
+
+/// The same through the shipped engine: the body network poses the frames. The network's
+/// poses are not exact, so the targets do not hold here (measured, printed); the fit
+/// must beat the starting guess (the character scaled to the head tracker's height), restore
+/// the engine's settings and leave it the fitted calibration.
+#[test]
+fn the_engine_fit_recovers_a_new_body_from_the_sample_walk() {
+    let Some(mut engine) = common::engine(tracksuit_engine::EngineConfig::default()) else {
+        return;
+    };
+    let clip = reproportioned_sample();
+    let (frames, offsets) = noisy_trackers(&clip, 13);
+    let base = engine.base_skeleton().clone();
+    let config = engine.config().clone();
+    let fit =
+        tracksuit_engine::fit_calibration(&mut engine, &frames, &FitOptions::default()).unwrap();
+    for line in fit.summary_lines(&base) {
+        eprintln!("{line}");
+    }
+    let (length_cm, pos_cm, rot_deg) = errors(&fit.calibration, &base, &clip.skeleton, &offsets);
+    eprintln!("worst: segment {length_cm:.2} cm, offset {pos_cm:.2} cm / {rot_deg:.2} deg");
+    assert_eq!(
+        engine.config(),
+        &config,
+        "the engine's settings are restored"
+    );
+    assert_eq!(
+        engine.calibration(),
+        &fit.calibration,
+        "the engine keeps the fit"
+    );
+    let head_scale = frames
+        .iter()
+        .filter_map(|f| f.poses[0])
+        .map(|p| p.pos_world.y)
+        .fold(0.0, f32::max)
+        / 1.56;
+    let guess = Calibration {
+        body: tracksuit_engine::BodyShape::Measured(
+            BodyProportions::of_skeleton(&base).scaled(head_scale),
+        ),
+        ..Calibration::default()
+    };
+    let (fitted, guessed) = (
+        mean_segment_error_cm(&fit.calibration, &base, &clip.skeleton),
+        mean_segment_error_cm(&guess, &base, &clip.skeleton),
+    );
+    eprintln!("mean segment error: fit {fitted:.2} cm, scaled character {guessed:.2} cm");
+    assert!(
+        fitted < guessed,
+        "fit {fitted:.2} cm vs guess {guessed:.2} cm"
+    );
+    assert!(
+        length_cm < 6.0 && pos_cm < 6.0,
+        "far off: {length_cm} cm, {pos_cm} cm"
     );
 }
