@@ -500,10 +500,37 @@ def calibration_cases(rng: random.Random) -> Corpus:
           "the head offset under a name of terminal escapes")
 
     # Version and format.
-    for name, text in [("2", "2"), ("string", '"1"'), ("float", "1.0"), ("negative", "-1"), ("u64_overflow", "18446744073709551617")]:
+    for name, text in [("3", "3"), ("string", '"1"'), ("float", "1.0"), ("negative", "-1"), ("u64_overflow", "18446744073709551617")]:
         expect = "ok_or_error" if name == "float" else "error"
         c.add(f"version_{name}", base.replace('"version": 1', f'"version": {text}', 1), expect, f"version is {text}")
     c.add("version_missing", mutated(lambda d: d.pop("version")), "error", "no version")
+
+    # Version 2: named segment lengths (metres) instead of the scale.
+    segments = {"pelvis_to_hip_m": 0.09, "thigh_m": 0.42, "shin_m": 0.40, "ankle_height_m": 0.07,
+                "pelvis_to_neck_m": 0.51, "neck_to_head_m": 0.10, "shoulder_m": 0.17, "upper_arm_m": 0.28,
+                "lower_arm_m": 0.25}
+
+    def v2(change=None):
+        def edit(d):
+            d["version"] = 2
+            d.pop("scale")
+            d["segments_m"] = dict(segments)
+            if change:
+                change(d)
+        return mutated(edit)
+
+    c.add("v2_segments", v2(), "ok", "version 2 with every segment length")
+    c.add("v2_scale_only", mutated(lambda d: d.__setitem__("version", 2)), "ok", "version 2 with a uniform scale")
+    c.add("v2_neither", v2(lambda d: d.pop("segments_m")), "ok", "version 2, the base skeleton as it is")
+    c.add("v2_scale_and_segments", v2(lambda d: d.__setitem__("scale", 1.0)), "error", "both a scale and segment lengths")
+    c.add("v1_segments", v2(lambda d: d.update(version=1, scale=1.0)), "error", "segment lengths in a version 1 file")
+    c.add("v2_thigh_huge", v2(lambda d: d["segments_m"].__setitem__("thigh_m", 4.2)), "error", "a 4.2 m thigh")
+    c.add("v2_shin_negative", v2(lambda d: d["segments_m"].__setitem__("shin_m", -0.4)), "error", "a negative shin")
+    c.add("v2_segment_missing", v2(lambda d: d["segments_m"].pop("lower_arm_m")), "error", "no lower arm")
+    c.add("v2_segment_unknown", v2(lambda d: d["segments_m"].__setitem__("tail_m", 0.3)), "error", "an unknown segment")
+    c.add("v2_segments_array", v2(lambda d: d.__setitem__("segments_m", list(segments.values()))), "error",
+          "segment lengths as an array")
+    c.add("v2_segment_string", v2(lambda d: d["segments_m"].__setitem__("thigh_m", "0.42")), "error", "a length as a string")
     c.add("format_wrong", mutated(lambda d: d.__setitem__("format", "something else")), "error", "format is not 'tracksuit calibration'")
     c.add("format_escapes", mutated(lambda d: d.__setitem__("format", ESCAPES)), "error", "format is terminal escapes")
     c.add("format_missing", mutated(lambda d: d.pop("format")), "ok_or_error", "no format field")

@@ -60,13 +60,21 @@ impl BodyPoser for EnginePoser<'_> {
             .set_calibration(*calibration)
             .and_then(|()| self.engine.reset())
             .map_err(engine_error)?;
-        let mut out = Vec::with_capacity(frames.len());
+        let mut out: Vec<Option<Vec<Quat>>> = vec![None; frames.len()];
+        let Some(first) = frames.first() else {
+            return Ok(out);
+        };
+        let rate_hz = self.engine.config().model_rate_hz;
         for batch in frames.chunks(POSE_BATCH_FRAMES) {
             let posed = self.engine.process_batch(batch).map_err(engine_error)?;
-            for (frame, result) in batch.iter().zip(posed) {
-                let fresh = result.trackers.iter().all(|s| *s == TrackerStatus::Ok)
-                    && (result.shown_time_secs - frame.time_secs).abs() < 1e-6;
-                out.push(fresh.then(|| result.joints_world.iter().map(|t| t.rot_world).collect()));
+            for result in posed {
+                // The pose shown belongs to the frame `delay - 1` frames back.
+                let at = ((result.shown_time_secs - first.time_secs) * rate_hz).round();
+                let fresh = result.trackers.iter().all(|s| *s == TrackerStatus::Ok);
+                let slot = (at >= 0.0).then(|| out.get_mut(at as usize)).flatten();
+                if let (Some(slot), true) = (slot, fresh) {
+                    *slot = Some(result.joints_world.iter().map(|t| t.rot_world).collect());
+                }
             }
         }
         Ok(out)

@@ -335,7 +335,7 @@ fn stretches(frames: &[TrackerFrame], max_frames: usize) -> Vec<&[TrackerFrame]>
         return vec![frames];
     }
     let count = (max_frames / STRETCH_FRAMES).max(1);
-    let length = max_frames.min(STRETCH_FRAMES).max(1);
+    let length = max_frames.clamp(1, STRETCH_FRAMES);
     let spacing = (frames.len() - length) as f64 / (count.max(2) - 1) as f64;
     (0..count)
         .map(|k| {
@@ -574,12 +574,11 @@ fn mean_rotation_offset(chains: &Chains, posed: &[Posed<'_>], role: TrackerRole)
         };
         let offset = (q.inverse() * tracker.rot_world).normalize();
         let reference = *first.get_or_insert(offset);
-        sum = sum
-            + if offset.dot(reference) < 0.0 {
-                -offset
-            } else {
-                offset
-            };
+        sum += if offset.dot(reference) < 0.0 {
+            -offset
+        } else {
+            offset
+        };
     }
     (sum.length() > 1e-6).then(|| sum.normalize())
 }

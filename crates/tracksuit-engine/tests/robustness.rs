@@ -229,7 +229,7 @@ fn a_body_aware_model_reads_the_calibrated_body() {
         let body = BodyModel::load(&stand_in("body_aware_like.onnx"), &ModelOptions::default())
             .expect("stand-in loads");
         let calibration = Calibration {
-            scale,
+            body: tracksuit_engine::BodyShape::Scaled(scale),
             ..Calibration::default()
         };
         let mut e = Engine::with_calibration(
