@@ -217,3 +217,37 @@ fn the_engine_fit_recovers_a_new_body_from_the_sample_walk() {
         "far off: {length_cm} cm, {pos_cm} cm"
     );
 }
+
+/// No frames, NaN readings and a tracker that never appears: an error or a warning, no panic.
+#[test]
+fn bad_captures_give_an_error_or_a_warning() {
+    let clip = reproportioned_sample();
+    let (mut frames, _) = noisy_trackers(&clip, 3);
+    let base = tracksuit_math::character::skeleton();
+    let mut poser = GroundTruth { clip: &clip };
+    let options = FitOptions::default();
+    assert!(fit_calibration_with(&mut poser, &base, &[], &options).is_err());
+
+    let nan = tracksuit_trackers::TrackerPose::new(glam::Vec3::NAN, Quat::IDENTITY);
+    for (k, frame) in frames.iter_mut().enumerate() {
+        frame.set_pose(tracksuit_trackers::TrackerRole::LeftWrist, None);
+        if k % 7 == 0 {
+            frame.set_pose(tracksuit_trackers::TrackerRole::Head, Some(nan));
+        }
+    }
+    let fit = fit_calibration_with(&mut poser, &base, &frames, &options).unwrap();
+    assert!(
+        fit.warnings
+            .contains(&tracksuit_engine::FitWarning::MissingTracker("left_wrist")),
+        "{:?}",
+        fit.warnings
+    );
+    assert!(fit.residual_rms_cm.is_finite());
+    assert!(fit.calibration.proportions(&base).check().is_ok());
+    let lines = fit.summary_lines(&base);
+    assert!(lines[0].starts_with("height: "), "{lines:?}");
+    assert!(
+        lines.iter().any(|l| l.contains("left_wrist was missing")),
+        "{lines:?}"
+    );
+}
