@@ -126,7 +126,16 @@ fn measure(engine: &mut tracksuit_engine::Engine, clip: &Clip, seed: u64) -> Err
     engine
         .set_calibration(Calibration::default())
         .expect("default calibration");
-    let fit = fit_calibration(engine, &frames, &FitOptions::default()).expect("fit");
+    // CALIB_ITERATIONS: the measurement's knob for the number of pose-and-solve rounds.
+    let iterations = std::env::var("CALIB_ITERATIONS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(FitOptions::default().iterations);
+    let options = FitOptions {
+        iterations,
+        ..FitOptions::default()
+    };
+    let fit = fit_calibration(engine, &frames, &options).expect("fit");
     let guess = scaled_character_guess(&base, &frames);
     for warning in &fit.warnings {
         eprintln!("  warning: {warning}");
