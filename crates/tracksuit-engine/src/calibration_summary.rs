@@ -29,13 +29,8 @@ impl Calibration {
         for role in TrackerRole::ALL {
             let offset = &self.offsets[role.index()];
             let p = offset.pos_local * 1000.0;
-            let (axis, angle) = offset.rot_local.to_axis_angle();
-            let angle_deg = if angle > std::f32::consts::PI {
-                360.0 - angle.to_degrees()
-            } else {
-                angle.to_degrees()
-            };
-            let _ = axis;
+            // The rotation's angle, 0..180 degrees (either sign of the quaternion).
+            let angle_deg = 2.0 * offset.rot_local.w.abs().min(1.0).acos().to_degrees();
             lines.push(format!(
                 "  tracker {:<12} offset ({:6.1}, {:6.1}, {:6.1}) mm, turned {:5.1} deg",
                 role.name(),

@@ -81,13 +81,13 @@ impl Segment {
     /// A plain-words name for summaries.
     pub fn label(self) -> &'static str {
         match self {
-            Segment::PelvisToHip => "pelvis to hip",
+            Segment::PelvisToHip => "half hip width",
             Segment::Thigh => "thigh",
             Segment::Shin => "shin",
             Segment::AnkleHeight => "ankle height",
             Segment::PelvisToNeck => "pelvis to neck",
             Segment::NeckToHead => "neck to head",
-            Segment::Shoulder => "shoulder",
+            Segment::Shoulder => "half shoulders",
             Segment::UpperArm => "upper arm",
             Segment::LowerArm => "lower arm",
         }
