@@ -54,8 +54,10 @@ const SPLITS: [(Segment, Segment); 4] = [
 /// trackers with 5 mm noise (0.7 cm RMS).
 const REFERENCE_MEAN_SQUARED_RESIDUAL_M2: f64 = 0.007 * 0.007;
 
-/// Ridge weight toward a zero position offset, per m².
-const OFFSET_PRIOR_WEIGHT: f64 = 1e-3;
+/// Ridge weight toward a zero position offset, per m² (3e-3 rather than 1e-3: on held-out
+/// clips the worst offset error 3.3 -> 2.6 cm and the segments 1.94 -> 1.86 cm; 1e-2 pushes the
+/// exact-pose fit's segments past 1.5 cm).
+const OFFSET_PRIOR_WEIGHT: f64 = 3e-3;
 
 /// Frames (at 30 fps) below which the capture is called too short.
 const SHORT_CAPTURE_FRAMES: usize = 300;

@@ -31,6 +31,8 @@ struct Errors {
     mean_segment_cm: f32,
     /// The same for the starting guess: the character scaled to the head tracker's height.
     guess_mean_segment_cm: f32,
+    /// The worst offset error of the guess (zero offsets), cm.
+    guess_offset_cm: f32,
 }
 
 /// `clip` with its legs and arms scaled (what scale_bvh.py does to a file).
@@ -112,6 +114,7 @@ fn errors_of(
         segment_cm,
         mean_segment_cm,
         guess_mean_segment_cm: 0.0,
+        guess_offset_cm: 0.0,
         ankle_cm,
         offset_cm,
         offset_deg,
@@ -149,8 +152,13 @@ fn measure(engine: &mut tracksuit_engine::Engine, clip: &Clip, seed: u64) -> Err
         true_ankle_height_m(clip),
     );
     let guessed = errors_of(&guess, &base, &clip.skeleton, &offsets, 0.0, 0.0);
+    eprintln!(
+        "  scaled character with zero offsets: offsets {:.2} cm / {:.2} deg",
+        guessed.offset_cm, guessed.offset_deg
+    );
     Errors {
         guess_mean_segment_cm: guessed.mean_segment_cm,
+        guess_offset_cm: guessed.offset_cm,
         ..found
     }
 }
@@ -242,12 +250,15 @@ fn summarise(label: &str, errors: &[Errors]) {
     let mean = |f: fn(&Errors) -> f32| errors.iter().map(f).sum::<f32>() / n;
     let worst = |f: fn(&Errors) -> f32| errors.iter().map(f).fold(0.0, f32::max);
     eprintln!(
-        "{label}: {} clips; worst segment mean {:.2} / max {:.2} cm; ankle height mean {:.2} cm; offsets mean {:.2} cm / {:.2} deg, max {:.2} cm / {:.2} deg",
+        "{label}: {} clips; mean segment {:.2} cm (scaled character {:.2}); worst segment mean {:.2} / max {:.2} cm; ankle height mean {:.2} cm; offsets mean {:.2} cm (zero offsets {:.2}) / {:.2} deg, max {:.2} cm / {:.2} deg",
         errors.len(),
+        mean(|e| e.mean_segment_cm),
+        mean(|e| e.guess_mean_segment_cm),
         mean(|e| e.segment_cm),
         worst(|e| e.segment_cm),
         mean(|e| e.ankle_cm),
         mean(|e| e.offset_cm),
+        mean(|e| e.guess_offset_cm),
         mean(|e| e.offset_deg),
         worst(|e| e.offset_cm),
         worst(|e| e.offset_deg),
@@ -283,7 +294,7 @@ fn measure_recovery_over_the_test_splits() {
 }
 
 /// Two held-out clips: the fit beats the starting guess (the character scaled to the head
-/// tracker) on every clip and finds the ankle height within 3 cm (measured: 2.0 and 0.8). The targets
+/// tracker) on every clip and finds the ankle height within 3 cm (measured: 2.2 and 1.3). The targets
 /// (segments within 1.5 cm, offsets within 1 cm / 3 deg) are NOT met with the network's poses
 /// (docs/engine.md, Calibration): this test holds what is.
 #[test]
