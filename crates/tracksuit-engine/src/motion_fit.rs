@@ -217,7 +217,7 @@ pub fn fit_calibration_with(
     let stretches = stretches(frames, options.max_frames.max(1));
     let mut warnings = missing_trackers(frames);
     let prior = prior_calibration(base, frames, options)?;
-    let prior_lengths = prior.proportions(base);
+    let prior_terms = Prior::of(&prior, base);
     let mut current = prior;
     let mut rounds = 0;
     let mut last = None;
@@ -226,7 +226,7 @@ pub fn fit_calibration_with(
         let solved = solve(
             &chains,
             &posed,
-            &prior_lengths,
+            &prior_terms,
             &current,
             options.rotation_offsets,
         )?;
@@ -424,12 +424,30 @@ fn offset_column(role: TrackerRole) -> usize {
     Segment::COUNT + 3 * role.index()
 }
 
+/// What the ridge terms pull toward: the prior's lengths, and zero position offsets. Not the
+/// prior's offsets: a T-pose calibration's absorb every difference between the user's
+/// proportions and the base's (measured: 7.9 cm on the reproportioned sample walk), and pulling
+/// toward them took the exact-pose fit's segments from 1.1 to 6.3 cm off. Its rotation offsets
+/// are kept (they are the T-pose's strength) unless `FitOptions::rotation_offsets`.
+struct Prior {
+    lengths: BodyProportions,
+}
+
+impl Prior {
+    fn of(calibration: &Calibration, base: &Skeleton) -> Self {
+        Self {
+            lengths: calibration.proportions(base),
+        }
+    }
+}
+
 /// The least-squares solution with the priors, their weights times `strength`.
 fn regularised_solution(
     data: &NormalEquations,
-    prior: &BodyProportions,
+    prior_terms: &Prior,
     strength: f64,
 ) -> Result<Vec<f64>, CalibrationError> {
+    let prior = &prior_terms.lengths;
     let mut regularised = data.clone();
     let inverse = |s: Segment| 1.0 / f64::from(prior.get(s)).max(1e-3);
     for segment in Segment::ALL {
@@ -456,7 +474,7 @@ fn regularised_solution(
 fn solve(
     chains: &Chains,
     posed: &[Posed<'_>],
-    prior: &BodyProportions,
+    prior: &Prior,
     current: &Calibration,
     estimate_rotations: bool,
 ) -> Result<Solved, CalibrationError> {
@@ -485,7 +503,7 @@ fn solve(
     };
     let residual_rms_cm = (equations.mean_squared_residual(&x).sqrt() * 100.0) as f32;
     let mut warnings = Vec::new();
-    let mut lengths = *prior;
+    let mut lengths = prior.lengths;
     for segment in Segment::ALL {
         let length_m = x[segment.index()] as f32;
         let (min, max) = segment.range_m();

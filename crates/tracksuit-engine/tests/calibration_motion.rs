@@ -251,3 +251,66 @@ fn bad_captures_give_an_error_or_a_warning() {
         "{lines:?}"
     );
 }
+
+/// A T-pose second first, then the walk: the T-pose calibration (the headset's place known)
+/// is the fit's prior: its size starts the lengths and its rotation offsets (exact in a T-pose,
+/// where the joints' rotations are known) are kept, while the motion splits the segments the
+/// T-pose could only scale and finds the position offsets, which a T-pose of a body with other
+/// proportions gets wrong by centimetres.
+#[test]
+fn a_tpose_prior_and_the_motion_together() {
+    let clip = reproportioned_sample();
+    let (frames, offsets) = noisy_trackers(&clip, 21);
+    let base = tracksuit_math::character::skeleton();
+    let tpose = Clip {
+        skeleton: clip.skeleton.clone(),
+        fps: 30.0,
+        poses: vec![
+            tracksuit_math::Pose::rest(
+                clip.skeleton.len(),
+                clip.skeleton.offsets_in_parent()[0]
+            );
+            30
+        ],
+    };
+    let mut rng = StdRng::seed_from_u64(22);
+    let options = VirtualTrackerOptions {
+        offsets: Some(offsets),
+        noise: Some(TrackerNoise::new(0.001, 0.2f32.to_radians())),
+    };
+    let tpose_frames = tracker_frames(&tpose, 30.0, &options, &mut rng).unwrap();
+    let head = offsets[tracksuit_trackers::TrackerRole::Head.index()];
+    let prior = Calibration::from_tpose(
+        &tpose_frames,
+        &base,
+        &tracksuit_engine::CalibrationOptions {
+            height_m: None,
+            head_offset: Some(head),
+        },
+    )
+    .unwrap();
+    let (_, tpose_pos_cm, tpose_rot_deg) = errors(&prior, &base, &clip.skeleton, &offsets);
+    let fit = fit_calibration_with(
+        &mut GroundTruth { clip: &clip },
+        &base,
+        &frames,
+        &FitOptions {
+            prior: Some(prior),
+            ..FitOptions::default()
+        },
+    )
+    .unwrap();
+    let (length_cm, pos_cm, rot_deg) = errors(&fit.calibration, &base, &clip.skeleton, &offsets);
+    eprintln!(
+        "T-pose alone: offsets off by {tpose_pos_cm:.2} cm / {tpose_rot_deg:.2} deg; with the motion: segment {length_cm:.2} cm, offsets {pos_cm:.2} cm / {rot_deg:.2} deg"
+    );
+    assert!(length_cm < 1.5, "segment off by {length_cm:.2} cm");
+    assert!(
+        pos_cm < 1.0 && rot_deg < 3.0,
+        "offsets off by {pos_cm:.2} cm, {rot_deg:.2} deg"
+    );
+    assert!(
+        tpose_pos_cm > pos_cm,
+        "the motion improves the T-pose's offsets"
+    );
+}
