@@ -134,8 +134,12 @@ fn measure(engine: &mut tracksuit_engine::Engine, clip: &Clip, seed: u64) -> Err
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(FitOptions::default().iterations);
+    // CALIB_TPOSE: a T-pose second before the motion, same offsets and noise, as the prior.
+    let prior =
+        std::env::var_os("CALIB_TPOSE").map(|_| tpose_calibration(clip, &offsets, seed, &base));
     let options = FitOptions {
         iterations,
+        prior,
         ..FitOptions::default()
     };
     let fit = fit_calibration(engine, &frames, &options).expect("fit");
@@ -161,6 +165,34 @@ fn measure(engine: &mut tracksuit_engine::Engine, clip: &Clip, seed: u64) -> Err
         guess_offset_cm: guessed.offset_cm,
         ..found
     }
+}
+
+/// The T-pose calibration of one second of `clip`'s skeleton standing in the T-pose, seen by
+/// trackers with `offsets` and the noisy condition's noise (no headset offset known).
+fn tpose_calibration(
+    clip: &Clip,
+    offsets: &[TrackerOffset; 6],
+    seed: u64,
+    base: &Skeleton,
+) -> Calibration {
+    let root = clip.skeleton.offsets_in_parent()[0];
+    let tpose = Clip {
+        skeleton: clip.skeleton.clone(),
+        fps: 30.0,
+        poses: vec![tracksuit_math::Pose::rest(clip.skeleton.len(), root); 30],
+    };
+    let mut rng = StdRng::seed_from_u64(seed + 1000);
+    let options = VirtualTrackerOptions {
+        offsets: Some(*offsets),
+        noise: Some(TrackerNoise::new(0.005, 1f32.to_radians())),
+    };
+    let frames = tracker_frames(&tpose, 30.0, &options, &mut rng).unwrap();
+    Calibration::from_tpose(
+        &frames,
+        base,
+        &tracksuit_engine::CalibrationOptions::default(),
+    )
+    .expect("T-pose calibration")
 }
 
 /// The fit's starting guess: the base's proportions scaled by the head tracker's 90th
