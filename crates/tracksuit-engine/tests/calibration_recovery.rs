@@ -123,7 +123,7 @@ fn errors_of(
 }
 
 /// Fits `clip` (noisy trackers) through the engine and measures the errors.
-fn measure(engine: &mut tracksuit_engine::Engine, clip: &Clip, seed: u64) -> Errors {
+fn measure(engine: &mut tracksuit_engine::Engine, clip: &Clip, seed: u64, tpose: bool) -> Errors {
     let (frames, offsets) = noisy_trackers(clip, seed);
     let base = engine.base_skeleton().clone();
     engine
@@ -134,9 +134,8 @@ fn measure(engine: &mut tracksuit_engine::Engine, clip: &Clip, seed: u64) -> Err
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(FitOptions::default().iterations);
-    // CALIB_TPOSE: a T-pose second before the motion, same offsets and noise, as the prior.
-    let prior =
-        std::env::var_os("CALIB_TPOSE").map(|_| tpose_calibration(clip, &offsets, seed, &base));
+    // `tpose`: a T-pose second before the motion, same offsets and noise, as the prior.
+    let prior = tpose.then(|| tpose_calibration(clip, &offsets, seed, &base));
     let options = FitOptions {
         iterations,
         prior,
@@ -242,7 +241,13 @@ fn clips(data: &Path, set: &str, step: usize, count: usize) -> Vec<(String, Clip
         .collect()
 }
 
-fn run(set: &str, step: usize, count: usize, legs_arms: Option<(f32, f32)>) -> Option<Vec<Errors>> {
+fn run(
+    set: &str,
+    step: usize,
+    count: usize,
+    legs_arms: Option<(f32, f32)>,
+    tpose: bool,
+) -> Option<Vec<Errors>> {
     // A set given as an absolute folder (e.g. scale_bvh.py's output) is read from there.
     let data = if Path::new(set).is_absolute() {
         Some(std::path::PathBuf::from("/"))
@@ -261,7 +266,7 @@ fn run(set: &str, step: usize, count: usize, legs_arms: Option<(f32, f32)>) -> O
             None => clip,
         };
         eprintln!("{set}/{name} ({:.1} s)", clip.duration_secs());
-        let e = measure(&mut engine, &clip, 100 + k as u64);
+        let e = measure(&mut engine, &clip, 100 + k as u64, tpose);
         eprintln!(
             "  worst segment {:.2} cm (mean {:.2}, scaled character {:.2}), ankle height {:.2} cm, offsets {:.2} cm / {:.2} deg, residual {:.2} cm",
             e.segment_cm,
@@ -303,37 +308,38 @@ fn summarise(label: &str, errors: &[Errors]) {
 #[test]
 #[ignore = "a measurement over many clips (minutes); run with --ignored"]
 fn measure_recovery_over_the_test_splits() {
+    let tpose = std::env::var_os("CALIB_TPOSE").is_some();
     let count = std::env::var("CALIB_CLIPS")
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(20);
-    if let Some(errors) = run("mixamo/test", 1, count, None) {
+    if let Some(errors) = run("mixamo/test", 1, count, None, tpose) {
         summarise("mixamo/test", &errors);
     }
     let step = 305 / count.max(1);
     match std::env::var("CALIB_SCALED_DIR") {
         Ok(dir) => {
-            if let Some(errors) = run(&dir, step, count, None) {
+            if let Some(errors) = run(&dir, step, count, None, tpose) {
                 summarise(&format!("{dir} (scale_bvh.py)"), &errors);
             }
         }
         Err(_) => {
-            if let Some(errors) = run("bandai-namco/test", step, count, Some((1.1, 0.9))) {
+            if let Some(errors) = run("bandai-namco/test", step, count, Some((1.1, 0.9)), tpose) {
                 summarise("bandai-namco/test legs x1.1 arms x0.9 (in code)", &errors);
             }
         }
     }
 }
 
-/// Two held-out clips: the fit beats the starting guess (the character scaled to the head
+/// Two held-out clips, without and with a T-pose second first: the fit beats the starting guess (the character scaled to the head
 /// tracker) on every clip and finds the ankle height within 3 cm (measured: 2.2 and 1.3). The targets
 /// (segments within 1.5 cm, offsets within 1 cm / 3 deg) are NOT met with the network's poses
 /// (docs/engine.md, Calibration): this test holds what is.
 #[test]
 fn held_out_bodies_come_out_closer_than_the_scaled_character() {
     let runs = [
-        run("mixamo/test", 9, 1, None),
-        run("bandai-namco/test", 150, 1, Some((1.1, 0.9))),
+        run("mixamo/test", 9, 1, None, false),
+        run("bandai-namco/test", 150, 1, Some((1.1, 0.9)), false),
     ];
     for errors in runs.into_iter().flatten().flatten() {
         assert!(
@@ -342,5 +348,17 @@ fn held_out_bodies_come_out_closer_than_the_scaled_character() {
         );
         assert!(errors.ankle_cm < 3.0, "{errors:?}");
         assert!(errors.residual_cm < 6.0, "{errors:?}");
+    }
+    // With a T-pose second first, the rotation offsets meet the 3 degrees.
+    let runs = [
+        run("mixamo/test", 9, 1, None, true),
+        run("bandai-namco/test", 150, 1, Some((1.1, 0.9)), true),
+    ];
+    for errors in runs.into_iter().flatten().flatten() {
+        assert!(errors.offset_deg < 3.0, "{errors:?}");
+        assert!(
+            errors.mean_segment_cm < errors.guess_mean_segment_cm,
+            "{errors:?}"
+        );
     }
 }
