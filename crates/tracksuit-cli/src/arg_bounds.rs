@@ -3,6 +3,7 @@
 //! and [`capped_threads`] keeps thread counts to what the machine can use.
 
 use std::fmt::Display;
+use std::ops::Range;
 use std::str::FromStr;
 
 use tracksuit_fs::escape::escaped;
@@ -97,6 +98,38 @@ pub fn filter_beta(text: &str) -> Result<f32, String> {
     number(text, 0.0, 1000.0, " per m/s")
 }
 
+/// Longest T-pose range accepted by `--tpose`, seconds.
+pub const MAX_TPOSE_SECS: f64 = tracksuit_convert::MAX_TPOSE_SECS;
+
+/// A T-pose time range `START..END`, seconds from the log's first reading: both within a
+/// day (the longest log the reader takes), START before END, at most [`MAX_TPOSE_SECS`] long.
+pub fn tpose_range_secs(text: &str) -> Result<Range<f64>, String> {
+    let (start, end) = text
+        .split_once("..")
+        .ok_or_else(|| format!("`{}` is not a range START..END (seconds)", escaped(text)))?;
+    let day_secs = tracksuit_trackers::MAX_TIME_SPAN_SECS;
+    let start = number(start, 0.0, day_secs, " s").map_err(|e| format!("start {e}"))?;
+    let end = number(end, 0.0, day_secs, " s").map_err(|e| format!("end {e}"))?;
+    if end <= start {
+        return Err(format!(
+            "the range {} must end after it starts",
+            escaped(text)
+        ));
+    }
+    if end - start > MAX_TPOSE_SECS {
+        return Err(format!(
+            "the range {} is longer than {MAX_TPOSE_SECS} s (a T-pose takes a second or two)",
+            escaped(text)
+        ));
+    }
+    Ok(start..end)
+}
+
+/// A person's height, metres.
+pub fn height_m(text: &str) -> Result<f32, String> {
+    number(text, 0.5, 2.5, " m")
+}
+
 /// The cores this process may use.
 pub fn cores() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
@@ -138,6 +171,23 @@ mod tests {
             fps("\x1b[2J").unwrap_err().contains("\\x1b[2J"),
             "quoted input is escaped"
         );
+    }
+
+    #[test]
+    fn tpose_ranges_and_heights_are_checked() {
+        assert_eq!(tpose_range_secs("0.5..2").unwrap(), 0.5..2.0);
+        assert_eq!(tpose_range_secs(" 1 .. 3 ").unwrap(), 1.0..3.0);
+        for bad in [
+            "2..1", "1..1", "1", "..2", "a..b", "-1..2", "0..61", "NaN..1", "0..1e99",
+        ] {
+            assert!(tpose_range_secs(bad).is_err(), "{bad}");
+        }
+        assert!(
+            tpose_range_secs("0..100")
+                .unwrap_err()
+                .contains("longer than 60")
+        );
+        assert!(height_m("1.75").is_ok() && height_m("175").is_err() && height_m("0").is_err());
     }
 
     #[test]

@@ -3,6 +3,7 @@
 
 mod arg_bounds;
 mod cmd_bench;
+mod cmd_calibrate;
 mod cmd_convert;
 mod cmd_dataset;
 mod cmd_doctor;
@@ -35,6 +36,8 @@ struct Cli {
 enum Command {
     /// Convert tracker logs (one file or a folder) to character animation: glTF (.glb/.gltf) or BVH.
     Convert(cmd_convert::Args),
+    /// Make a calibration file (the user's proportions and tracker offsets) from a tracker log.
+    Calibrate(cmd_calibrate::Args),
     /// Write a tracker log (docs/tracker-log.md) of the six virtual trackers of a motion.
     Trackers(cmd_trackers::Args),
     /// Build the training dataset (docs/dataset.md) from folders of BVH motion.
@@ -79,6 +82,7 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Convert(args) => cmd_convert::run(args),
+        Command::Calibrate(args) => cmd_calibrate::run(args),
         Command::Trackers(args) => cmd_trackers::run(args),
         Command::Dataset(args) => cmd_dataset::run(args),
         Command::Retarget(args) => cmd_retarget::run(args),

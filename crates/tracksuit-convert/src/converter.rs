@@ -163,7 +163,7 @@ struct Animated {
 
 /// Whether a file starting with `head` is a BVH motion (`HIERARCHY` first, after a BOM or
 /// blank lines) rather than a tracker log.
-fn looks_like_bvh(head: &[u8]) -> bool {
+pub(crate) fn looks_like_bvh(head: &[u8]) -> bool {
     let text = head.strip_prefix(b"\xef\xbb\xbf").unwrap_or(head);
     text.trim_ascii_start()
         .get(..9)

@@ -1,0 +1,260 @@
+//! `tracksuit calibrate LOG.csv -o me.json`: the user's body (proportions and each tracker's
+//! offset) from a tracker log, written as a calibration file for `convert --calibration`.
+//! From a T-pose range of the log (`--tpose START..END`), or from the motion itself.
+
+use std::ops::Range;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Result, bail};
+use glam::Vec3;
+
+use tracksuit_convert::{CalibrationSample, ConvertError, SampleOptions};
+use tracksuit_engine::{Calibration, CalibrationOptions};
+use tracksuit_math::{Skeleton, character};
+use tracksuit_trackers::{ReadMode, TrackerFrame, TrackerRole};
+
+use crate::arg_bounds;
+use crate::interrupt;
+use crate::output::{prepare_output, seconds, shown};
+
+/// Fewest frames of a T-pose (a third of a second at 30 fps).
+const MIN_TPOSE_FRAMES: usize = 10;
+
+/// Trackers moving more than this during the T-pose (RMS about their mean, metres) make the
+/// T-pose estimate doubtful.
+const TPOSE_STILL_RMS_M: f32 = 0.02;
+
+/// Arguments of `tracksuit calibrate`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The tracker log (docs/tracker-log.md).
+    log: PathBuf,
+    /// The calibration file to write (JSON, docs/engine.md).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Seconds from the log's first reading where the user stands in the T-pose (arms out,
+    /// palms down), e.g. `0.5..2`; without it the body is fitted to the motion.
+    #[arg(long, value_parser = arg_bounds::tpose_range_secs, value_name = "START..END")]
+    tpose: Option<Range<f64>>,
+    /// The user's height (top of the head above the floor), metres, if known.
+    #[arg(long, value_parser = arg_bounds::height_m, value_name = "M")]
+    height: Option<f32>,
+    /// Replace the output if it exists.
+    #[arg(long)]
+    force: bool,
+    /// Skip malformed, implausible and out-of-order rows (counted) instead of failing at the
+    /// first one.
+    #[arg(long)]
+    lenient: bool,
+}
+
+/// Runs the subcommand.
+pub fn run(args: Args) -> Result<ExitCode> {
+    anyhow::ensure!(args.log.exists(), "{} does not exist", shown(&args.log));
+    prepare_output(&args.output, args.force)?;
+    interrupt::install();
+    let options = SampleOptions {
+        tpose_secs: args.tpose.clone(),
+        mode: if args.lenient {
+            ReadMode::Lenient
+        } else {
+            ReadMode::Strict
+        },
+        ..SampleOptions::default()
+    };
+    let sample = match CalibrationSample::read(&args.log, &options, &interrupt::requested) {
+        Ok(sample) => sample,
+        Err(ConvertError::Interrupted) => {
+            eprintln!("interrupted: nothing written");
+            return Ok(ExitCode::from(130));
+        }
+        Err(e) => return Err(e.into()),
+    };
+    check_trackers(&sample)?;
+    let base = character::skeleton();
+    let estimate = match &args.tpose {
+        Some(range) => from_tpose(&sample, range, &base, args.height)?,
+        None => bail!(
+            "calibrating from the motion is not available in this build yet: give the \
+             seconds where the user stands in a T-pose with --tpose START..END"
+        ),
+    };
+    estimate.calibration.save(&args.output)?;
+    println!(
+        "{} -> {}: {}",
+        shown(&args.log),
+        shown(&args.output),
+        estimate.source
+    );
+    for line in summary_lines(&estimate.calibration, &base) {
+        println!("  {line}");
+    }
+    for warning in &estimate.warnings {
+        eprintln!("warning: {warning}");
+    }
+    if sample.skipped_rows > 0 {
+        eprintln!(
+            "note: {} malformed, implausible or out-of-order rows skipped",
+            sample.skipped_rows
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// A calibration and what it was made from.
+struct Estimate {
+    calibration: Calibration,
+    /// E.g. `from the T-pose at 0.5 .. 2.0 s (46 frames)`.
+    source: String,
+    /// What the user should know about its quality.
+    warnings: Vec<String>,
+}
+
+/// Refuses a log that lacks a tracker: a calibration needs all six.
+fn check_trackers(sample: &CalibrationSample) -> Result<()> {
+    let missing = sample.missing_roles();
+    if !missing.is_empty() {
+        let names: Vec<&str> = missing.iter().map(|r| r.name()).collect();
+        bail!(
+            "the log has no readings of {} (read {}): a calibration needs all six trackers",
+            names.join(", "),
+            seconds(sample.read_secs)
+        );
+    }
+    Ok(())
+}
+
+/// The calibration from the T-pose frames of `range`.
+fn from_tpose(
+    sample: &CalibrationSample,
+    range: &Range<f64>,
+    base: &Skeleton,
+    height_m: Option<f32>,
+) -> Result<Estimate> {
+    let frames = &sample.tpose;
+    if frames.len() < MIN_TPOSE_FRAMES {
+        if sample.whole_log && range.start > sample.read_secs {
+            bail!(
+                "the T-pose {} .. {} starts after the log's end ({} after its first reading)",
+                seconds(range.start),
+                seconds(range.end),
+                seconds(sample.read_secs)
+            );
+        }
+        bail!(
+            "the T-pose {} .. {} holds {} frame(s) at 30 fps: too short, it needs at least \
+             {MIN_TPOSE_FRAMES} (a third of a second)",
+            seconds(range.start),
+            seconds(range.end),
+            frames.len()
+        );
+    }
+    let options = CalibrationOptions {
+        height_m,
+        ..CalibrationOptions::default()
+    };
+    let calibration = Calibration::from_tpose(frames, base, &options)?;
+    let mut warnings = Vec::new();
+    let movement_m = movement_rms_m(frames);
+    if movement_m > TPOSE_STILL_RMS_M {
+        warnings.push(format!(
+            "the trackers moved {:.1} cm (RMS) during the T-pose: the estimate is doubtful; \
+             stand still, arms out, for the range given",
+            movement_m * 100.0
+        ));
+    }
+    Ok(Estimate {
+        calibration,
+        source: format!(
+            "from the T-pose at {} .. {} ({} frames, trackers still to {:.1} cm RMS)",
+            seconds(range.start),
+            seconds(range.end),
+            frames.len(),
+            movement_m * 100.0
+        ),
+        warnings,
+    })
+}
+
+/// How much the trackers moved over `frames`: the RMS distance of each reading from its
+/// tracker's mean position, metres.
+fn movement_rms_m(frames: &[TrackerFrame]) -> f32 {
+    let mut squares = 0.0f64;
+    let mut count = 0usize;
+    for role in TrackerRole::ALL {
+        let positions: Vec<Vec3> = frames
+            .iter()
+            .filter_map(|f| f.pose(role).map(|p| p.pos_world))
+            .collect();
+        if positions.is_empty() {
+            continue;
+        }
+        let mean = positions.iter().copied().sum::<Vec3>() / positions.len() as f32;
+        squares += positions
+            .iter()
+            .map(|p| f64::from(p.distance_squared(mean)))
+            .sum::<f64>();
+        count += positions.len();
+    }
+    (squares / count.max(1) as f64).sqrt() as f32
+}
+
+/// What the calibration says about the body, a line each.
+fn summary_lines(calibration: &Calibration, base: &Skeleton) -> Vec<String> {
+    let top_m = |skeleton: &Skeleton| {
+        skeleton
+            .rest_positions_world()
+            .iter()
+            .map(|p| p.y)
+            .fold(0.0, f32::max)
+    };
+    let mut lines = vec![format!(
+        "height about {:.2} m (the character's {:.2} m scaled by {:.3})",
+        top_m(&calibration.skeleton(base)),
+        top_m(base),
+        calibration.scale
+    )];
+    lines.push("tracker offsets from their joints (in the joint's frame):".into());
+    for role in TrackerRole::ALL {
+        let offset = &calibration.offsets[role.index()];
+        let p = offset.pos_local * 100.0;
+        lines.push(format!(
+            "  {:<12} {:>6.1} {:>6.1} {:>6.1} cm, turned {:.1} deg",
+            role.name(),
+            p.x,
+            p.y,
+            p.z,
+            offset
+                .rot_local
+                .angle_between(glam::Quat::IDENTITY)
+                .to_degrees()
+        ));
+    }
+    lines
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::Quat;
+    use tracksuit_trackers::TrackerPose;
+
+    use super::*;
+
+    #[test]
+    fn movement_is_the_rms_distance_from_the_mean() {
+        let frame = |x: f32| {
+            let mut f = TrackerFrame::empty(0.0);
+            for role in TrackerRole::ALL {
+                f.set_pose(
+                    role,
+                    Some(TrackerPose::new(Vec3::new(x, 1.0, 0.0), Quat::IDENTITY)),
+                );
+            }
+            f
+        };
+        assert!(movement_rms_m(&[frame(0.0), frame(0.0)]) < 1e-6);
+        let moved = movement_rms_m(&[frame(-0.03), frame(0.03)]);
+        assert!((moved - 0.03).abs() < 1e-5, "{moved}");
+    }
+}

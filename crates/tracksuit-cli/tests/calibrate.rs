@@ -1,0 +1,237 @@
+//! `tracksuit calibrate` end to end: a T-pose log made here (a body 0.9 times the character's
+//! size) and the embedded sample walk, and the refusals: bad ranges, a missing tracker, a
+//! T-pose too short or after the log's end, an existing output, a device as output.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use glam::{Quat, Vec3};
+use tracksuit_engine::Calibration;
+use tracksuit_math::{Skeleton, character};
+use tracksuit_testkit::repo_root as root;
+use tracksuit_trackers::{TrackerLogWriter, TrackerPose, TrackerRole, TrackerSample};
+
+/// Size of the T-pose body relative to the character.
+const BODY_SCALE: f32 = 0.9;
+
+fn tracksuit(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tracksuit"))
+        .current_dir(root())
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn path_str(p: &Path) -> &str {
+    p.to_str().expect("utf-8 temp path")
+}
+
+fn sample_log() -> PathBuf {
+    root().join("assets/samples/procedural_walk_trackers.csv")
+}
+
+/// The character scaled by `scale`.
+fn scaled_character(scale: f32) -> Skeleton {
+    let base = character::skeleton();
+    let offsets = base
+        .offsets_in_parent()
+        .iter()
+        .map(|o| *o * scale)
+        .collect();
+    base.with_offsets(offsets).unwrap()
+}
+
+/// A log of `secs` seconds at 90 Hz of `body` standing still in its rest (T) pose, turned
+/// 30 degrees and standing at (1, 0, 0.5), every role but those in `without`.
+fn write_tpose_log(path: &Path, body: &Skeleton, secs: f64, without: &[TrackerRole]) {
+    let rest = character::tracked_rest_positions(body).unwrap();
+    let turn = Quat::from_rotation_y(30f32.to_radians());
+    let place = Vec3::new(1.0, 0.0, 0.5);
+    let mut log = TrackerLogWriter::create(path).unwrap();
+    for k in 0..=(secs * 90.0) as usize {
+        for role in TrackerRole::ALL
+            .into_iter()
+            .filter(|r| !without.contains(r))
+        {
+            let pos = place + turn * rest[role.index()];
+            let sample = TrackerSample::new(k as f64 / 90.0, role, TrackerPose::new(pos, turn));
+            log.write_sample(&sample).unwrap();
+        }
+    }
+    log.finish().unwrap();
+}
+
+/// Length of the bone from `joint`'s parent to `joint`.
+fn bone_m(skeleton: &Skeleton, joint: &str) -> f32 {
+    skeleton.offsets_in_parent()[skeleton.index_of(joint).unwrap()].length()
+}
+
+#[test]
+fn a_tpose_gives_the_bodys_size_and_the_file_loads() {
+    let tmp = tempfile::tempdir().unwrap();
+    let log = tmp.path().join("tpose.csv");
+    let body = scaled_character(BODY_SCALE);
+    write_tpose_log(&log, &body, 3.0, &[]);
+    let me = tmp.path().join("me.json");
+    let out = tracksuit(&[
+        "calibrate",
+        path_str(&log),
+        "--tpose",
+        "0.5..2",
+        "-o",
+        path_str(&me),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.contains("from the T-pose at 0.5 s .. 2.0 s (46 frames"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("height"), "{stdout}");
+    let calibration = Calibration::load(&me).unwrap();
+    let base = character::skeleton();
+    let fitted = calibration.skeleton(&base);
+    for joint in ["left_lower_leg", "left_foot", "left_lower_arm", "head"] {
+        let (got, want) = (bone_m(&fitted, joint), bone_m(&body, joint));
+        assert!(
+            (got - want).abs() < 0.015,
+            "{joint}: {got:.3} m, the body's {want:.3} m\n{stdout}"
+        );
+    }
+    for role in TrackerRole::ALL {
+        let offset = calibration.offsets[role.index()];
+        assert!(
+            offset.pos_local.length() < 0.01,
+            "{role}: trackers sat on the joints: {:?}",
+            offset.pos_local
+        );
+    }
+
+    let again = tracksuit(&[
+        "calibrate",
+        path_str(&log),
+        "--tpose",
+        "0.5..2",
+        "-o",
+        path_str(&me),
+    ]);
+    assert_eq!(again.status.code(), Some(1));
+    assert!(
+        text(&again.stderr).contains("--force"),
+        "{}",
+        text(&again.stderr)
+    );
+    let forced = tracksuit(&[
+        "calibrate",
+        path_str(&log),
+        "--tpose",
+        "1..2",
+        "--height",
+        "1.60",
+        "-o",
+        path_str(&me),
+        "--force",
+    ]);
+    assert!(forced.status.success(), "{}", text(&forced.stderr));
+}
+
+#[test]
+fn bad_ranges_missing_trackers_and_short_tposes_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let log = tmp.path().join("tpose.csv");
+    write_tpose_log(&log, &scaled_character(BODY_SCALE), 3.0, &[]);
+    let me = tmp.path().join("me.json");
+    for (range, says) in [
+        ("2..1", "must end after it starts"),
+        ("0..100", "longer than 60"),
+        ("1", "START..END"),
+        ("-1..2", "start must be from 0"),
+    ] {
+        let arg = format!("--tpose={range}");
+        let out = tracksuit(&["calibrate", path_str(&log), &arg, "-o", path_str(&me)]);
+        assert_eq!(out.status.code(), Some(2), "{range}: a usage error");
+        assert!(
+            text(&out.stderr).contains(says),
+            "{range}: {}",
+            text(&out.stderr)
+        );
+    }
+    for (range, says) in [("0..0.1", "too short"), ("10..12", "after the log's end")] {
+        let out = tracksuit(&[
+            "calibrate",
+            path_str(&log),
+            "--tpose",
+            range,
+            "-o",
+            path_str(&me),
+        ]);
+        assert_eq!(out.status.code(), Some(1), "{range}");
+        assert!(
+            text(&out.stderr).contains(says),
+            "{range}: {}",
+            text(&out.stderr)
+        );
+    }
+    let height = tracksuit(&[
+        "calibrate",
+        path_str(&log),
+        "--height",
+        "175",
+        "-o",
+        path_str(&me),
+    ]);
+    assert_eq!(
+        height.status.code(),
+        Some(2),
+        "height in cm is a usage error"
+    );
+
+    let no_ankle = tmp.path().join("no_ankle.csv");
+    write_tpose_log(
+        &no_ankle,
+        &scaled_character(BODY_SCALE),
+        3.0,
+        &[TrackerRole::LeftAnkle],
+    );
+    let out = tracksuit(&[
+        "calibrate",
+        path_str(&no_ankle),
+        "--tpose",
+        "0..2",
+        "-o",
+        path_str(&me),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = text(&out.stderr);
+    assert!(stderr.contains("no readings of left_ankle"), "{stderr}");
+
+    let to_device = tracksuit(&[
+        "calibrate",
+        path_str(&log),
+        "--tpose",
+        "0..2",
+        "-o",
+        "/dev/null",
+    ]);
+    assert_eq!(to_device.status.code(), Some(1));
+    let bvh = root().join("assets/samples/procedural_walk.bvh");
+    let motion = tracksuit(&[
+        "calibrate",
+        path_str(&bvh),
+        "--tpose",
+        "0..2",
+        "-o",
+        path_str(&me),
+    ]);
+    assert!(
+        text(&motion.stderr).contains("tracksuit trackers"),
+        "{}",
+        text(&motion.stderr)
+    );
+    assert!(!me.exists(), "nothing written by a refusal");
+    assert!(sample_log().exists());
+}
