@@ -50,9 +50,18 @@ pub struct Args {
     /// Skip the One Euro smoothing of the trackers.
     #[arg(long)]
     no_filter: bool,
-    /// Tracker calibration (JSON from a T-pose capture, docs/engine.md).
+    /// Calibration file (`tracksuit calibrate`, docs/engine.md): the user's proportions and
+    /// tracker offsets. Without it each log calibrates itself from its first minutes.
     #[arg(long)]
     calibration: Option<PathBuf>,
+    /// Don't calibrate from the log: pose the character as it is, trackers on its joints.
+    #[arg(long, conflicts_with = "calibration")]
+    no_calibrate: bool,
+    /// Write the animation on the character's own proportions (for retargeting onto a fixed
+    /// avatar): the engine still poses the user's body; the local rotations are written on the
+    /// character's skeleton, the root's translation scaled by the ratio of the hip heights.
+    #[arg(long)]
+    character_proportions: bool,
     /// File type of folder output.
     #[arg(long, value_enum, default_value_t = FormatArg::Glb)]
     format: FormatArg,
@@ -290,7 +299,9 @@ fn converter(args: &Args, threads: usize) -> Result<Converter> {
     } else {
         ReadMode::Strict
     };
-    Ok(Converter::new(engine, args.fps, mode))
+    let mut converter = Converter::new(engine, args.fps, mode);
+    converter.set_character_proportions(args.character_proportions);
+    Ok(converter)
 }
 
 /// Every task's outcome, and the seconds spent loading the models.

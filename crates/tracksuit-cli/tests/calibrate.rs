@@ -235,3 +235,99 @@ fn bad_ranges_missing_trackers_and_short_tposes_are_refused() {
     assert!(!me.exists(), "nothing written by a refusal");
     assert!(sample_log().exists());
 }
+
+fn runtime_missing() -> bool {
+    match tracksuit_infer::Runtime::get() {
+        Ok(_) => false,
+        Err(e) => {
+            tracksuit_testkit::skip(format_args!("{e}"));
+            true
+        }
+    }
+}
+
+/// The calibrated convert writes the user's body (skeleton and mannequin on the calibrated rest
+/// pose); `--character-proportions` writes the same rotations on the character's skeleton with
+/// the root scaled by the hip heights; both pass the Khronos validator.
+#[test]
+fn a_calibrated_convert_takes_the_users_proportions_or_keeps_the_characters() {
+    if runtime_missing() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let tpose = tmp.path().join("tpose.csv");
+    write_tpose_log(&tpose, &scaled_character(BODY_SCALE), 3.0, &[]);
+    let me = tmp.path().join("me.json");
+    let out = tracksuit(&[
+        "calibrate",
+        path_str(&tpose),
+        "--tpose",
+        "0..2",
+        "-o",
+        path_str(&me),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let calibration = Calibration::load(&me).unwrap();
+    let base = character::skeleton();
+    let calibrated = calibration.skeleton(&base);
+
+    let users = tmp.path().join("users.glb");
+    let avatar = tmp.path().join("avatar.glb");
+    let walk = sample_log();
+    for (glb, extra) in [(&users, None), (&avatar, Some("--character-proportions"))] {
+        let mut args = vec!["convert", path_str(&walk), "-o", path_str(glb)];
+        args.extend(["--calibration", path_str(&me)]);
+        args.extend(extra);
+        let out = tracksuit(&args);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+    }
+    let users_anim = tracksuit_export::read_animation_file(&users).unwrap();
+    let avatar_anim = tracksuit_export::read_animation_file(&avatar).unwrap();
+    for (k, (got, want)) in users_anim
+        .skeleton()
+        .offsets_in_parent()
+        .iter()
+        .zip(calibrated.offsets_in_parent())
+        .enumerate()
+    {
+        assert!(
+            got.distance(*want) < 1e-5,
+            "{}: the glb's rest bone {got} is the calibration's {want}",
+            base.names()[k]
+        );
+    }
+    assert!(
+        (bone_m(users_anim.skeleton(), "left_lower_leg") - bone_m(&base, "left_lower_leg")).abs()
+            > 0.02,
+        "the calibrated shin differs from the character's"
+    );
+    for (got, want) in avatar_anim
+        .skeleton()
+        .offsets_in_parent()
+        .iter()
+        .zip(base.offsets_in_parent())
+    {
+        assert!(got.distance(*want) < 1e-5, "the character's own bones");
+    }
+    assert_eq!(users_anim.len(), avatar_anim.len());
+    let ratio = tracksuit_export::hip_height_m(&base) / tracksuit_export::hip_height_m(&calibrated);
+    assert!((ratio - 1.0 / BODY_SCALE).abs() < 0.02, "hip ratio {ratio}");
+    for frame in [0, users_anim.len() / 2, users_anim.len() - 1] {
+        let (u, a) = (
+            users_anim.pose(frame).unwrap(),
+            avatar_anim.pose(frame).unwrap(),
+        );
+        for (qu, qa) in u.rot_local.iter().zip(&a.rot_local) {
+            assert!(
+                qu.dot(*qa).abs() > 1.0 - 1e-6,
+                "frame {frame}: same local rotations"
+            );
+        }
+        assert!(
+            a.root_pos_world.distance(u.root_pos_world * ratio) < 1e-4,
+            "frame {frame}: root scaled by the hip heights"
+        );
+    }
+    tracksuit_testkit::gltf_validator::assert_valid(&users);
+    tracksuit_testkit::gltf_validator::assert_valid(&avatar);
+}

@@ -4,7 +4,7 @@ use std::fs::File;
 use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 
-use tracksuit_engine::{Engine, EngineStats};
+use tracksuit_engine::{Calibration, Engine, EngineStats};
 use tracksuit_export::{
     Animation, ExportError, OutputFormat, SkinnedMesh, mannequin, write_animation_with_mesh,
 };
@@ -50,6 +50,8 @@ pub struct Converter {
     mesh: SkinnedMesh,
     fps: f64,
     mode: ReadMode,
+    /// Write the animation on the engine's base skeleton (the character's own proportions).
+    character_proportions: bool,
 }
 
 impl Converter {
@@ -61,6 +63,37 @@ impl Converter {
             mesh,
             fps,
             mode,
+            character_proportions: false,
+        }
+    }
+
+    /// The engine, e.g. to fit a calibration to a log before converting it.
+    pub fn engine_mut(&mut self) -> &mut Engine {
+        &mut self.engine
+    }
+
+    /// Poses the next logs on `calibration`'s body (and its mannequin, unless the output keeps
+    /// the character's proportions).
+    pub fn set_calibration(&mut self, calibration: Calibration) -> Result<(), ConvertError> {
+        self.engine.set_calibration(calibration)?;
+        self.mesh = mannequin(self.output_skeleton());
+        Ok(())
+    }
+
+    /// With `on`, the animation is written on the character's own proportions (the engine's
+    /// base skeleton) for retargeting onto a fixed avatar, while the engine still poses the
+    /// calibrated body: `Animation::with_proportions_of`.
+    pub fn set_character_proportions(&mut self, on: bool) {
+        self.character_proportions = on;
+        self.mesh = mannequin(self.output_skeleton());
+    }
+
+    /// The skeleton of the written animation and its mesh.
+    fn output_skeleton(&self) -> &tracksuit_math::Skeleton {
+        if self.character_proportions {
+            self.engine.base_skeleton()
+        } else {
+            self.engine.skeleton()
         }
     }
 
@@ -138,6 +171,13 @@ impl Converter {
         job.finish(&mut self.engine)?;
         if job.animation.is_empty() {
             return Err(ConvertError::Empty(input.to_path_buf()));
+        }
+        if self.character_proportions {
+            let base = self.engine.base_skeleton().clone();
+            job.animation = job
+                .animation
+                .with_proportions_of(base)
+                .map_err(ConvertError::Animation)?;
         }
         let report = FileReport {
             model_frames: job.model_frames,

@@ -141,11 +141,48 @@ impl Animation {
         })
     }
 
+    /// This animation on `target`, a skeleton of the same joints with other proportions (a
+    /// fixed avatar): every local rotation as it is, the root's translation scaled by the ratio
+    /// of the hip heights ([`hip_height_m`], target over own) about the world origin, so steps
+    /// keep their length relative to the legs (no sliding feet) and the floor (y = 0) stays.
+    /// In place: no second copy of the frames.
+    pub fn with_proportions_of(mut self, target: Skeleton) -> Result<Self, ExportError> {
+        if target.names() != self.skeleton.names() || target.parents() != self.skeleton.parents() {
+            return Err(ExportError::SkeletonMismatch(format!(
+                "{} joints against the animation's {} (or named or linked otherwise)",
+                target.len(),
+                self.skeleton.len()
+            )));
+        }
+        let (own_m, target_m) = (hip_height_m(&self.skeleton), hip_height_m(&target));
+        if !(own_m > MIN_HIP_HEIGHT_M && target_m > MIN_HIP_HEIGHT_M) {
+            return Err(ExportError::SkeletonMismatch(format!(
+                "hip heights {own_m:.3} m and {target_m:.3} m: a skeleton standing on its feet has its root above them"
+            )));
+        }
+        let scale = target_m / own_m;
+        for p in &mut self.root_pos_world {
+            *p = (Vec3::from_array(*p) * scale).to_array();
+        }
+        self.skeleton = target;
+        Ok(self)
+    }
+
     /// Every frame's rotation of joint `joint`, in frame order.
     pub fn joint_rotations(&self, joint: usize) -> impl Iterator<Item = [f32; 4]> + '_ {
         let n = self.skeleton.len();
         self.rot_local.iter().skip(joint).step_by(n.max(1)).copied()
     }
+}
+
+/// Lowest hip height [`Animation::with_proportions_of`] scales by, metres.
+const MIN_HIP_HEIGHT_M: f32 = 0.05;
+
+/// How high `skeleton`'s root (the hips) stands above its lowest joint in the rest pose, metres.
+pub fn hip_height_m(skeleton: &Skeleton) -> f32 {
+    let rest = skeleton.rest_positions_world();
+    let lowest = rest.iter().map(|p| p.y).fold(f32::INFINITY, f32::min);
+    rest.first().map_or(0.0, |root| root.y - lowest)
 }
 
 /// A one-frame animation of `skeleton` standing in its rest pose (root at its rest offset),
@@ -203,6 +240,42 @@ mod tests {
         assert!(matches!(
             Animation::new(character::skeleton(), f32::NAN),
             Err(ExportError::BadFps(_))
+        ));
+    }
+
+    #[test]
+    fn other_proportions_keep_the_rotations_and_scale_the_root_by_the_hips() {
+        let base = character::skeleton();
+        let n = base.len();
+        let small = base
+            .with_offsets(base.offsets_in_parent().iter().map(|o| *o * 0.8).collect())
+            .unwrap();
+        let mut a = Animation::new(small.clone(), 30.0).unwrap();
+        let mut pose = Pose::rest(n, Vec3::new(0.4, 0.8, -0.2));
+        pose.rot_local[9] = Quat::from_rotation_x(0.5);
+        a.push(&pose).unwrap();
+        let ratio = hip_height_m(&base) / hip_height_m(&small);
+        assert!((ratio - 1.25).abs() < 1e-4, "{ratio}");
+        let big = a.with_proportions_of(base.clone()).unwrap();
+        assert_eq!(big.skeleton(), &base);
+        assert_eq!(
+            big.pose(0).unwrap().rot_local,
+            pose.rot_local
+                .iter()
+                .map(|q| q.normalize())
+                .collect::<Vec<_>>()
+        );
+        let root = Vec3::from_array(big.root_position(0).unwrap());
+        assert!(root.distance(pose.root_pos_world * 1.25) < 1e-5, "{root}");
+        let fingerless = tracksuit_math::Skeleton::new(
+            vec!["pelvis".into()],
+            vec![None],
+            vec![Vec3::new(0.0, 1.0, 0.0)],
+        )
+        .unwrap();
+        assert!(matches!(
+            big.with_proportions_of(fingerless),
+            Err(ExportError::SkeletonMismatch(_))
         ));
     }
 

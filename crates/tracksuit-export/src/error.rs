@@ -32,6 +32,9 @@ pub enum ExportError {
     /// The mesh is not skinned to this skeleton, or its arrays disagree.
     #[error("invalid mesh: {0}")]
     InvalidMesh(String),
+    /// Another skeleton given to an animation is not of the same joints, or cannot stand.
+    #[error("skeleton does not fit the animation: {0}")]
+    SkeletonMismatch(String),
     /// The output would pass a file-format size limit (a GLB is at most 4 GiB).
     #[error("output too large for {format}: {bytes} bytes")]
     TooLarge {

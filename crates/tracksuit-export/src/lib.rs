@@ -27,7 +27,7 @@ mod mannequin;
 mod mesh;
 mod write;
 
-pub use animation::{Animation, rest_pose_animation};
+pub use animation::{Animation, hip_height_m, rest_pose_animation};
 pub use bvh_out::{animation_from_bvh, animation_to_bvh, bvh_string};
 pub use error::ExportError;
 pub use format::OutputFormat;

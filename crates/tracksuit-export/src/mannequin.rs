@@ -590,6 +590,52 @@ mod tests {
         }
     }
 
+    /// A calibrated body is not a uniform scaling: shorter forearms and longer shins move the
+    /// mesh's hands and soles with their joints.
+    #[test]
+    fn the_mesh_follows_non_uniform_proportions() {
+        let base = character::skeleton();
+        let factor = |name: &str| {
+            if name.ends_with("lower_arm") || name.ends_with("_hand") {
+                0.8
+            } else if name.ends_with("_foot") {
+                1.15
+            } else {
+                1.0
+            }
+        };
+        let offsets = base
+            .names()
+            .iter()
+            .zip(base.offsets_in_parent())
+            .map(|(name, o)| *o * factor(name))
+            .collect();
+        let user = base.with_offsets(offsets).unwrap();
+        let extent = |s: &Skeleton| {
+            let rest = s.rest_positions_world();
+            let right = rest.iter().map(|p| p.x).fold(f32::NEG_INFINITY, f32::max);
+            let low = rest.iter().map(|p| p.y).fold(f32::INFINITY, f32::min);
+            (right, low)
+        };
+        let ((base_right, base_low), (user_right, user_low)) = (extent(&base), extent(&user));
+        let ((base_lo, base_hi), (user_lo, user_hi)) =
+            (mannequin(&base).bounds(), mannequin(&user).bounds());
+        assert!(base_right - user_right > 0.08, "the hands moved in");
+        assert!(
+            ((base_hi[0] - user_hi[0]) - (base_right - user_right)).abs() < 0.01,
+            "mesh hands {} -> {}, joints {base_right} -> {user_right}",
+            base_hi[0],
+            user_hi[0]
+        );
+        assert!(base_low - user_low > 0.05, "the ankles moved down");
+        assert!(
+            ((base_lo[1] - user_lo[1]) - (base_low - user_low)).abs() < 0.01,
+            "mesh soles {} -> {}, joints {base_low} -> {user_low}",
+            base_lo[1],
+            user_lo[1]
+        );
+    }
+
     #[test]
     fn other_proportions_and_other_skeletons_get_a_mesh() {
         let skeleton = character::skeleton();
