@@ -9,17 +9,27 @@ use std::process::ExitCode;
 use anyhow::{Result, bail};
 use glam::Vec3;
 
-use tracksuit_convert::{CalibrationSample, ConvertError, SampleOptions};
-use tracksuit_engine::{Calibration, CalibrationOptions};
+use tracksuit_convert::{CALIBRATION_RATE_HZ, CalibrationSample, ConvertError, SampleOptions};
+use tracksuit_engine::{
+    Calibration, CalibrationOptions, Engine, EngineConfig, FitOptions, Models, fit_calibration,
+};
+use tracksuit_infer::{BodyModel, ModelOptions};
 use tracksuit_math::{Skeleton, character};
 use tracksuit_trackers::{ReadMode, TrackerFrame, TrackerRole};
 
-use crate::arg_bounds;
+use crate::arg_bounds::{self, capped_threads, cores};
 use crate::interrupt;
+use crate::model_path::resolve;
 use crate::output::{prepare_output, seconds, shown};
 
 /// Fewest frames of a T-pose (a third of a second at 30 fps).
 const MIN_TPOSE_FRAMES: usize = 10;
+
+/// Shortest motion a calibration is fitted to, seconds.
+const MIN_MOTION_SECS: f64 = 3.0;
+
+/// Trackers moving less than this (RMS about their mean, metres) hold no motion to fit.
+const MOVING_RMS_M: f32 = 0.05;
 
 /// Trackers moving more than this during the T-pose (RMS about their mean, metres) make the
 /// T-pose estimate doubtful.
@@ -47,6 +57,12 @@ pub struct Args {
     /// first one.
     #[arg(long)]
     lenient: bool,
+    /// Body model that poses the motion for the fit.
+    #[arg(long, default_value = "models/body_int8.onnx")]
+    model: PathBuf,
+    /// ONNX Runtime threads (default: one per core; capped at twice the cores).
+    #[arg(long, value_parser = arg_bounds::thread_count)]
+    threads: Option<usize>,
 }
 
 /// Runs the subcommand.
@@ -73,12 +89,13 @@ pub fn run(args: Args) -> Result<ExitCode> {
     };
     check_trackers(&sample)?;
     let base = character::skeleton();
-    let estimate = match &args.tpose {
-        Some(range) => from_tpose(&sample, range, &base, args.height)?,
-        None => bail!(
-            "calibrating from the motion is not available in this build yet: give the \
-             seconds where the user stands in a T-pose with --tpose START..END"
-        ),
+    let tpose = match &args.tpose {
+        Some(range) => Some(from_tpose(&sample, range, &base, args.height)?),
+        None => None,
+    };
+    let estimate = match tpose {
+        Some(tpose) if !has_motion(&sample) => tpose,
+        tpose => from_motion(&args, &sample, &base, tpose)?,
     };
     estimate.calibration.save(&args.output)?;
     println!(
@@ -87,7 +104,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         shown(&args.output),
         estimate.source
     );
-    for line in summary_lines(&estimate.calibration, &base) {
+    for line in &estimate.lines {
         println!("  {line}");
     }
     for warning in &estimate.warnings {
@@ -107,8 +124,72 @@ struct Estimate {
     calibration: Calibration,
     /// E.g. `from the T-pose at 0.5 .. 2.0 s (46 frames)`.
     source: String,
-    /// What the user should know about its quality.
+    /// What it found: height, segments, offsets, residual (and the fit's warnings).
+    lines: Vec<String>,
+    /// What the user should know about its quality, beyond the lines.
     warnings: Vec<String>,
+}
+
+/// Whether the log holds enough motion beside the T-pose to refine the proportions: at
+/// least [`MIN_MOTION_SECS`] of frames in which the trackers move.
+fn has_motion(sample: &CalibrationSample) -> bool {
+    sample.motion.len() as f64 >= MIN_MOTION_SECS * CALIBRATION_RATE_HZ
+        && movement_rms_m(&sample.motion) > MOVING_RMS_M
+}
+
+/// The calibration that best explains the motion (regularised toward the T-pose's, if any):
+/// the body model poses the frames, a least-squares fit finds the lengths and offsets.
+fn from_motion(
+    args: &Args,
+    sample: &CalibrationSample,
+    base: &Skeleton,
+    tpose: Option<Estimate>,
+) -> Result<Estimate> {
+    let motion_secs = sample.motion.len() as f64 / CALIBRATION_RATE_HZ;
+    if motion_secs < MIN_MOTION_SECS {
+        bail!(
+            "the log holds {} of readings: too short to calibrate from the motion (at least {} \
+             of ordinary movement, 10 s or more is better), or give a T-pose with --tpose START..END",
+            seconds(motion_secs),
+            seconds(MIN_MOTION_SECS)
+        );
+    }
+    let threads = args
+        .threads
+        .map_or_else(cores, |n| capped_threads("threads", n));
+    let body = BodyModel::load(
+        &resolve(&args.model),
+        &ModelOptions {
+            intra_threads: threads,
+        },
+    )?;
+    let config = EngineConfig {
+        hands: false,
+        ..EngineConfig::default()
+    };
+    let models = Models { body, hand: None };
+    let mut engine = Engine::with_calibration(models, base, Calibration::default(), config)?;
+    let options = FitOptions {
+        height_m: args.height,
+        prior: tpose.as_ref().map(|t| t.calibration),
+        ..FitOptions::default()
+    };
+    let fit = fit_calibration(&mut engine, &sample.motion, &options)?;
+    let what = format!(
+        "the motion of its first {} ({} frames used)",
+        seconds(motion_secs),
+        fit.frames_used
+    );
+    let source = match &tpose {
+        Some(t) => format!("{}, proportions refined from {what}", t.source),
+        None => format!("from {what}"),
+    };
+    Ok(Estimate {
+        lines: fit.summary_lines(base),
+        calibration: fit.calibration,
+        source,
+        warnings: tpose.map(|t| t.warnings).unwrap_or_default(),
+    })
 }
 
 /// Refuses a log that lacks a tracker: a calibration needs all six.
@@ -165,6 +246,7 @@ fn from_tpose(
         ));
     }
     Ok(Estimate {
+        lines: calibration.summary_lines(base),
         calibration,
         source: format!(
             "from the T-pose at {} .. {} ({} frames, trackers still to {:.1} cm RMS)",
@@ -198,40 +280,6 @@ fn movement_rms_m(frames: &[TrackerFrame]) -> f32 {
         count += positions.len();
     }
     (squares / count.max(1) as f64).sqrt() as f32
-}
-
-/// What the calibration says about the body, a line each.
-fn summary_lines(calibration: &Calibration, base: &Skeleton) -> Vec<String> {
-    let top_m = |skeleton: &Skeleton| {
-        skeleton
-            .rest_positions_world()
-            .iter()
-            .map(|p| p.y)
-            .fold(0.0, f32::max)
-    };
-    let mut lines = vec![format!(
-        "height about {:.2} m (the character's {:.2} m scaled by {:.3})",
-        top_m(&calibration.skeleton(base)),
-        top_m(base),
-        calibration.scale
-    )];
-    lines.push("tracker offsets from their joints (in the joint's frame):".into());
-    for role in TrackerRole::ALL {
-        let offset = &calibration.offsets[role.index()];
-        let p = offset.pos_local * 100.0;
-        lines.push(format!(
-            "  {:<12} {:>6.1} {:>6.1} {:>6.1} cm, turned {:.1} deg",
-            role.name(),
-            p.x,
-            p.y,
-            p.z,
-            offset
-                .rot_local
-                .angle_between(glam::Quat::IDENTITY)
-                .to_degrees()
-        ));
-    }
-    lines
 }
 
 #[cfg(test)]

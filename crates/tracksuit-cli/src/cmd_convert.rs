@@ -10,7 +10,7 @@ use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
-use tracksuit_convert::{ConvertError, Converter};
+use tracksuit_convert::{AutoCalibration, ConvertError, Converter, SampleOptions};
 use tracksuit_engine::{Calibration, Engine, EngineConfig, Models};
 use tracksuit_export::OutputFormat;
 use tracksuit_fs::check_output_target;
@@ -131,7 +131,8 @@ pub fn run(args: Args) -> Result<ExitCode> {
         started.elapsed().as_secs_f64(),
         load_secs,
     );
-    summary.print(single, args.fps, args.delay);
+    let base = character::skeleton();
+    summary.print(single, args.fps, args.delay, args.stats.then_some(&base));
     if args.stats {
         println!(
             "{}",
@@ -294,14 +295,28 @@ fn converter(args: &Args, threads: usize) -> Result<Converter> {
         calibration,
         config,
     )?;
-    let mode = if args.lenient {
+    let mut converter = Converter::new(engine, args.fps, read_mode(args));
+    converter.set_character_proportions(args.character_proportions);
+    Ok(converter)
+}
+
+/// The per-log calibration step, unless a file is given or `--no-calibrate`.
+fn auto_calibration(args: &Args) -> Option<AutoCalibration> {
+    (args.calibration.is_none() && !args.no_calibrate).then(|| AutoCalibration {
+        sample: SampleOptions {
+            mode: read_mode(args),
+            ..SampleOptions::default()
+        },
+        ..AutoCalibration::default()
+    })
+}
+
+fn read_mode(args: &Args) -> ReadMode {
+    if args.lenient {
         ReadMode::Lenient
     } else {
         ReadMode::Strict
-    };
-    let mut converter = Converter::new(engine, args.fps, mode);
-    converter.set_character_proportions(args.character_proportions);
-    Ok(converter)
+    }
 }
 
 /// Every task's outcome, and the seconds spent loading the models.
@@ -319,16 +334,17 @@ fn convert_all(args: &Args, tasks: &[Task], workers: Workers) -> Result<(Vec<Out
     let progress = progress_bar(tasks.iter().map(|t| t.bytes).sum());
     let counts = Mutex::new((0usize, 0u64));
     let started = Instant::now();
+    let auto = auto_calibration(args);
     let outcomes = pool.install(|| {
         tasks
             .par_iter()
             .map(|task| {
                 let worker = rayon::current_thread_index().unwrap_or(0) % jobs;
                 let outcome = match converters[worker].lock() {
-                    Ok(mut converter) => run_task(&mut converter, task, &progress),
+                    Ok(mut converter) => run_task(&mut converter, task, auto.as_ref(), &progress),
                     Err(_) => Outcome::Failed("a worker failed earlier".into()),
                 };
-                if let (Outcome::Converted(report), Ok(mut counts)) = (&outcome, counts.lock()) {
+                if let (Outcome::Converted(report, _), Ok(mut counts)) = (&outcome, counts.lock()) {
                     counts.0 += 1;
                     counts.1 += report.model_frames;
                     let rate = counts.1 as f64 / started.elapsed().as_secs_f64().max(1e-9);
@@ -347,7 +363,13 @@ fn convert_all(args: &Args, tasks: &[Task], workers: Workers) -> Result<(Vec<Out
     Ok((outcomes, load_secs))
 }
 
-fn run_task(converter: &mut Converter, task: &Task, progress: &ProgressBar) -> Outcome {
+/// Converts one log, calibrating the body from it first with `auto`.
+fn run_task(
+    converter: &mut Converter,
+    task: &Task,
+    auto: Option<&AutoCalibration>,
+    progress: &ProgressBar,
+) -> Outcome {
     if interrupt::requested() {
         return Outcome::Interrupted;
     }
@@ -359,6 +381,12 @@ fn run_task(converter: &mut Converter, task: &Task, progress: &ProgressBar) -> O
     {
         return Outcome::Failed(format!("cannot create {}: {e}", shown(dir)));
     }
+    let estimate = match auto.map(|a| a.calibrate(converter, &task.input, &interrupt::requested)) {
+        None => None,
+        Some(Ok(estimate)) => Some(estimate),
+        Some(Err(ConvertError::Interrupted)) => return Outcome::Interrupted,
+        Some(Err(e)) => return Outcome::Failed(error_message(&e.into())),
+    };
     match converter.convert(
         &task.input,
         &task.output,
@@ -366,7 +394,7 @@ fn run_task(converter: &mut Converter, task: &Task, progress: &ProgressBar) -> O
         &|bytes| progress.inc(bytes),
         &interrupt::requested,
     ) {
-        Ok(report) => Outcome::Converted(report),
+        Ok(report) => Outcome::Converted(report, estimate),
         Err(ConvertError::Interrupted) => Outcome::Interrupted,
         Err(e) => Outcome::Failed(error_message(&e.into())),
     }

@@ -4,8 +4,9 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use tracksuit_convert::{FileReport, GAP_NOTE_SECS};
+use tracksuit_convert::{CalibrationEstimate, FileReport, GAP_NOTE_SECS};
 use tracksuit_export::OutputFormat;
+use tracksuit_math::Skeleton;
 
 use crate::output::{seconds, shown};
 
@@ -26,8 +27,8 @@ pub type Skipped = (Task, String);
 
 /// How a task ended.
 pub enum Outcome {
-    /// Written; what it took.
-    Converted(FileReport),
+    /// Written; what it took, and the calibration fitted to the log (when it calibrated itself).
+    Converted(FileReport, Option<CalibrationEstimate>),
     /// Not written, and why.
     Failed(String),
     /// Stopped by Ctrl-C before or while converting.
@@ -69,7 +70,7 @@ fn notes(report: &FileReport) -> String {
 
 /// What the run did, for the summary and `--stats`.
 pub struct Summary<'a> {
-    converted: Vec<(&'a Task, &'a FileReport)>,
+    converted: Vec<(&'a Task, &'a FileReport, Option<&'a CalibrationEstimate>)>,
     failed: Vec<(&'a Task, &'a str)>,
     skipped: Vec<(&'a Task, &'a str)>,
     interrupted: usize,
@@ -96,7 +97,9 @@ impl<'a> Summary<'a> {
         };
         for (task, outcome) in tasks.iter().zip(outcomes) {
             match outcome {
-                Outcome::Converted(report) => summary.converted.push((task, report)),
+                Outcome::Converted(report, estimate) => {
+                    summary.converted.push((task, report, estimate.as_ref()))
+                }
                 Outcome::Failed(reason) => summary.failed.push((task, reason)),
                 Outcome::Interrupted => summary.interrupted += 1,
             }
@@ -105,12 +108,13 @@ impl<'a> Summary<'a> {
     }
 
     pub fn model_frames(&self) -> u64 {
-        self.converted.iter().map(|(_, r)| r.model_frames).sum()
+        self.converted.iter().map(|(_, r, _)| r.model_frames).sum()
     }
 
-    /// Prints a line per file (all of them for a single file, else those with notes) and the
-    /// totals, for output at `fps` and a model delay of `delay` frames.
-    pub fn print(&self, single: bool, fps: f64, delay: usize) {
+    /// Prints a line per file (all of them for a single file, else those with notes), the
+    /// calibration each log gave itself (one line; every line of it with `details`, on `base`)
+    /// and the totals, for output at `fps` and a model delay of `delay` frames.
+    pub fn print(&self, single: bool, fps: f64, delay: usize, details: Option<&Skeleton>) {
         if let ([], [(_, why)], true) = (self.converted.as_slice(), self.failed.as_slice(), single)
         {
             eprintln!("error: {why}");
@@ -120,15 +124,18 @@ impl<'a> Summary<'a> {
             eprintln!("interrupted: nothing written, no partial output left");
             return;
         }
-        for (task, report) in &self.converted {
+        for (task, report, estimate) in &self.converted {
             let notes = notes(report);
+            let (input, output) = (shown(&task.input), shown(&task.output));
             if single || !notes.is_empty() {
-                let (input, output) = (shown(&task.input), shown(&task.output));
                 println!(
                     "{input} -> {output}: {} frames at {fps} fps ({}){notes}",
                     report.output_frames,
                     seconds(report.duration_secs)
                 );
+            }
+            if let Some(estimate) = estimate {
+                print_estimate(&input, estimate, single, details);
             }
         }
         println!("{}", self.totals_line(delay));
@@ -156,12 +163,12 @@ impl<'a> Summary<'a> {
     /// its own rate, plus `delay - 1` frames of held readings after each log's end.
     fn totals_line(&self, delay: usize) -> String {
         let frames = self.model_frames();
-        let tail: u64 = self.converted.iter().map(|(_, r)| r.tail_frames).sum();
-        let output: usize = self.converted.iter().map(|(_, r)| r.output_frames).sum();
+        let tail: u64 = self.converted.iter().map(|(_, r, _)| r.tail_frames).sum();
+        let output: usize = self.converted.iter().map(|(_, r, _)| r.output_frames).sum();
         let rate_hz = self
             .converted
             .first()
-            .map_or(30.0, |(_, r)| r.model_rate_hz);
+            .map_or(30.0, |(_, r, _)| r.model_rate_hz);
         let speed = frames as f64 / self.wall_secs.max(1e-9);
         let mut line = format!(
             "converted {} file(s) in {:.1} s: {output} output frames",
@@ -188,7 +195,7 @@ impl<'a> Summary<'a> {
             "files_failed": self.failed.len(),
             "files_skipped": self.skipped.len(),
             "model_frames": frames,
-            "output_frames": self.converted.iter().map(|(_, r)| r.output_frames).sum::<usize>(),
+            "output_frames": self.converted.iter().map(|(_, r, _)| r.output_frames).sum::<usize>(),
             "wall_secs": self.wall_secs,
             "model_load_secs": self.load_secs,
             "model_frames_per_sec": frames as f64 / self.wall_secs.max(1e-9),
@@ -206,5 +213,29 @@ impl<'a> Summary<'a> {
         } else {
             ExitCode::FAILURE
         }
+    }
+}
+
+/// The calibration a log gave itself: a line (prefixed with the log's name for a folder), or
+/// every line of it on `details` (the base skeleton); each line at debug level in the log.
+fn print_estimate(
+    input: &str,
+    estimate: &CalibrationEstimate,
+    single: bool,
+    details: Option<&Skeleton>,
+) {
+    let prefix = if single {
+        "  ".to_string()
+    } else {
+        format!("{input}: ")
+    };
+    println!("{prefix}{}", estimate.line());
+    if let Some(base) = details {
+        for line in estimate.summary_lines(base) {
+            println!("    {line}");
+        }
+    }
+    for line in estimate.summary_lines(&tracksuit_math::character::skeleton()) {
+        tracing::debug!("{input}: calibration: {line}");
     }
 }

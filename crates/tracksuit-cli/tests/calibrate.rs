@@ -331,3 +331,99 @@ fn a_calibrated_convert_takes_the_users_proportions_or_keeps_the_characters() {
     tracksuit_testkit::gltf_validator::assert_valid(&users);
     tracksuit_testkit::gltf_validator::assert_valid(&avatar);
 }
+
+/// Largest difference of the segment lengths of two skeletons (every bone), metres, and its bone.
+fn worst_bone(a: &Skeleton, b: &Skeleton) -> (f32, String) {
+    a.offsets_in_parent()
+        .iter()
+        .zip(b.offsets_in_parent())
+        .zip(a.names())
+        .filter(|(_, name)| {
+            !character::is_end_joint(name)
+                && !name.contains("thumb")
+                && !name.contains("index")
+                && !name.contains("middle")
+                && !name.contains("ring")
+                && !name.contains("pinky")
+        })
+        .map(|((x, y), name)| ((x.length() - y.length()).abs(), name.clone()))
+        .fold((0.0, String::new()), |best, next| {
+            if next.0 > best.0 { next } else { best }
+        })
+}
+
+/// The embedded sample walk is the character's own body with the trackers on its joints: the
+/// fit from its motion must come close to the character, say what it found, and warn that 8 s
+/// is a short capture. A T-pose second in front of the same walk is used with the motion.
+#[test]
+fn the_sample_walk_calibrates_from_its_motion_alone_or_after_a_tpose() {
+    if runtime_missing() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let me = tmp.path().join("walk.json");
+    let out = tracksuit(&["calibrate", path_str(&sample_log()), "-o", path_str(&me)]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    for says in [
+        "from the motion of its first 8.0 s",
+        "height",
+        "thigh",
+        "shin",
+        "upper arm",
+        "tracker right_ankle",
+        "residual",
+        "warning: only 8.0 s",
+    ] {
+        assert!(stdout.contains(says), "{says}: {stdout}");
+    }
+    let base = character::skeleton();
+    let fitted = Calibration::load(&me).unwrap().skeleton(&base);
+    let (worst_m, bone) = worst_bone(&fitted, &base);
+    eprintln!(
+        "the sample walk's fit: worst bone {bone} {:.1} cm off the character",
+        worst_m * 100.0
+    );
+    assert!(
+        worst_m < 0.05,
+        "{bone} {worst_m} m off the character's\n{stdout}"
+    );
+
+    // A second of T-pose, then the walk three seconds later.
+    let combined = tmp.path().join("tpose_then_walk.csv");
+    write_tpose_log(&combined, &base, 1.5, &[]);
+    let mut text_log = std::fs::read_to_string(&combined).unwrap();
+    let walk = std::fs::read_to_string(sample_log()).unwrap();
+    for line in walk
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with("time"))
+    {
+        let (time, rest) = line.split_once(',').unwrap();
+        let time: f64 = time.parse().unwrap();
+        text_log += &format!("{:.6},{rest}\n", time + 3.0);
+    }
+    std::fs::write(&combined, text_log).unwrap();
+    let both = tmp.path().join("both.json");
+    let out = tracksuit(&[
+        "calibrate",
+        path_str(&combined),
+        "--tpose",
+        "0.2..1.2",
+        "-o",
+        path_str(&both),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.contains("from the T-pose at 0.2 s .. 1.2 s")
+            && stdout.contains("proportions refined from the motion"),
+        "{stdout}"
+    );
+    let refined = Calibration::load(&both).unwrap().skeleton(&base);
+    let (worst_m, bone) = worst_bone(&refined, &base);
+    eprintln!(
+        "T-pose then walk: worst bone {bone} {:.1} cm off the character",
+        worst_m * 100.0
+    );
+    assert!(worst_m < 0.05, "{bone} {worst_m} m off\n{stdout}");
+}

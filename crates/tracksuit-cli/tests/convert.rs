@@ -369,7 +369,7 @@ fn ctrl_c_stops_cleanly_and_leaves_no_partial_file() {
 }
 
 #[test]
-fn a_calibration_scales_the_character_and_a_bad_one_is_refused() {
+fn a_calibration_file_scales_the_character_and_a_bad_one_is_refused() {
     if runtime_missing() {
         return;
     }
@@ -385,15 +385,16 @@ fn a_calibration_scales_the_character_and_a_bad_one_is_refused() {
     let offsets: serde_json::Map<String, serde_json::Value> =
         roles.iter().map(|r| (r.to_string(), serde_json::json!({ "pos_local_m": [0.0, 0.0, 0.0], "rot_local_xyzw": [0.0, 0.0, 0.0, 1.0] }))).collect();
     let calibration = tmp.path().join("me.json");
-    let json = serde_json::json!({ "format": "tracksuit calibration", "version": tracksuit_engine::CALIBRATION_VERSION, "scale": 1.1, "offsets": offsets });
+    let json = serde_json::json!({ "format": "tracksuit calibration", "version": 1, "scale": 1.1, "offsets": offsets });
     std::fs::write(&calibration, json.to_string()).unwrap();
     let plain = tmp.path().join("plain.glb");
     let scaled = tmp.path().join("scaled.glb");
     let log = sample_log();
     for (file, extra) in [(&plain, None), (&scaled, Some(&calibration))] {
         let mut args = vec!["convert", path_str(&log), "-o", path_str(file)];
-        if let Some(c) = extra {
-            args.extend(["--calibration", path_str(c)]);
+        match extra {
+            Some(c) => args.extend(["--calibration", path_str(c)]),
+            None => args.push("--no-calibrate"),
         }
         let out = tracksuit(&args);
         assert!(out.status.success(), "{}", text(&out.stderr));
@@ -613,4 +614,111 @@ fn doctor_checks_the_default_model_and_calls_the_paper_baseline_optional() {
         "{stdout}"
     );
     assert!(!stdout.contains("missing"), "{stdout}");
+}
+
+/// Largest distance between the rest bones of two skeletons of the same joints, metres.
+fn bones_apart_m(a: &tracksuit_math::Skeleton, b: &tracksuit_math::Skeleton) -> f32 {
+    assert_eq!(a.names(), b.names());
+    a.offsets_in_parent()
+        .iter()
+        .zip(b.offsets_in_parent())
+        .map(|(x, y)| x.distance(*y))
+        .fold(0.0, f32::max)
+}
+
+/// Issue 13: without `--calibration` each log calibrates itself (the same fit as `tracksuit
+/// calibrate`), says so in one line (every line with `--stats`), and a folder converted in
+/// parallel gives each log the body of its own, whatever the worker; `--no-calibrate` poses the
+/// character as it is.
+#[test]
+fn convert_calibrates_each_log_from_itself_unless_told_not_to() {
+    if runtime_missing() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let auto = tmp.path().join("auto.glb");
+    let out = tracksuit(&[
+        "convert",
+        path_str(&sample_log()),
+        "-o",
+        path_str(&auto),
+        "--stats",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.contains("body calibrated from the log's first 8.0 s: height")
+            && stdout.contains("fit residual"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("thigh") && stdout.contains("tracker left_ankle"),
+        "--stats: {stdout}"
+    );
+    let me = tmp.path().join("me.json");
+    let made = tracksuit(&["calibrate", path_str(&sample_log()), "-o", path_str(&me)]);
+    assert!(made.status.success(), "{}", text(&made.stderr));
+    let calibrated = tracksuit_engine::Calibration::load(&me)
+        .unwrap()
+        .skeleton(&tracksuit_math::character::skeleton());
+    let auto_anim = read_animation_file(&auto).unwrap();
+    let apart_m = bones_apart_m(auto_anim.skeleton(), &calibrated);
+    assert!(
+        apart_m < 1e-3,
+        "convert's body is calibrate's: {apart_m} m apart"
+    );
+
+    let plain = tmp.path().join("plain.glb");
+    let out = tracksuit(&[
+        "convert",
+        path_str(&sample_log()),
+        "-o",
+        path_str(&plain),
+        "--no-calibrate",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        !text(&out.stdout).contains("calibrated"),
+        "{}",
+        text(&out.stdout)
+    );
+    let plain_anim = read_animation_file(&plain).unwrap();
+    let character = tracksuit_math::character::skeleton();
+    assert!(bones_apart_m(plain_anim.skeleton(), &character) < 1e-5);
+    assert!(
+        bones_apart_m(auto_anim.skeleton(), &character) > 0.005,
+        "the fitted body is not the character's"
+    );
+
+    let logs = tmp.path().join("logs");
+    std::fs::create_dir_all(&logs).unwrap();
+    let walk = std::fs::read_to_string(sample_log()).unwrap();
+    for name in ["a.csv", "b.csv", "c.csv"] {
+        std::fs::write(logs.join(name), &walk).unwrap();
+    }
+    let out_dir = tmp.path().join("out");
+    let out = tracksuit(&[
+        "convert",
+        path_str(&logs),
+        "-o",
+        path_str(&out_dir),
+        "--jobs",
+        "2",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert_eq!(
+        stdout.matches("body calibrated from the log").count(),
+        3,
+        "{stdout}"
+    );
+    for name in ["a.glb", "b.glb", "c.glb"] {
+        let anim = read_animation_file(&out_dir.join(name)).unwrap();
+        let apart_m = bones_apart_m(anim.skeleton(), auto_anim.skeleton());
+        assert!(
+            apart_m < 1e-3,
+            "{name}: its own fit, {apart_m} m from the single file's"
+        );
+        gltf_validator::assert_valid(&out_dir.join(name));
+    }
 }

@@ -4,12 +4,14 @@
 //! Memory stays flat in the length of the log apart from the animation itself. The caller's
 //! cancel check is asked between chunks of readings and between network batches.
 
+mod auto_calibration;
 mod calibration_sample;
 mod converter;
 mod error;
 mod gap_report;
 mod pose_resampler;
 
+pub use auto_calibration::{AutoCalibration, CalibrationEstimate};
 pub use calibration_sample::{
     CALIBRATION_RATE_HZ, CalibrationSample, DEFAULT_MOTION_SECS, MAX_MOTION_SECS, MAX_TPOSE_SECS,
     SampleOptions,
