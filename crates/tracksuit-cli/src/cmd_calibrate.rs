@@ -95,7 +95,21 @@ pub fn run(args: Args) -> Result<ExitCode> {
     };
     let estimate = match tpose {
         Some(tpose) if !has_motion(&sample) => tpose,
-        tpose => from_motion(&args, &sample, &base, tpose)?,
+        Some(tpose) => match from_motion(&args, &sample, &base, Some(tpose.clone())) {
+            Ok(refined) => refined,
+            Err(e) => Estimate {
+                warnings: [
+                    tpose.warnings,
+                    vec![format!(
+                        "the motion after the T-pose could not refine it ({}): the T-pose's calibration is written",
+                        crate::error_message(&e)
+                    )],
+                ]
+                .concat(),
+                ..tpose
+            },
+        },
+        None => from_motion(&args, &sample, &base, None)?,
     };
     estimate.calibration.save(&args.output)?;
     println!(
@@ -120,6 +134,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
 }
 
 /// A calibration and what it was made from.
+#[derive(Clone)]
 struct Estimate {
     calibration: Calibration,
     /// E.g. `from the T-pose at 0.5 .. 2.0 s (46 frames)`.

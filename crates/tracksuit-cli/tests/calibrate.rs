@@ -176,6 +176,15 @@ fn bad_ranges_missing_trackers_and_short_tposes_are_refused() {
             text(&out.stderr)
         );
     }
+    let short = tmp.path().join("short.csv");
+    write_tpose_log(&short, &scaled_character(BODY_SCALE), 2.0, &[]);
+    let out = tracksuit(&["calibrate", path_str(&short), "-o", path_str(&me)]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains("too short to calibrate from the motion"),
+        "{stderr}"
+    );
     let height = tracksuit(&[
         "calibrate",
         path_str(&log),
