@@ -70,6 +70,28 @@ pub fn run(args: Args) -> Result<ExitCode> {
     anyhow::ensure!(args.log.exists(), "{} does not exist", shown(&args.log));
     prepare_output(&args.output, args.force)?;
     interrupt::install();
+    let Some(sample) = read_sample(&args)? else {
+        return Ok(interrupted());
+    };
+    check_trackers(&sample)?;
+    let base = character::skeleton();
+    let estimate = estimate(&args, &sample, &base)?;
+    if interrupt::requested() {
+        return Ok(interrupted());
+    }
+    estimate.calibration.save(&args.output)?;
+    report(&args, &sample, &estimate);
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Exit status 130, nothing written.
+fn interrupted() -> ExitCode {
+    eprintln!("interrupted: nothing written");
+    ExitCode::from(130)
+}
+
+/// The frames of the log the calibration needs; `None` when interrupted.
+fn read_sample(args: &Args) -> Result<Option<CalibrationSample>> {
     let options = SampleOptions {
         tpose_secs: args.tpose.clone(),
         mode: if args.lenient {
@@ -79,39 +101,38 @@ pub fn run(args: Args) -> Result<ExitCode> {
         },
         ..SampleOptions::default()
     };
-    let sample = match CalibrationSample::read(&args.log, &options, &interrupt::requested) {
-        Ok(sample) => sample,
-        Err(ConvertError::Interrupted) => {
-            eprintln!("interrupted: nothing written");
-            return Ok(ExitCode::from(130));
+    match CalibrationSample::read(&args.log, &options, &interrupt::requested) {
+        Ok(sample) => Ok(Some(sample)),
+        Err(ConvertError::Interrupted) => Ok(None),
+        Err(e) => Err(e.into()),
+    }
+}
+
+/// The calibration: from the T-pose, refined by the motion when the log holds some (the
+/// T-pose's alone, with a warning, when the refinement fails); else from the motion alone.
+fn estimate(args: &Args, sample: &CalibrationSample, base: &Skeleton) -> Result<Estimate> {
+    let Some(range) = &args.tpose else {
+        return from_motion(args, sample, base, None);
+    };
+    let tpose = from_tpose(sample, range, base, args.height)?;
+    if !has_motion(sample) {
+        return Ok(tpose);
+    }
+    match from_motion(args, sample, base, Some(tpose.clone())) {
+        Ok(refined) => Ok(refined),
+        Err(e) => {
+            let mut kept = tpose;
+            kept.warnings.push(format!(
+                "the motion after the T-pose could not refine it ({}): the T-pose's calibration is written",
+                crate::error_message(&e)
+            ));
+            Ok(kept)
         }
-        Err(e) => return Err(e.into()),
-    };
-    check_trackers(&sample)?;
-    let base = character::skeleton();
-    let tpose = match &args.tpose {
-        Some(range) => Some(from_tpose(&sample, range, &base, args.height)?),
-        None => None,
-    };
-    let estimate = match tpose {
-        Some(tpose) if !has_motion(&sample) => tpose,
-        Some(tpose) => match from_motion(&args, &sample, &base, Some(tpose.clone())) {
-            Ok(refined) => refined,
-            Err(e) => Estimate {
-                warnings: [
-                    tpose.warnings,
-                    vec![format!(
-                        "the motion after the T-pose could not refine it ({}): the T-pose's calibration is written",
-                        crate::error_message(&e)
-                    )],
-                ]
-                .concat(),
-                ..tpose
-            },
-        },
-        None => from_motion(&args, &sample, &base, None)?,
-    };
-    estimate.calibration.save(&args.output)?;
+    }
+}
+
+/// Prints what was found (stdout) and the warnings (stderr).
+fn report(args: &Args, sample: &CalibrationSample, estimate: &Estimate) {
     println!(
         "{} -> {}: {}",
         shown(&args.log),
@@ -130,7 +151,6 @@ pub fn run(args: Args) -> Result<ExitCode> {
             sample.skipped_rows
         );
     }
-    Ok(ExitCode::SUCCESS)
 }
 
 /// A calibration and what it was made from.
