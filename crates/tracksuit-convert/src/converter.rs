@@ -76,7 +76,9 @@ impl Converter {
     /// the character's proportions).
     pub fn set_calibration(&mut self, calibration: Calibration) -> Result<(), ConvertError> {
         self.engine.set_calibration(calibration)?;
-        self.mesh = mannequin(self.output_skeleton());
+        if !self.character_proportions {
+            self.mesh = mannequin(self.engine.skeleton());
+        }
         Ok(())
     }
 
