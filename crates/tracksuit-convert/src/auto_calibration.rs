@@ -108,3 +108,42 @@ impl AutoCalibration {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use tracksuit_engine::FitWarning;
+
+    use super::*;
+
+    #[test]
+    fn the_line_gives_the_height_the_residual_and_the_first_warning() {
+        let fit = CalibrationFit {
+            calibration: Calibration::default(),
+            residual_rms_cm: 1.234,
+            frames_used: 300,
+            iterations: 3,
+            warnings: vec![
+                FitWarning::TooShort { secs: 4.0 },
+                FitWarning::HighResidual { rms_cm: 4.0 },
+            ],
+        };
+        let estimate = CalibrationEstimate::Fitted {
+            fit: Box::new(fit),
+            height_m: 1.6234,
+            sample_secs: 4.0,
+        };
+        let line = estimate.line();
+        assert!(
+            line.contains("first 4.0 s: height 1.62 m, fit residual 1.2 cm RMS"),
+            "{line}"
+        );
+        assert!(line.contains("2 warning(s): only 4.0 s"), "{line}");
+        let base = tracksuit_math::character::skeleton();
+        assert!(estimate.summary_lines(&base).len() > 3);
+        let failed = CalibrationEstimate::Failed("no readings of head".into());
+        assert!(
+            failed.line().contains("no readings of head")
+                && failed.line().contains("character's proportions")
+        );
+    }
+}
