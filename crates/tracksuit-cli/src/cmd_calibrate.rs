@@ -6,7 +6,7 @@ use std::ops::Range;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use glam::Vec3;
 
 use tracksuit_convert::{CALIBRATION_RATE_HZ, CalibrationSample, ConvertError, SampleOptions};
@@ -73,9 +73,10 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let Some(sample) = read_sample(&args)? else {
         return Ok(interrupted());
     };
-    check_trackers(&sample)?;
     let base = character::skeleton();
-    let estimate = estimate(&args, &sample, &base)?;
+    let estimate = check_trackers(&sample)
+        .and_then(|()| estimate(&args, &sample, &base))
+        .with_context(|| shown(&args.log))?;
     if interrupt::requested() {
         return Ok(interrupted());
     }
