@@ -152,6 +152,12 @@ fn report(args: &Args, sample: &CalibrationSample, estimate: &Estimate) {
             sample.skipped_rows
         );
     }
+    if sample.dropped_readings > 0 {
+        eprintln!(
+            "note: {} non-finite or out-of-order readings dropped",
+            sample.dropped_readings
+        );
+    }
 }
 
 /// A calibration and what it was made from.

@@ -216,7 +216,10 @@ fn bad_ranges_missing_trackers_and_short_tposes_are_refused() {
     ]);
     assert_eq!(out.status.code(), Some(1));
     let stderr = text(&out.stderr);
-    assert!(stderr.contains("no_ankle.csv: the log has no readings of left_ankle"), "{stderr}");
+    assert!(
+        stderr.contains("no_ankle.csv: the log has no readings of left_ankle"),
+        "{stderr}"
+    );
 
     let to_device = tracksuit(&[
         "calibrate",

@@ -84,6 +84,7 @@ enum Run {
     Retarget,
     Trackers,
     ConvertCalibration,
+    Calibrate,
 }
 
 impl Run {
@@ -102,6 +103,7 @@ impl Run {
                 Run::ConvertGlb,
                 Run::ConvertGlbLenient,
                 Run::ConvertBvh,
+                Run::Calibrate,
             ],
             "calibration" => &[Run::ConvertCalibration],
             other => panic!("manifest: unknown format {other:?}"),
@@ -111,7 +113,11 @@ impl Run {
     fn needs_runtime(self) -> bool {
         matches!(
             self,
-            Run::ConvertGlb | Run::ConvertGlbLenient | Run::ConvertBvh | Run::ConvertCalibration
+            Run::ConvertGlb
+                | Run::ConvertGlbLenient
+                | Run::ConvertBvh
+                | Run::ConvertCalibration
+                | Run::Calibrate
         )
     }
 
@@ -126,6 +132,7 @@ impl Run {
             Run::ConvertGlb | Run::ConvertGlbLenient | Run::ConvertCalibration => Some("x.glb"),
             Run::ConvertBvh | Run::Retarget => Some("x.bvh"),
             Run::Trackers => Some("x.csv"),
+            Run::Calibrate => Some("x.json"),
         }
     }
 
@@ -155,6 +162,14 @@ impl Run {
                 &calibration_log.display().to_string(),
                 &["--calibration", &file],
             ),
+            Run::Calibrate => vec![
+                "calibrate".into(),
+                file,
+                "-o".into(),
+                output.unwrap_or_default(),
+                "--threads".into(),
+                "1".into(),
+            ],
             Run::Retarget | Run::Trackers => {
                 let word = if self == Run::Retarget {
                     "retarget"
@@ -480,6 +495,11 @@ fn expectation(entry: &Entry, run: Run) -> (Expect, Vec<String>) {
             Vec::new()
         };
         return (Expect::Error, mentions);
+    }
+    if run == Run::Calibrate && entry.expect != Expect::Error {
+        // A log the reader takes may still be refused cleanly for a calibration (too short,
+        // a tracker missing), for reasons of its own rather than the mutation's.
+        return (Expect::OkOrError, Vec::new());
     }
     let expect = if run.lenient() {
         entry.expect_lenient

@@ -77,6 +77,8 @@ pub struct CalibrationSample {
     pub readings: [u64; TrackerRole::COUNT],
     /// Rows skipped (lenient reading).
     pub skipped_rows: u64,
+    /// Readings the resampler dropped: non-finite, or older than their tracker's latest.
+    pub dropped_readings: u64,
 }
 
 impl CalibrationSample {
@@ -220,6 +222,8 @@ impl Collector {
         self.sample.start_secs = self.start_secs.unwrap_or(0.0);
         self.sample.read_secs = self.last_frame_secs.max(0.0);
         self.sample.whole_log = whole_log;
+        self.sample.dropped_readings =
+            self.resampler.dropped_invalid() + self.resampler.dropped_out_of_order();
         self.sample
     }
 }
