@@ -410,7 +410,8 @@ impl Engine {
             self.foot_lock.release();
         }
         let pose = self.solve(row, pending.delay, &pending.targets, &mut times);
-        let pose = self.recovery.ease(pose, pending.returned);
+        let mut pose = self.recovery.ease(pose, pending.returned);
+        tracksuit_ik::keep_feet_above_floor(&self.skeleton, &mut pose);
         let fk_started = Instant::now();
         let joints_world = forward_kinematics(&self.skeleton, &pose);
         times.fk_us = micros(fk_started);

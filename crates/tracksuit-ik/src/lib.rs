@@ -5,6 +5,7 @@
 //! - [`TwoBoneChain`]: analytic two-bone IK on world positions, with a pole direction.
 //! - [`solve_limb`]: a two-bone solve applied to a [`tracksuit_math::Pose`] for a [`LimbChain`]
 //!   (the character's arms and legs by name), the end optionally at a target rotation.
+//! - [`FeetOnFloor`]: the floor step after the foot IK, no heel, ball or toe tip under y = 0.
 //! - [`IkOnly`]: the paper's "IK only" baseline, the whole body from six [`LimbTargets`].
 //!
 //! Solving never fails and never returns NaN: bad input leaves the pose as it was.
@@ -13,6 +14,7 @@
 
 pub mod damping;
 mod error;
+mod floor;
 mod ik_only;
 mod limb_chain;
 mod solver;
@@ -22,6 +24,7 @@ mod two_bone;
 
 pub use damping::{KneeDamping, damped_knee_angle, damping_weight};
 pub use error::IkError;
+pub use floor::{FeetOnFloor, keep_feet_above_floor};
 pub use ik_only::{IkOnly, IkOnlyOptions};
 pub use limb_chain::LimbChain;
 pub use solver::{PoleHint, solve_limb, solve_limb_in_place};

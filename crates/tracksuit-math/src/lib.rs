@@ -5,11 +5,13 @@
 //! - [`Pose`]: local joint rotations plus the root translation; [`forward_kinematics`].
 //! - [`RootFrame`]: the pelvis projected to the floor, yaw only (METHOD.md).
 //! - [`character`]: the project's own humanoid with full hands.
+//! - [`Foot`]: a foot's floor points (heel, ball, toe tip), for the floor step and its metric.
 //! - [`MissingJoint`]: the one error for a joint looked up by name and not found.
 
 pub mod character;
 mod error;
 mod fk;
+mod foot;
 mod pose;
 mod root_frame;
 pub mod rotation;
@@ -17,6 +19,7 @@ mod skeleton;
 
 pub use error::MissingJoint;
 pub use fk::{JointTransform, forward_kinematics, forward_kinematics_into};
+pub use foot::Foot;
 pub use pose::Pose;
 pub use root_frame::RootFrame;
 pub use skeleton::{Skeleton, SkeletonError};
