@@ -106,8 +106,10 @@ mod tests {
 
     fn posed(lift_m: f32, toes_down_rad: f32) -> (Skeleton, Vec<JointTransform>) {
         let s = character::skeleton();
-        let mut pose = Pose::rest(s.len(), Vec3::new(0.0, lift_m, 0.0));
         let foot = s.index_of("left_foot").unwrap();
+        let rest = forward_kinematics(&s, &Pose::rest(s.len(), Vec3::ZERO));
+        let standing_y = 0.07 - rest[foot].pos_world.y;
+        let mut pose = Pose::rest(s.len(), Vec3::new(0.0, standing_y + lift_m, 0.0));
         pose.rot_local[foot] = Quat::from_rotation_x(toes_down_rad);
         let fk = forward_kinematics(&s, &pose);
         (s, fk)
