@@ -352,7 +352,8 @@ fn arms(pose: &mut Pose, s: &Skeleton, phase: f32, t: f32) {
         for (joint, rot) in joints.iter().zip(swinging_arm(sign, phase, t)) {
             set(pose, s, &format!("{side}_{joint}"), rot);
         }
-        fingers(pose, s, side, sign, 0.3 + 0.25 * (0.4 * TAU * t + sign).sin());
+        let curl = 0.3 + 0.25 * (0.4 * TAU * t + sign).sin();
+        fingers(pose, s, side, sign, curl);
     }
 }
 

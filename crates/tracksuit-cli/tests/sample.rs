@@ -25,7 +25,11 @@ fn the_committed_log_is_the_motions_trackers_with_the_documented_noise() {
         .args(["--noise-mm", "2", "--noise-deg", "0.5"])
         .output()
         .expect("the binary runs");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let made = std::fs::read(&log).unwrap();
     let committed = std::fs::read(samples().join("procedural_walk_trackers.csv")).unwrap();
     assert!(
