@@ -477,6 +477,14 @@ impl Engine {
         } else {
             *targets
         };
+        if self.config.foot_ik {
+            let ankles = [TrackerRole::LeftAnkle, TrackerRole::RightAnkle];
+            tracksuit_ik::lower_root_to_reach(
+                &self.skeleton,
+                &mut pose,
+                ankles.map(|r| targets[r.index()].pos_world),
+            );
+        }
         self.limbs
             .apply(&self.skeleton, &mut pose, &targets, &self.config);
         times.ik_us = micros(ik_started);

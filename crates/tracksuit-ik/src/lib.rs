@@ -5,6 +5,8 @@
 //! - [`TwoBoneChain`]: analytic two-bone IK on world positions, with a pole direction.
 //! - [`solve_limb`]: a two-bone solve applied to a [`tracksuit_math::Pose`] for a [`LimbChain`]
 //!   (the character's arms and legs by name), the end optionally at a target rotation.
+//! - [`lower_root_to_reach`]: the pelvis lowered (at most 3 cm) so both legs reach their ankle
+//!   targets, before the foot IK.
 //! - [`FeetOnFloor`]: the floor step after the foot IK, no heel, ball or toe tip under y = 0.
 //! - [`IkOnly`]: the paper's "IK only" baseline, the whole body from six [`LimbTargets`].
 //!
@@ -17,6 +19,7 @@ mod error;
 mod floor;
 mod ik_only;
 mod limb_chain;
+mod root_reach;
 mod solver;
 mod spine;
 mod targets;
@@ -27,6 +30,7 @@ pub use error::IkError;
 pub use floor::{FeetOnFloor, keep_feet_above_floor};
 pub use ik_only::{IkOnly, IkOnlyOptions};
 pub use limb_chain::LimbChain;
+pub use root_reach::{MAX_ROOT_DROP_M, lower_root_to_reach};
 pub use solver::{PoleHint, solve_limb, solve_limb_in_place};
 pub use spine::{SpineChain, SpineOptions};
 pub use targets::{JointTarget, LimbTargets};
