@@ -1,10 +1,13 @@
-//! The IK hot paths: one IK-only frame of the character, one damped leg solve on a pose.
+//! The IK hot paths: one IK-only frame of the character, one damped leg solve on a pose, and the
+//! engine's per-frame floor work (the root reach and the floor step, with feet to correct and
+//! with feet already clear of the floor).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::{EulerRot, Quat, Vec3};
 use std::hint::black_box;
 use tracksuit_ik::{
-    IkOnly, JointTarget, KneeDamping, LimbChain, LimbTargets, PoleHint, TwoBoneOptions, solve_limb,
+    IkOnly, JointTarget, KneeDamping, LimbChain, LimbTargets, PoleHint, TwoBoneOptions,
+    keep_feet_above_floor, lower_root_to_reach, solve_limb,
 };
 use tracksuit_math::{Pose, Skeleton, character, forward_kinematics};
 
@@ -67,7 +70,49 @@ fn bench_ik(c: &mut Criterion) {
             ))
         })
     });
+    bench_floor(&mut group, &s, &source);
     group.finish();
+}
+
+/// The floor step on `source` lowered until its feet are 2 cm under the floor (every step
+/// works), and on it standing clear (nothing to do); the root reach with both ankles out of
+/// reach (the drop at its bound).
+fn bench_floor(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    s: &Skeleton,
+    source: &Pose,
+) {
+    let fk = forward_kinematics(s, source);
+    let lowest = fk
+        .iter()
+        .map(|j| j.pos_world.y)
+        .fold(f32::INFINITY, f32::min);
+    let mut sunk = source.clone();
+    sunk.root_pos_world.y -= lowest + 0.02;
+    let mut clear = source.clone();
+    clear.root_pos_world.y += 0.2 - lowest;
+    group.bench_function("floor_step_sunk", |b| {
+        b.iter(|| {
+            let mut pose = sunk.clone();
+            keep_feet_above_floor(s, black_box(&mut pose));
+            black_box(pose)
+        })
+    });
+    group.bench_function("floor_step_clear", |b| {
+        b.iter(|| {
+            let mut pose = clear.clone();
+            keep_feet_above_floor(s, black_box(&mut pose));
+            black_box(pose)
+        })
+    });
+    let ankle = |name: &str| fk[s.index_of(name).unwrap_or(0)].pos_world - Vec3::Y * 0.3;
+    let out_of_reach = [ankle("left_foot"), ankle("right_foot")];
+    group.bench_function("root_reach", |b| {
+        b.iter(|| {
+            let mut pose = source.clone();
+            black_box(lower_root_to_reach(s, black_box(&mut pose), out_of_reach))
+        })
+    });
 }
 
 criterion_group!(benches, bench_ik);

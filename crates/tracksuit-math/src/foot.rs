@@ -8,7 +8,7 @@
 
 use glam::Vec3;
 
-use crate::{JointTransform, MissingJoint, Pose, Skeleton, forward_kinematics};
+use crate::{JointTransform, MissingJoint, Skeleton};
 
 /// One foot's joints and heel point.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -27,34 +27,29 @@ impl Foot {
     /// The `side` ("left" or "right") foot of a skeleton with the character's joint names
     /// (`{side}_foot`, `{side}_toes`, `{side}_toes_end`).
     pub fn of(skeleton: &Skeleton, side: &str) -> Result<Self, MissingJoint> {
-        Self::in_rest(skeleton, &rest_pose_world(skeleton), side)
-    }
-
-    /// Both feet, left then right.
-    pub fn both(skeleton: &Skeleton) -> Result<[Self; 2], MissingJoint> {
-        let rest = rest_pose_world(skeleton);
-        Ok([
-            Self::in_rest(skeleton, &rest, "left")?,
-            Self::in_rest(skeleton, &rest, "right")?,
-        ])
-    }
-
-    fn in_rest(
-        skeleton: &Skeleton,
-        rest: &[JointTransform],
-        side: &str,
-    ) -> Result<Self, MissingJoint> {
         let foot = skeleton.require(&format!("{side}_foot"))?;
         let toes = skeleton.require(&format!("{side}_toes"))?;
         let toes_end = skeleton.require(&format!("{side}_toes_end"))?;
-        let (f, t) = (rest[foot], rest[toes]);
-        let heel_world = Vec3::new(f.pos_world.x, t.pos_world.y, f.pos_world.z);
+        // Rest rotations are the identity, so the rest frames are the world's axes: the heel is
+        // straight under the foot joint by the toes' rest drop.
+        let toes_offset = skeleton.offsets_in_parent()[toes];
+        let toes_below_foot = if skeleton.parents()[toes] == Some(foot) {
+            toes_offset.y
+        } else {
+            let rest = skeleton.rest_positions_world();
+            rest[toes].y - rest[foot].y
+        };
         Ok(Self {
             foot,
             toes,
             toes_end,
-            heel_in_foot: f.rot_world.inverse() * (heel_world - f.pos_world),
+            heel_in_foot: Vec3::new(0.0, toes_below_foot, 0.0),
         })
+    }
+
+    /// Both feet, left then right.
+    pub fn both(skeleton: &Skeleton) -> Result<[Self; 2], MissingJoint> {
+        Ok([Self::of(skeleton, "left")?, Self::of(skeleton, "right")?])
     }
 
     /// The ankle height the skeleton gives (the heel's depth under the foot joint), metres.
@@ -79,14 +74,10 @@ impl Foot {
     }
 }
 
-fn rest_pose_world(skeleton: &Skeleton) -> Vec<JointTransform> {
-    forward_kinematics(skeleton, &Pose::rest(skeleton.len(), Vec3::ZERO))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::character;
+    use crate::{Pose, character, forward_kinematics};
 
     #[test]
     fn the_character_stands_on_its_heels_balls_and_toe_tips() {
