@@ -476,7 +476,8 @@ impl Engine {
             self.foot_lock.release();
         }
         let pose = self.solve(row, pending.delay, &pending.targets, &mut times);
-        let pose = self.recovery.ease(pose, pending.returned);
+        let mut pose = self.recovery.ease(pose, pending.returned);
+        tracksuit_ik::keep_feet_above_floor(&self.skeleton, &mut pose);
         let fk_started = Instant::now();
         let joints_world = forward_kinematics(&self.skeleton, &pose);
         times.fk_us = micros(fk_started);
@@ -542,6 +543,14 @@ impl Engine {
         } else {
             *targets
         };
+        if self.config.foot_ik {
+            let ankles = [TrackerRole::LeftAnkle, TrackerRole::RightAnkle];
+            tracksuit_ik::lower_root_to_reach(
+                &self.skeleton,
+                &mut pose,
+                ankles.map(|r| targets[r.index()].pos_world),
+            );
+        }
         self.limbs
             .apply(&self.skeleton, &mut pose, &targets, &self.config);
         times.ik_us = micros(ik_started);
