@@ -8,7 +8,7 @@ use tracksuit_engine::{Engine, EngineStats};
 use tracksuit_export::{
     Animation, ExportError, OutputFormat, SkinnedMesh, mannequin, write_animation_with_mesh,
 };
-use tracksuit_trackers::{ReadMode, TrackerLogReader, TrackerRole, TrackerSample};
+use tracksuit_trackers::{ReadMode, TrackerLogReader, TrackerSample};
 
 use crate::{ConvertError, GapReport, PoseResampler};
 
@@ -27,8 +27,9 @@ pub const MAX_OUTPUT_FRAMES: usize = 2_000_000;
 pub struct FileReport {
     /// Engine (model) frames computed, [`FileReport::tail_frames`] included.
     pub model_frames: u64,
-    /// Of those, the frames after the log's end: its last readings held for `delay - 1`
-    /// frames, so the delayed output reaches the log's last moment.
+    /// Of those, the frames after the log's end: the engine holds its last readings for
+    /// `delay - 1` frames ([`Engine::finish`]), so the delayed output reaches the log's last
+    /// moment.
     pub tail_frames: u64,
     /// The engine's (model's) frame rate, Hz.
     pub model_rate_hz: f64,
@@ -177,11 +178,9 @@ struct Job<'c> {
     gaps: GapReport,
     last_time_secs: Option<f64>,
     resampler: PoseResampler,
-    last_samples: [Option<TrackerSample>; TrackerRole::COUNT],
     model_frames: u64,
     tail_frames: u64,
     model_rate_hz: f64,
-    delay: usize,
 }
 
 impl<'c> Job<'c> {
@@ -196,11 +195,9 @@ impl<'c> Job<'c> {
             gaps: GapReport::default(),
             last_time_secs: None,
             resampler: PoseResampler::new(fps),
-            last_samples: [None; TrackerRole::COUNT],
             model_frames: 0,
             tail_frames: 0,
             model_rate_hz: engine.config().model_rate_hz,
-            delay: engine.delay(),
         })
     }
 
@@ -214,7 +211,6 @@ impl<'c> Job<'c> {
                     .map_or(sample.time_secs, |t| t.max(sample.time_secs)),
             );
             engine.push(sample);
-            self.last_samples[sample.role.index()] = Some(*sample);
         }
         self.drain(engine)
     }
@@ -249,18 +245,8 @@ impl<'c> Job<'c> {
         }
     }
 
-    /// The end of the log: the last readings are held for `delay - 1` more model frames, so
-    /// the delayed output reaches the last real frame.
+    /// The end of the log: the engine runs the rest, its delayed tail included.
     fn finish(&mut self, engine: &mut Engine) -> Result<(), ConvertError> {
-        let period_secs = 1.0 / self.model_rate_hz;
-        for k in 1..self.delay {
-            for sample in self.last_samples.iter().flatten() {
-                engine.push(&TrackerSample {
-                    time_secs: sample.time_secs + k as f64 * period_secs,
-                    ..*sample
-                });
-            }
-        }
         engine.finish();
         self.drain(engine)
     }

@@ -63,6 +63,10 @@ pub struct Engine {
     window: FeatureWindow,
     history: PoseHistory,
     previous: Option<[TrackerPose; TrackerRole::COUNT]>,
+    /// The last tracker frame taken from the stream (the tail after `finish` repeats it).
+    last_frame: Option<TrackerFrame>,
+    /// Frames still to come after `finish`, so the delayed output reaches the stream's end.
+    tail_frames_left: usize,
     recovery: Recovery,
     stats: EngineStats,
     /// Batch rows of window features, body outputs and hand inputs/outputs (grown to the
@@ -80,6 +84,9 @@ pub struct Engine {
 /// Longest gap the resampler bridges by interpolation: longer dropouts are the guard's to
 /// hold and flag, so a frame's status says whether its readings are fresh.
 const RESAMPLER_MAX_GAP_SECS: f64 = 0.1;
+
+/// Frame times this close are the same frame (far below any model period).
+const TIME_EPSILON_SECS: f64 = 1e-9;
 
 fn rest_trackers_in_pelvis(
     skeleton: &Skeleton,
@@ -156,6 +163,8 @@ impl Engine {
             window: FeatureWindow::new(),
             history: PoseHistory::default(),
             previous: None,
+            last_frame: None,
+            tail_frames_left: 0,
             recovery: Recovery::default(),
             stats: EngineStats::default(),
             window_input: vec![0.0; WINDOW_FEATURES],
@@ -281,22 +290,55 @@ impl Engine {
     }
 
     /// Feeds one tracker reading (any rate, any order of roles). Bad readings are counted
-    /// and dropped; nothing here can fail.
+    /// and dropped; nothing here can fail. A reading after [`Engine::finish`] continues the
+    /// stream (the tail not yet polled is dropped).
     pub fn push(&mut self, sample: &TrackerSample) {
+        self.tail_frames_left = 0;
         self.resampler.push(sample);
     }
 
-    /// Flushes the resampler at the end of a stream, so [`Engine::poll`] returns the tail.
+    /// Ends the stream: [`Engine::poll`] then returns every frame up to the last reading and,
+    /// at a delay of `d` frames, `d - 1` frames more that hold the last readings, so the shown
+    /// (delayed) pose reaches the stream's last moment.
     pub fn finish(&mut self) {
         self.resampler.finish();
+        self.tail_frames_left = match self.solver {
+            Solver::Network(_) => {
+                let delay = (self.delay.target() as f32).max(self.delay.effective());
+                (delay.ceil() as usize).saturating_sub(1)
+            }
+            Solver::IkOnly(_) => 0,
+        };
     }
 
     /// The next output frame, once the trackers for it have arrived.
     pub fn poll(&mut self) -> Result<Option<EngineFrame>, EngineError> {
-        match self.resampler.pop_frame() {
+        match self.next_tracker_frame() {
             Some(frame) => self.process(&frame).map(Some),
             None => Ok(None),
         }
+    }
+
+    /// The next tracker frame of the stream: the resampler's, then after `finish` the tail
+    /// (the last frame held, one model period later each); frames not after the last one taken
+    /// (a tail overtaken by readings pushed after `finish`) are skipped.
+    fn next_tracker_frame(&mut self) -> Option<TrackerFrame> {
+        let last_secs = self.last_frame.map(|f| f.time_secs);
+        let frame = std::iter::from_fn(|| self.resampler.pop_frame())
+            .find(|f| last_secs.is_none_or(|t| f.time_secs > t + TIME_EPSILON_SECS))
+            .or_else(|| self.tail_frame())?;
+        self.last_frame = Some(frame);
+        Some(frame)
+    }
+
+    /// The next frame of the tail after `finish`: the last frame's readings, held.
+    fn tail_frame(&mut self) -> Option<TrackerFrame> {
+        let last = self.last_frame.filter(|_| self.tail_frames_left > 0)?;
+        self.tail_frames_left -= 1;
+        Some(TrackerFrame {
+            time_secs: last.time_secs + 1.0 / self.config.model_rate_hz,
+            ..last
+        })
     }
 
     /// Runs the whole pipeline for one resampled tracker frame.
@@ -310,7 +352,7 @@ impl Engine {
     /// Up to `max_frames` ready frames, their networks run as one batch (offline conversion:
     /// the same output as [`Engine::poll`] frame by frame, far fewer model calls).
     pub fn poll_batch(&mut self, max_frames: usize) -> Result<Vec<EngineFrame>, EngineError> {
-        let frames: Vec<TrackerFrame> = std::iter::from_fn(|| self.resampler.pop_frame())
+        let frames: Vec<TrackerFrame> = std::iter::from_fn(|| self.next_tracker_frame())
             .take(max_frames)
             .collect();
         self.process_batch(&frames)
@@ -349,6 +391,8 @@ impl Engine {
         self.window = FeatureWindow::new();
         self.history = PoseHistory::default();
         self.previous = None;
+        self.last_frame = None;
+        self.tail_frames_left = 0;
         self.recovery.reset();
         self.foot_lock.reset();
         self.stats = EngineStats::default();

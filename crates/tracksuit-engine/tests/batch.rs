@@ -98,3 +98,46 @@ fn an_empty_batch_is_no_frames() {
     assert!(e.poll_batch(256).expect("nothing to run").is_empty());
     assert!(e.process_batch(&[]).expect("nothing to run").is_empty());
 }
+
+#[test]
+fn finish_runs_the_delayed_tail_so_the_shown_pose_reaches_the_end() {
+    let config = EngineConfig {
+        delay: 5,
+        ..EngineConfig::default()
+    };
+    let (Some(mut single), Some(mut batch)) = (engine(config.clone()), engine(config)) else {
+        return;
+    };
+    let samples = sample_log();
+    let log_end_secs = samples.iter().map(|s| s.time_secs).fold(0.0, f64::max);
+    let frames = run(&mut single, &samples, |_, _| {});
+    assert_eq!(
+        frames.len(),
+        241 + 4,
+        "8 s at 30 fps, then delay - 1 frames"
+    );
+    let last = frames.last().expect("frames");
+    assert!(
+        (last.shown_time_secs - log_end_secs).abs() < 1e-6,
+        "shown {} s, log ends at {log_end_secs} s",
+        last.shown_time_secs
+    );
+    for (k, w) in frames.windows(2).enumerate() {
+        let dt = w[1].time_secs - w[0].time_secs;
+        assert!((dt - 1.0 / 30.0).abs() < 1e-9, "frame {k}: {dt} s apart");
+    }
+    let tail = &frames[241..];
+    assert!(tail.iter().all(|f| f.time_secs > log_end_secs));
+    assert!(tail.iter().all(|f| f.trackers == frames[240].trackers));
+    let batched = batched(&mut batch, &samples, 700, 100);
+    assert!(max_joint_difference_m(&frames, &batched) < 1e-4);
+    // Readings after `finish` continue the stream after the frames already given.
+    single.push(&TrackerSample {
+        time_secs: log_end_secs + 1.0,
+        ..samples[samples.len() - 1]
+    });
+    single.finish();
+    let more: Vec<EngineFrame> =
+        std::iter::from_fn(|| single.poll().expect("models run")).collect();
+    assert!(more.iter().all(|f| f.time_secs > last.time_secs));
+}
