@@ -67,6 +67,9 @@ pub struct Engine {
     last_frame: Option<TrackerFrame>,
     /// Frames still to come after `finish`, so the delayed output reaches the stream's end.
     tail_frames_left: usize,
+    /// Samples dropped by resamplers replaced when the clock skipped ahead (out of order,
+    /// invalid).
+    dropped_before_skip: (u64, u64),
     recovery: Recovery,
     stats: EngineStats,
     /// Batch rows of window features, body outputs and hand inputs/outputs (grown to the
@@ -84,6 +87,11 @@ pub struct Engine {
 /// Longest gap the resampler bridges by interpolation: longer dropouts are the guard's to
 /// hold and flag, so a frame's status says whether its readings are fresh.
 const RESAMPLER_MAX_GAP_SECS: f64 = 0.1;
+
+/// The clock may run at most this far ahead of the last frame taken; beyond it the backlog
+/// is dropped and frames start again at the clock (a viewer that fell behind, a clock on
+/// another time base), so no call yields frames without end.
+const MAX_CLOCK_BACKLOG_SECS: f64 = 1.0;
 
 /// Frame times this close are the same frame (far below any model period).
 const TIME_EPSILON_SECS: f64 = 1e-9;
@@ -165,6 +173,7 @@ impl Engine {
             previous: None,
             last_frame: None,
             tail_frames_left: 0,
+            dropped_before_skip: (0, 0),
             recovery: Recovery::default(),
             stats: EngineStats::default(),
             window_input: vec![0.0; WINDOW_FEATURES],
@@ -283,8 +292,9 @@ impl Engine {
     /// Repair counts so far.
     pub fn stats(&self) -> EngineStats {
         EngineStats {
-            out_of_order_samples: self.resampler.dropped_out_of_order(),
-            invalid_samples: self.resampler.dropped_invalid(),
+            out_of_order_samples: self.resampler.dropped_out_of_order()
+                + self.dropped_before_skip.0,
+            invalid_samples: self.resampler.dropped_invalid() + self.dropped_before_skip.1,
             ..self.stats
         }
     }
@@ -317,6 +327,53 @@ impl Engine {
             Some(frame) => self.process(&frame).map(Some),
             None => Ok(None),
         }
+    }
+
+    /// The next output frame due by `now_secs`, a time on the trackers' clock (the one their
+    /// samples are stamped with): the frames whose readings have arrived, and also, when a
+    /// tracker or the whole stream has gone silent, the frames the clock has passed by the
+    /// resampler's bridging gap (0.1 s), posed without the silent trackers (held, then lost,
+    /// as their [`EngineFrame::trackers`] status says). Call it until it returns `None`.
+    /// Before the first reading, frames start at the first `now_secs` (every tracker lost).
+    /// A clock more than a second ahead of the last frame drops the backlog
+    /// ([`EngineStats::skipped_frames`]) and the frames go on from the clock.
+    pub fn poll_until(&mut self, now_secs: f64) -> Result<Option<EngineFrame>, EngineError> {
+        self.advance_clock(now_secs);
+        self.poll()
+    }
+
+    /// Tells the resampler the time, first dropping a backlog the clock has left too far behind.
+    fn advance_clock(&mut self, now_secs: f64) {
+        if !now_secs.is_finite() {
+            return;
+        }
+        // The newest of the last frame taken and the start of the frames (after a skip, the
+        // resampler starts at the clock, ahead of the last frame).
+        let behind_since = match (self.last_frame, self.resampler.start_time_secs()) {
+            (Some(frame), Some(start)) => Some(frame.time_secs.max(start)),
+            (frame, start) => frame.map(|f| f.time_secs).or(start),
+        };
+        if let Some(since) = behind_since.filter(|t| now_secs - t > MAX_CLOCK_BACKLOG_SECS) {
+            self.skip_to(now_secs, since);
+        }
+        self.resampler.advance_to(now_secs);
+    }
+
+    /// A fresh resampler whose frames start at `now_secs`; the frames since `since_secs` are
+    /// counted as skipped.
+    fn skip_to(&mut self, now_secs: f64, since_secs: f64) {
+        let config = ResamplerConfig::new(self.config.model_rate_hz)
+            .with_max_gap_secs(RESAMPLER_MAX_GAP_SECS)
+            .with_start_time_secs(now_secs);
+        let Ok(fresh) = Resampler::with_config(config) else {
+            return;
+        };
+        let old = std::mem::replace(&mut self.resampler, fresh);
+        self.dropped_before_skip.0 += old.dropped_out_of_order();
+        self.dropped_before_skip.1 += old.dropped_invalid();
+        let skipped = ((now_secs - since_secs) * self.config.model_rate_hz).floor();
+        self.stats.skipped_frames = self.stats.skipped_frames.saturating_add(skipped as u64);
+        self.tail_frames_left = 0;
     }
 
     /// The next tracker frame of the stream: the resampler's, then after `finish` the tail
@@ -393,6 +450,7 @@ impl Engine {
         self.previous = None;
         self.last_frame = None;
         self.tail_frames_left = 0;
+        self.dropped_before_skip = (0, 0);
         self.recovery.reset();
         self.foot_lock.reset();
         self.stats = EngineStats::default();

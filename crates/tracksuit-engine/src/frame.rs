@@ -32,6 +32,9 @@ pub struct EngineStats {
     pub rejected_jumps: u64,
     /// Times a tracker that jumped was accepted at its new place after the hold time.
     pub relocks: u64,
+    /// Frames the clock ([`Engine::poll_until`](crate::Engine::poll_until)) left behind: it
+    /// ran more than a second ahead of the frames, and the backlog was dropped.
+    pub skipped_frames: u64,
 }
 
 /// Time spent in each stage of one frame, microseconds.

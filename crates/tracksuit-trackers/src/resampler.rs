@@ -234,6 +234,21 @@ impl Resampler {
         self.finalize_front();
     }
 
+    /// The clock says it is `now_secs` (on the samples' clock), whether or not samples came:
+    /// frames are created up to it and those `max_gap_secs` or more before it are finished as
+    /// if a sample that late had arrived (silent roles hold their last pose for `max_gap_secs`,
+    /// then give `None`), so a stalled stream still yields frames. Before any sample, frame 0
+    /// is at `now_secs`. A time not after the newest one seen (or not finite) does nothing.
+    pub fn advance_to(&mut self, now_secs: f64) {
+        if !now_secs.is_finite() || self.newest_secs.is_some_and(|newest| now_secs <= newest) {
+            return;
+        }
+        let t0 = *self.start_time_secs.get_or_insert(now_secs);
+        self.extend_frames(t0, now_secs);
+        self.newest_secs = Some(now_secs);
+        self.finalize_front();
+    }
+
     /// Finishes every frame up to the newest sample, holding last poses for the tail.
     ///
     /// More samples may be pushed afterwards; they continue after the flushed frames.
@@ -471,6 +486,32 @@ mod tests {
         assert!(first[0].pose(TrackerRole::Head).is_some());
         assert!(first[19].pose(TrackerRole::Head).is_none());
         assert!((first[19].time_secs - 19.0 / 30.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_clock_finishes_frames_of_a_stalled_stream() {
+        let mut r = Resampler::new(10.0).unwrap();
+        r.push(&sample(0.0, TrackerRole::Head, 0.0));
+        r.push(&sample(0.0, TrackerRole::Pelvis, 0.0));
+        r.push(&sample(0.1, TrackerRole::Head, 1.0));
+        assert!(r.pop_frame().is_some(), "frame 0 is complete");
+        assert!(r.pop_frame().is_none(), "frame 1 waits for the pelvis");
+        r.advance_to(0.15);
+        assert!(r.pop_frame().is_none(), "not yet max_gap_secs late");
+        r.advance_to(0.6);
+        let frames: Vec<TrackerFrame> = r.drain_frames().collect();
+        let times: Vec<f64> = frames.iter().map(|f| f.time_secs).collect();
+        assert_eq!(times.len(), 3, "{times:?}: the frames to 0.6 - max_gap");
+        assert!(frames[0].pose(TrackerRole::Pelvis).is_some(), "held");
+        assert!(frames[2].pose(TrackerRole::Pelvis).is_none(), "then gone");
+        r.advance_to(0.5);
+        assert!(r.pop_frame().is_none(), "the clock never goes back");
+        let mut silent = Resampler::new(10.0).unwrap();
+        silent.advance_to(5.0);
+        silent.advance_to(5.0 + DEFAULT_MAX_GAP_SECS);
+        let first = silent.pop_frame().expect("a frame without any sample");
+        assert_eq!(first.time_secs, 5.0);
+        assert_eq!(first.present_count(), 0);
     }
 
     #[test]
