@@ -25,7 +25,7 @@ use crate::limbs::Limbs;
 use crate::recovery::Recovery;
 use crate::{
     Calibration, EngineConfig, EngineError, EngineFrame, EngineStats, FootLock, SmoothDelay,
-    StageTimes, TrackerStatus,
+    StageTimes, TrackerStatus, TrackerTarget,
 };
 
 /// The networks the engine runs.
@@ -476,7 +476,7 @@ impl Engine {
         let previous = self.previous.unwrap_or(poses);
         self.window.push(&frame_features(&previous, &poses, dt));
         self.previous = Some(poses);
-        self.history.push(frame.time_secs, poses);
+        self.history.push(frame.time_secs, poses, status);
         if returned {
             self.history.fill_poses(poses);
         }
@@ -484,10 +484,10 @@ impl Engine {
             Solver::Network(_) => self.delay.step(),
             Solver::IkOnly(_) => 1.0,
         };
-        let (shown_time_secs, targets) = self
-            .history
-            .at(delay - 1.0)
-            .unwrap_or((frame.time_secs, poses));
+        let (shown_time_secs, targets, shown_status) =
+            self.history
+                .at(delay - 1.0)
+                .unwrap_or((frame.time_secs, poses, status));
         if let Solver::Network(_) = self.solver {
             let (rows, _) = grown(&mut self.window_input, (row + 1) * WINDOW_FEATURES)
                 .as_chunks_mut::<WINDOW_FEATURES>();
@@ -500,6 +500,7 @@ impl Engine {
             shown_time_secs,
             delay,
             targets,
+            shown_status,
             status,
             returned,
             features_us: micros(started),
@@ -577,7 +578,7 @@ impl Engine {
         if pending.returned {
             self.foot_lock.release();
         }
-        let pose = self.solve(row, pending.delay, &pending.targets, &mut times);
+        let (pose, aimed) = self.solve(row, pending.delay, &pending.targets, &mut times);
         let pose = self.recovery.ease(pose, pending.returned);
         let fk_started = Instant::now();
         let joints_world = forward_kinematics(&self.skeleton, &pose);
@@ -589,8 +590,13 @@ impl Engine {
             shown_time_secs,
             delay,
             status,
+            shown_status,
             ..
         } = pending;
+        let targets = std::array::from_fn(|k| TrackerTarget {
+            pose_world: aimed[k],
+            status: shown_status[k],
+        });
         Ok(EngineFrame {
             time_secs,
             shown_time_secs,
@@ -598,6 +604,7 @@ impl Engine {
             pose,
             joints_world,
             trackers: status,
+            targets,
             stats: self.stats(),
             times,
         })
@@ -616,19 +623,20 @@ impl Engine {
         std::array::from_fn(|k| out.poses[k].unwrap_or(poses[k]))
     }
 
-    /// The pose of the shown frame of batch row `row`: the networks' output then IK, or IK alone.
+    /// The pose of the shown frame of batch row `row`: the networks' output then IK, or IK alone;
+    /// with the targets the IK aimed at.
     fn solve(
         &mut self,
         row: usize,
         delay: f32,
         targets: &[TrackerPose; TrackerRole::COUNT],
         times: &mut StageTimes,
-    ) -> Pose {
+    ) -> (Pose, [TrackerPose; TrackerRole::COUNT]) {
         let ik_started = Instant::now();
         if let Solver::IkOnly(ik) = &self.solver {
             let pose = ik.solve(&limb_targets(targets));
             times.ik_us = micros(ik_started);
-            return pose;
+            return (pose, *targets);
         }
         let mut pose = self.pose_at_delay(row, delay, targets);
         if self.config.hands && matches!(&self.solver, Solver::Network(m) if m.hand.is_some()) {
@@ -647,7 +655,7 @@ impl Engine {
         self.limbs
             .apply(&self.skeleton, &mut pose, &targets, &self.config);
         times.ik_us = micros(ik_started);
-        pose
+        (pose, targets)
     }
 
     /// The body pose of the window slot `delay` frames from its end (fractional: slerped),
@@ -741,7 +749,10 @@ struct PendingFrame {
     time_secs: f64,
     shown_time_secs: f64,
     delay: f32,
+    /// The joint targets at the shown time, and their trackers' status then.
     targets: [TrackerPose; TrackerRole::COUNT],
+    shown_status: [TrackerStatus; TrackerRole::COUNT],
+    /// The trackers' status in the newest frame.
     status: [TrackerStatus; TrackerRole::COUNT],
     /// Trackers came back after a dropout this frame.
     returned: bool,

@@ -1,7 +1,7 @@
 //! [`EngineFrame`]: what the engine returns each model frame.
 
 use tracksuit_math::{JointTransform, Pose};
-use tracksuit_trackers::TrackerRole;
+use tracksuit_trackers::{TrackerPose, TrackerRole};
 
 /// How a tracker was used this frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -15,6 +15,17 @@ pub enum TrackerStatus {
     /// Gone for longer than the hold time, or never seen: posed from the last hold (or the
     /// character's rest pose) and flagged.
     Lost,
+}
+
+/// A joint pose the pose was solved for, and how its tracker was used.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackerTarget {
+    /// The joint's pose in the world under its tracker: the reading through the calibration,
+    /// the guard (held when the tracker was not usable) and the filter; an ankle as the foot
+    /// lock held it while planted.
+    pub pose_world: TrackerPose,
+    /// How the tracker's reading was used.
+    pub status: TrackerStatus,
 }
 
 /// Counts of what the engine had to repair, since it started.
@@ -67,8 +78,11 @@ pub struct EngineFrame {
     pub pose: Pose,
     /// World transform of every joint.
     pub joints_world: Vec<JointTransform>,
-    /// How each tracker was used, in [`TrackerRole::ALL`] order.
+    /// How each tracker was used in the newest frame, in [`TrackerRole::ALL`] order.
     pub trackers: [TrackerStatus; TrackerRole::COUNT],
+    /// The six joint targets at the shown time, in [`TrackerRole::ALL`] order: what the
+    /// network's input and the IK aimed at (each with its status at that time).
+    pub targets: [TrackerTarget; TrackerRole::COUNT],
     /// Repair counts so far.
     pub stats: EngineStats,
     /// Time spent in each stage.

@@ -32,6 +32,6 @@ pub use delay::SmoothDelay;
 pub use engine::{Engine, Models, limb_targets};
 pub use error::EngineError;
 pub use foot_lock::FootLock;
-pub use frame::{EngineFrame, EngineStats, StageTimes, TrackerStatus};
+pub use frame::{EngineFrame, EngineStats, StageTimes, TrackerStatus, TrackerTarget};
 pub use guard::TrackerGuard;
 pub use recovery::{RECOVERY_FRAMES, Recovery};
