@@ -22,6 +22,7 @@ use tracksuit_ik::{IkOnly, JointTarget, LimbTargets};
 use crate::guard::TrackerGuard;
 use crate::history::PoseHistory;
 use crate::limbs::Limbs;
+use crate::pose_model::PoseModel;
 use crate::recovery::Recovery;
 use crate::{
     Calibration, EngineConfig, EngineError, EngineFrame, EngineStats, FootLock, SmoothDelay,
@@ -36,10 +37,16 @@ pub struct Models {
     pub hand: Option<HandModel>,
 }
 
+/// The networks an engine runs: any body pose model, and the hand model if fingers are wanted.
+struct Networks {
+    body: Box<dyn PoseModel>,
+    hand: Option<HandModel>,
+}
+
 /// How the body is posed.
 enum Solver {
     /// The paper's networks (body autoencoder, hand model), then IK.
-    Network(Box<Models>),
+    Network(Networks),
     /// The IK-only baseline of the paper's Table 1.
     IkOnly(Box<IkOnly>),
 }
@@ -121,7 +128,26 @@ impl Engine {
         calibration: Calibration,
         config: EngineConfig,
     ) -> Result<Self, EngineError> {
-        Self::build(Solver::Network(Box::new(models)), base, calibration, config)
+        Self::with_pose_model(
+            Box::new(models.body),
+            models.hand,
+            base,
+            calibration,
+            config,
+        )
+    }
+
+    /// As [`Engine::with_calibration`] with any body pose model (e.g. one that needs no ONNX
+    /// Runtime) and an optional hand model.
+    pub fn with_pose_model(
+        body: Box<dyn PoseModel>,
+        hand: Option<HandModel>,
+        base: &Skeleton,
+        calibration: Calibration,
+        config: EngineConfig,
+    ) -> Result<Self, EngineError> {
+        let networks = Networks { body, hand };
+        Self::build(Solver::Network(networks), base, calibration, config)
     }
 
     /// The IK-only baseline behind the same API: every frame posed from `neutral` (e.g. the
@@ -533,9 +559,7 @@ impl Engine {
             Some(buffer) => grown(buffer, batch * BODY_ROOT_OUTPUT_SIZE),
             None => &mut [],
         };
-        models
-            .body
-            .run_with_root_into(input, batch, body_output, root_output)?;
+        models.body.run(input, batch, body_output, root_output)?;
         self.last_batch = batch;
         let body_us = micros(body_started) / batch as f32;
         let hands_started = Instant::now();

@@ -17,6 +17,7 @@ mod frame;
 mod guard;
 mod history;
 mod limbs;
+mod pose_model;
 mod recovery;
 
 pub use limbs::Limbs;
@@ -34,4 +35,5 @@ pub use error::EngineError;
 pub use foot_lock::FootLock;
 pub use frame::{EngineFrame, EngineStats, StageTimes, TrackerStatus, TrackerTarget};
 pub use guard::TrackerGuard;
+pub use pose_model::PoseModel;
 pub use recovery::{RECOVERY_FRAMES, Recovery};

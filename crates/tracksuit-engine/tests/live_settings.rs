@@ -6,26 +6,10 @@
 
 mod common;
 
-use common::{engine, run, sample_log, stand_in};
+use common::{calibration, engine, run, sample_log, stand_in};
 use tracksuit_engine::{Calibration, Engine, EngineConfig, EngineFrame, Models};
 use tracksuit_infer::{BodyModel, ModelOptions, Runtime};
 use tracksuit_math::character;
-
-/// A version-1 calibration file's calibration: `scale` and a wrist offset of `wrist_m`.
-fn calibration(scale: f32, wrist_m: f32) -> Calibration {
-    let offset = |x: f32| serde_json::json!({ "pos_local_m": [x, 0.0, 0.0], "rot_local_xyzw": [0.0, 0.0, 0.0, 1.0] });
-    let json = serde_json::json!({
-        "format": "tracksuit calibration",
-        "version": 1,
-        "scale": scale,
-        "offsets": {
-            "head": offset(0.0), "pelvis": offset(0.0),
-            "left_wrist": offset(wrist_m), "right_wrist": offset(-wrist_m),
-            "left_ankle": offset(0.0), "right_ankle": offset(0.0),
-        },
-    });
-    Calibration::from_json_str(&json.to_string(), "test").expect("a valid calibration")
-}
 
 /// Largest joint position difference over the frames from `from`, metres.
 fn max_difference_m(a: &[EngineFrame], b: &[EngineFrame], from: usize) -> f32 {

@@ -3,9 +3,11 @@
 
 #![allow(dead_code)]
 
+pub mod pose_model;
+
 use std::path::PathBuf;
 
-use tracksuit_engine::{Engine, EngineConfig, EngineFrame, Models};
+use tracksuit_engine::{Calibration, Engine, EngineConfig, EngineFrame, Models};
 use tracksuit_infer::{BodyModel, HandModel, ModelOptions, Runtime};
 use tracksuit_math::character;
 pub use tracksuit_testkit::repo_root as root;
@@ -49,6 +51,35 @@ pub fn engine(config: EngineConfig) -> Option<Engine> {
         )
         .expect("engine starts"),
     )
+}
+
+/// An engine on the character with the deterministic [`pose_model::StepModel`] and no hand
+/// model: runs without ONNX Runtime.
+pub fn step_engine(model: pose_model::StepModel, config: EngineConfig) -> Engine {
+    Engine::with_pose_model(
+        Box::new(model),
+        None,
+        &character::skeleton(),
+        Calibration::default(),
+        config,
+    )
+    .expect("engine starts")
+}
+
+/// A version-1 calibration file's calibration: `scale` and a wrist offset of `wrist_m`.
+pub fn calibration(scale: f32, wrist_m: f32) -> Calibration {
+    let offset = |x: f32| serde_json::json!({ "pos_local_m": [x, 0.0, 0.0], "rot_local_xyzw": [0.0, 0.0, 0.0, 1.0] });
+    let json = serde_json::json!({
+        "format": "tracksuit calibration",
+        "version": 1,
+        "scale": scale,
+        "offsets": {
+            "head": offset(0.0), "pelvis": offset(0.0),
+            "left_wrist": offset(wrist_m), "right_wrist": offset(-wrist_m),
+            "left_ankle": offset(0.0), "right_ankle": offset(0.0),
+        },
+    });
+    Calibration::from_json_str(&json.to_string(), "test").expect("a valid calibration")
 }
 
 /// The readings of `assets/samples/procedural_walk_trackers.csv`.
