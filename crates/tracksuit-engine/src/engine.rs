@@ -833,7 +833,7 @@ fn micros(since: Instant) -> f32 {
 }
 
 /// The six joint poses as IK targets.
-pub fn limb_targets(poses: &[TrackerPose; TrackerRole::COUNT]) -> LimbTargets {
+pub(crate) fn limb_targets(poses: &[TrackerPose; TrackerRole::COUNT]) -> LimbTargets {
     let t = |role: TrackerRole| {
         let p = poses[role.index()];
         JointTarget::new(p.pos_world, p.rot_world)

@@ -40,11 +40,6 @@ impl PoseHistory {
         }
     }
 
-    /// Forgets everything.
-    pub fn clear(&mut self) {
-        self.frames.clear();
-    }
-
     /// The poses `frames_back` frames before the newest (fractional: interpolated), clamped
     /// to what is held, with their time and the status of the nearer frame.
     pub fn at(&self, frames_back: f32) -> Option<HeldFrame> {

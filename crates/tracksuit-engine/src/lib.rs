@@ -1,11 +1,16 @@
 //! The real-time engine: the per-frame loop of the paper as a library the CLI and viewer use.
 //!
 //! Push [`TrackerSample`](tracksuit_trackers::TrackerSample)s as they arrive (any rate, any
-//! order of roles); [`Engine::poll`] returns one [`EngineFrame`] per model frame (30 fps): the
-//! trackers are resampled, checked ([`TrackerGuard`]: NaN, jumps, dropouts are held or
-//! posed without), turned into the 90 features of METHOD.md, pushed into the 10-frame window,
-//! decoded by the body model; the frame at the chosen delay (1..10, changed smoothly) is
-//! shown, the hand model adds the fingers, and the root comes from the pelvis tracker.
+//! order of roles); [`Engine::poll`] returns one [`EngineFrame`] per model frame (30 fps), or
+//! [`Engine::poll_until`] every frame a clock has reached even when trackers fall silent: the
+//! trackers are resampled, mapped to their joints by the [`Calibration`], checked (NaN, jumps,
+//! dropouts are held, then posed without and flagged), filtered, turned into the 90 features
+//! of METHOD.md, pushed into the 10-frame window, decoded by the body model (any
+//! [`PoseModel`]; the ONNX one through [`Models`]); the frame at the chosen delay (1..10,
+//! changed smoothly) is shown, the hand model adds the fingers, IK puts the feet and hands on
+//! their trackers, and the root comes from the model or the pelvis tracker. [`Engine::finish`]
+//! ends a stream (its delayed tail included); the calibration and the settings change live
+//! ([`Engine::set_calibration`], [`Engine::set_config`]).
 
 mod calibration;
 mod config;
@@ -20,20 +25,18 @@ mod limbs;
 mod pose_model;
 mod recovery;
 
-pub use limbs::Limbs;
-
-pub use history::PoseHistory;
-
 pub use calibration::{
     CALIBRATION_QUAT_LENGTH_RANGE, CALIBRATION_SCALE_RANGE, CALIBRATION_VERSION, Calibration,
     CalibrationError, CalibrationOptions, MAX_CALIBRATION_BYTES, MAX_CALIBRATION_OFFSET_M,
 };
 pub use config::EngineConfig;
-pub use delay::SmoothDelay;
-pub use engine::{Engine, Models, limb_targets};
+pub use engine::{Engine, Models};
 pub use error::EngineError;
-pub use foot_lock::FootLock;
 pub use frame::{EngineFrame, EngineStats, StageTimes, TrackerStatus, TrackerTarget};
-pub use guard::TrackerGuard;
+/// The IK pass after the networks, for the per-stage benchmarks (`benches/`).
+pub use limbs::Limbs;
 pub use pose_model::PoseModel;
-pub use recovery::{RECOVERY_FRAMES, Recovery};
+pub use recovery::RECOVERY_FRAMES;
+
+use delay::SmoothDelay;
+use foot_lock::FootLock;
