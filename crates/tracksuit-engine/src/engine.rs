@@ -15,6 +15,7 @@ use tracksuit_trackers::{
     TrackerSample,
 };
 
+use std::any::Any;
 use std::time::Instant;
 
 use tracksuit_ik::{IkOnly, JointTarget, LimbTargets};
@@ -266,6 +267,18 @@ impl Engine {
             self.reset()?;
         }
         Ok(())
+    }
+
+    /// The networks back, to build another engine on them without reloading them (an
+    /// evaluation builds one engine per clip and body); `None` for the IK-only baseline and
+    /// for an engine on another [`PoseModel`] than the ONNX `BodyModel`.
+    pub fn into_models(self) -> Option<Models> {
+        let Solver::Network(Networks { body, hand }) = self.solver else {
+            return None;
+        };
+        let body: Box<dyn Any> = body;
+        let body = body.downcast::<BodyModel>().ok()?;
+        Some(Models { body: *body, hand })
     }
 
     /// The calibration in use.

@@ -2,6 +2,8 @@
 //! ONNX [`BodyModel`] or on any other model (a small deterministic one in tests, no ONNX
 //! Runtime needed).
 
+use std::any::Any;
+
 use tracksuit_infer::{BODY_MEASUREMENTS, BodyModel};
 
 use crate::EngineError;
@@ -15,7 +17,7 @@ use crate::EngineError;
 /// root `tracksuit_infer::BODY_ROOT_OUTPUT_SIZE` values (ten frames of `BODY_ROOT_POSE`,
 /// `tracksuit_features::RootPose`). Each row's output must depend on that row alone (the
 /// engine batches frames and expects the per-frame result).
-pub trait PoseModel: Send {
+pub trait PoseModel: Any + Send {
     /// Whether [`PoseModel::run`] writes the root; without it the engine roots the pose at the
     /// pelvis tracker.
     fn has_root(&self) -> bool;

@@ -172,3 +172,23 @@ fn a_root_output_places_the_root() {
         );
     }
 }
+
+#[test]
+fn only_an_onnx_engine_gives_its_models_back() {
+    assert!(
+        step_engine(StepModel::default(), no_ik())
+            .into_models()
+            .is_none()
+    );
+    let base = character::skeleton();
+    let neutral = Pose::rest(base.len(), glam::Vec3::ZERO);
+    let ik = Engine::ik_only(neutral, &base, Calibration::default(), no_ik()).expect("starts");
+    assert!(ik.into_models().is_none());
+    let Some(e) = common::engine(no_ik()) else {
+        return;
+    };
+    let models = e.into_models().expect("the ONNX models back");
+    assert!(models.hand.is_some());
+    let again = Engine::new(models, character::skeleton(), no_ik()).expect("starts again");
+    assert_eq!(again.skeleton(), &character::skeleton());
+}
