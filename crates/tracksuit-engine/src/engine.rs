@@ -73,8 +73,11 @@ pub struct Engine {
     previous: Option<[TrackerPose; TrackerRole::COUNT]>,
     /// The last tracker frame taken from the stream (the tail after `finish` repeats it).
     last_frame: Option<TrackerFrame>,
-    /// Frames still to come after `finish`, so the delayed output reaches the stream's end.
-    tail_frames_left: usize,
+    /// After `finish`: frames held past the last frame of readings (`delay - 1`), so the
+    /// delayed output reaches the stream's end.
+    tail_frames: usize,
+    /// Time of the last frame made from readings (the tail counts from it).
+    last_reading_frame_secs: Option<f64>,
     /// Samples dropped by resamplers replaced when the clock skipped ahead (out of order,
     /// invalid).
     dropped_before_skip: (u64, u64),
@@ -199,7 +202,8 @@ impl Engine {
             history: PoseHistory::default(),
             previous: None,
             last_frame: None,
-            tail_frames_left: 0,
+            tail_frames: 0,
+            last_reading_frame_secs: None,
             dropped_before_skip: (0, 0),
             recovery: Recovery::default(),
             stats: EngineStats::default(),
@@ -342,16 +346,16 @@ impl Engine {
     /// and dropped; nothing here can fail. A reading after [`Engine::finish`] continues the
     /// stream (the tail not yet polled is dropped).
     pub fn push(&mut self, sample: &TrackerSample) {
-        self.tail_frames_left = 0;
+        self.tail_frames = 0;
         self.resampler.push(sample);
     }
 
     /// Ends the stream: [`Engine::poll`] then returns every frame up to the last reading and,
     /// at a delay of `d` frames, `d - 1` frames more that hold the last readings, so the shown
-    /// (delayed) pose reaches the stream's last moment.
+    /// (delayed) pose reaches the stream's last moment (once: finishing again adds nothing).
     pub fn finish(&mut self) {
         self.resampler.finish();
-        self.tail_frames_left = match self.solver {
+        self.tail_frames = match self.solver {
             Solver::Network(_) => {
                 let delay = (self.delay.target() as f32).max(self.delay.effective());
                 (delay.ceil() as usize).saturating_sub(1)
@@ -412,7 +416,7 @@ impl Engine {
         self.dropped_before_skip.1 += old.dropped_invalid();
         let skipped = ((now_secs - since_secs) * self.config.model_rate_hz).floor();
         self.stats.skipped_frames = self.stats.skipped_frames.saturating_add(skipped as u64);
-        self.tail_frames_left = 0;
+        self.tail_frames = 0;
     }
 
     /// The next tracker frame of the stream: the resampler's, then after `finish` the tail
@@ -420,21 +424,24 @@ impl Engine {
     /// (a tail overtaken by readings pushed after `finish`) are skipped.
     fn next_tracker_frame(&mut self) -> Option<TrackerFrame> {
         let last_secs = self.last_frame.map(|f| f.time_secs);
-        let frame = std::iter::from_fn(|| self.resampler.pop_frame())
-            .find(|f| last_secs.is_none_or(|t| f.time_secs > t + TIME_EPSILON_SECS))
-            .or_else(|| self.tail_frame())?;
+        let read = std::iter::from_fn(|| self.resampler.pop_frame())
+            .find(|f| last_secs.is_none_or(|t| f.time_secs > t + TIME_EPSILON_SECS));
+        if let Some(frame) = read {
+            self.last_reading_frame_secs = Some(frame.time_secs);
+        }
+        let frame = read.or_else(|| self.tail_frame())?;
         self.last_frame = Some(frame);
         Some(frame)
     }
 
-    /// The next frame of the tail after `finish`: the last frame's readings, held.
-    fn tail_frame(&mut self) -> Option<TrackerFrame> {
-        let last = self.last_frame.filter(|_| self.tail_frames_left > 0)?;
-        self.tail_frames_left -= 1;
-        Some(TrackerFrame {
-            time_secs: last.time_secs + 1.0 / self.config.model_rate_hz,
-            ..last
-        })
+    /// The next frame of the tail after `finish`: the last frame's readings held, one model
+    /// period later, up to `tail_frames` periods after the last frame of readings.
+    fn tail_frame(&self) -> Option<TrackerFrame> {
+        let last = self.last_frame?;
+        let period_secs = 1.0 / self.config.model_rate_hz;
+        let end_secs = self.last_reading_frame_secs? + self.tail_frames as f64 * period_secs;
+        let time_secs = last.time_secs + period_secs;
+        (time_secs <= end_secs + TIME_EPSILON_SECS).then_some(TrackerFrame { time_secs, ..last })
     }
 
     /// Runs the whole pipeline for one resampled tracker frame.
@@ -488,7 +495,8 @@ impl Engine {
         self.history = PoseHistory::default();
         self.previous = None;
         self.last_frame = None;
-        self.tail_frames_left = 0;
+        self.tail_frames = 0;
+        self.last_reading_frame_secs = None;
         self.dropped_before_skip = (0, 0);
         self.recovery.reset();
         self.foot_lock.reset();

@@ -131,6 +131,11 @@ fn finish_runs_the_delayed_tail_so_the_shown_pose_reaches_the_end() {
     assert!(tail.iter().all(|f| f.trackers == frames[240].trackers));
     let batched = batched(&mut batch, &samples, 700, 100);
     assert!(max_joint_difference_m(&frames, &batched) < 1e-4);
+    single.finish();
+    assert!(
+        single.poll().expect("nothing runs").is_none(),
+        "finishing again adds nothing"
+    );
     // Readings after `finish` continue the stream after the frames already given.
     single.push(&TrackerSample {
         time_secs: log_end_secs + 1.0,
