@@ -15,6 +15,7 @@ use tracksuit_trackers::{
     TrackerSample,
 };
 
+use std::any::Any;
 use std::time::Instant;
 
 use tracksuit_ik::{IkOnly, JointTarget, LimbTargets};
@@ -22,10 +23,11 @@ use tracksuit_ik::{IkOnly, JointTarget, LimbTargets};
 use crate::guard::TrackerGuard;
 use crate::history::PoseHistory;
 use crate::limbs::Limbs;
+use crate::pose_model::PoseModel;
 use crate::recovery::Recovery;
 use crate::{
     Calibration, EngineConfig, EngineError, EngineFrame, EngineStats, FootLock, SmoothDelay,
-    StageTimes, TrackerStatus,
+    StageTimes, TrackerStatus, TrackerTarget,
 };
 
 /// The networks the engine runs.
@@ -36,10 +38,16 @@ pub struct Models {
     pub hand: Option<HandModel>,
 }
 
+/// The networks an engine runs: any body pose model, and the hand model if fingers are wanted.
+struct Networks {
+    body: Box<dyn PoseModel>,
+    hand: Option<HandModel>,
+}
+
 /// How the body is posed.
 enum Solver {
     /// The paper's networks (body autoencoder, hand model), then IK.
-    Network(Box<Models>),
+    Network(Networks),
     /// The IK-only baseline of the paper's Table 1.
     IkOnly(Box<IkOnly>),
 }
@@ -63,6 +71,16 @@ pub struct Engine {
     window: FeatureWindow,
     history: PoseHistory,
     previous: Option<[TrackerPose; TrackerRole::COUNT]>,
+    /// The last tracker frame taken from the stream (the tail after `finish` repeats it).
+    last_frame: Option<TrackerFrame>,
+    /// After `finish`: frames held past the last frame of readings (`delay - 1`), so the
+    /// delayed output reaches the stream's end.
+    tail_frames: usize,
+    /// Time of the last frame made from readings (the tail counts from it).
+    last_reading_frame_secs: Option<f64>,
+    /// Samples dropped by resamplers replaced when the clock skipped ahead (out of order,
+    /// invalid).
+    dropped_before_skip: (u64, u64),
     recovery: Recovery,
     stats: EngineStats,
     /// Batch rows of window features, body outputs and hand inputs/outputs (grown to the
@@ -80,6 +98,14 @@ pub struct Engine {
 /// Longest gap the resampler bridges by interpolation: longer dropouts are the guard's to
 /// hold and flag, so a frame's status says whether its readings are fresh.
 const RESAMPLER_MAX_GAP_SECS: f64 = 0.1;
+
+/// The clock may run at most this far ahead of the last frame taken; beyond it the backlog
+/// is dropped and frames start again at the clock (a viewer that fell behind, a clock on
+/// another time base), so no call yields frames without end.
+const MAX_CLOCK_BACKLOG_SECS: f64 = 1.0;
+
+/// Frame times this close are the same frame (far below any model period).
+const TIME_EPSILON_SECS: f64 = 1e-9;
 
 fn rest_trackers_in_pelvis(
     skeleton: &Skeleton,
@@ -106,7 +132,26 @@ impl Engine {
         calibration: Calibration,
         config: EngineConfig,
     ) -> Result<Self, EngineError> {
-        Self::build(Solver::Network(Box::new(models)), base, calibration, config)
+        Self::with_pose_model(
+            Box::new(models.body),
+            models.hand,
+            base,
+            calibration,
+            config,
+        )
+    }
+
+    /// As [`Engine::with_calibration`] with any body pose model (e.g. one that needs no ONNX
+    /// Runtime) and an optional hand model.
+    pub fn with_pose_model(
+        body: Box<dyn PoseModel>,
+        hand: Option<HandModel>,
+        base: &Skeleton,
+        calibration: Calibration,
+        config: EngineConfig,
+    ) -> Result<Self, EngineError> {
+        let networks = Networks { body, hand };
+        Self::build(Solver::Network(networks), base, calibration, config)
     }
 
     /// The IK-only baseline behind the same API: every frame posed from `neutral` (e.g. the
@@ -156,6 +201,10 @@ impl Engine {
             window: FeatureWindow::new(),
             history: PoseHistory::default(),
             previous: None,
+            last_frame: None,
+            tail_frames: 0,
+            last_reading_frame_secs: None,
+            dropped_before_skip: (0, 0),
             recovery: Recovery::default(),
             stats: EngineStats::default(),
             window_input: vec![0.0; WINDOW_FEATURES],
@@ -224,6 +273,18 @@ impl Engine {
         Ok(())
     }
 
+    /// The networks back, to build another engine on them without reloading them (an
+    /// evaluation builds one engine per clip and body); `None` for the IK-only baseline and
+    /// for an engine on another [`PoseModel`] than the ONNX `BodyModel`.
+    pub fn into_models(self) -> Option<Models> {
+        let Solver::Network(Networks { body, hand }) = self.solver else {
+            return None;
+        };
+        let body: Box<dyn Any> = body;
+        let body = body.downcast::<BodyModel>().ok()?;
+        Some(Models { body: *body, hand })
+    }
+
     /// The calibration in use.
     pub fn calibration(&self) -> &Calibration {
         &self.calibration
@@ -274,29 +335,113 @@ impl Engine {
     /// Repair counts so far.
     pub fn stats(&self) -> EngineStats {
         EngineStats {
-            out_of_order_samples: self.resampler.dropped_out_of_order(),
-            invalid_samples: self.resampler.dropped_invalid(),
+            out_of_order_samples: self.resampler.dropped_out_of_order()
+                + self.dropped_before_skip.0,
+            invalid_samples: self.resampler.dropped_invalid() + self.dropped_before_skip.1,
             ..self.stats
         }
     }
 
     /// Feeds one tracker reading (any rate, any order of roles). Bad readings are counted
-    /// and dropped; nothing here can fail.
+    /// and dropped; nothing here can fail. A reading after [`Engine::finish`] continues the
+    /// stream (the tail not yet polled is dropped).
     pub fn push(&mut self, sample: &TrackerSample) {
+        self.tail_frames = 0;
         self.resampler.push(sample);
     }
 
-    /// Flushes the resampler at the end of a stream, so [`Engine::poll`] returns the tail.
+    /// Ends the stream: [`Engine::poll`] then returns every frame up to the last reading and,
+    /// at a delay of `d` frames, `d - 1` frames more that hold the last readings, so the shown
+    /// (delayed) pose reaches the stream's last moment (once: finishing again adds nothing).
     pub fn finish(&mut self) {
         self.resampler.finish();
+        self.tail_frames = match self.solver {
+            Solver::Network(_) => {
+                let delay = (self.delay.target() as f32).max(self.delay.effective());
+                (delay.ceil() as usize).saturating_sub(1)
+            }
+            Solver::IkOnly(_) => 0,
+        };
     }
 
     /// The next output frame, once the trackers for it have arrived.
     pub fn poll(&mut self) -> Result<Option<EngineFrame>, EngineError> {
-        match self.resampler.pop_frame() {
+        match self.next_tracker_frame() {
             Some(frame) => self.process(&frame).map(Some),
             None => Ok(None),
         }
+    }
+
+    /// The next output frame due by `now_secs`, a time on the trackers' clock (the one their
+    /// samples are stamped with): the frames whose readings have arrived, and also, when a
+    /// tracker or the whole stream has gone silent, the frames the clock has passed by the
+    /// resampler's bridging gap (0.1 s), posed without the silent trackers (held, then lost,
+    /// as their [`EngineFrame::trackers`] status says). Call it until it returns `None`.
+    /// Before the first reading, frames start at the first `now_secs` (every tracker lost).
+    /// A clock more than a second ahead of the last frame drops the backlog
+    /// ([`EngineStats::skipped_frames`]) and the frames go on from the clock.
+    pub fn poll_until(&mut self, now_secs: f64) -> Result<Option<EngineFrame>, EngineError> {
+        self.advance_clock(now_secs);
+        self.poll()
+    }
+
+    /// Tells the resampler the time, first dropping a backlog the clock has left too far behind.
+    fn advance_clock(&mut self, now_secs: f64) {
+        if !now_secs.is_finite() {
+            return;
+        }
+        // The newest of the last frame taken and the start of the frames (after a skip, the
+        // resampler starts at the clock, ahead of the last frame).
+        let behind_since = match (self.last_frame, self.resampler.start_time_secs()) {
+            (Some(frame), Some(start)) => Some(frame.time_secs.max(start)),
+            (frame, start) => frame.map(|f| f.time_secs).or(start),
+        };
+        if let Some(since) = behind_since.filter(|t| now_secs - t > MAX_CLOCK_BACKLOG_SECS) {
+            self.skip_to(now_secs, since);
+        }
+        self.resampler.advance_to(now_secs);
+    }
+
+    /// A fresh resampler whose frames start at `now_secs`; the frames since `since_secs` are
+    /// counted as skipped.
+    fn skip_to(&mut self, now_secs: f64, since_secs: f64) {
+        let config = ResamplerConfig::new(self.config.model_rate_hz)
+            .with_max_gap_secs(RESAMPLER_MAX_GAP_SECS)
+            .with_start_time_secs(now_secs);
+        let Ok(fresh) = Resampler::with_config(config) else {
+            return;
+        };
+        let old = std::mem::replace(&mut self.resampler, fresh);
+        self.dropped_before_skip.0 += old.dropped_out_of_order();
+        self.dropped_before_skip.1 += old.dropped_invalid();
+        let skipped = ((now_secs - since_secs) * self.config.model_rate_hz).floor();
+        self.stats.skipped_frames = self.stats.skipped_frames.saturating_add(skipped as u64);
+        self.tail_frames = 0;
+    }
+
+    /// The next tracker frame of the stream: the resampler's, then after `finish` the tail
+    /// (the last frame held, one model period later each); frames not after the last one taken
+    /// (a tail overtaken by readings pushed after `finish`) are skipped.
+    fn next_tracker_frame(&mut self) -> Option<TrackerFrame> {
+        let last_secs = self.last_frame.map(|f| f.time_secs);
+        let read = std::iter::from_fn(|| self.resampler.pop_frame())
+            .find(|f| last_secs.is_none_or(|t| f.time_secs > t + TIME_EPSILON_SECS));
+        if let Some(frame) = read {
+            self.last_reading_frame_secs = Some(frame.time_secs);
+        }
+        let frame = read.or_else(|| self.tail_frame())?;
+        self.last_frame = Some(frame);
+        Some(frame)
+    }
+
+    /// The next frame of the tail after `finish`: the last frame's readings held, one model
+    /// period later, up to `tail_frames` periods after the last frame of readings.
+    fn tail_frame(&self) -> Option<TrackerFrame> {
+        let last = self.last_frame?;
+        let period_secs = 1.0 / self.config.model_rate_hz;
+        let end_secs = self.last_reading_frame_secs? + self.tail_frames as f64 * period_secs;
+        let time_secs = last.time_secs + period_secs;
+        (time_secs <= end_secs + TIME_EPSILON_SECS).then_some(TrackerFrame { time_secs, ..last })
     }
 
     /// Runs the whole pipeline for one resampled tracker frame.
@@ -310,7 +455,7 @@ impl Engine {
     /// Up to `max_frames` ready frames, their networks run as one batch (offline conversion:
     /// the same output as [`Engine::poll`] frame by frame, far fewer model calls).
     pub fn poll_batch(&mut self, max_frames: usize) -> Result<Vec<EngineFrame>, EngineError> {
-        let frames: Vec<TrackerFrame> = std::iter::from_fn(|| self.resampler.pop_frame())
+        let frames: Vec<TrackerFrame> = std::iter::from_fn(|| self.next_tracker_frame())
             .take(max_frames)
             .collect();
         self.process_batch(&frames)
@@ -349,6 +494,10 @@ impl Engine {
         self.window = FeatureWindow::new();
         self.history = PoseHistory::default();
         self.previous = None;
+        self.last_frame = None;
+        self.tail_frames = 0;
+        self.last_reading_frame_secs = None;
+        self.dropped_before_skip = (0, 0);
         self.recovery.reset();
         self.foot_lock.reset();
         self.stats = EngineStats::default();
@@ -374,7 +523,7 @@ impl Engine {
         let previous = self.previous.unwrap_or(poses);
         self.window.push(&frame_features(&previous, &poses, dt));
         self.previous = Some(poses);
-        self.history.push(frame.time_secs, poses);
+        self.history.push(frame.time_secs, poses, status);
         if returned {
             self.history.fill_poses(poses);
         }
@@ -382,10 +531,10 @@ impl Engine {
             Solver::Network(_) => self.delay.step(),
             Solver::IkOnly(_) => 1.0,
         };
-        let (shown_time_secs, targets) = self
-            .history
-            .at(delay - 1.0)
-            .unwrap_or((frame.time_secs, poses));
+        let (shown_time_secs, targets, shown_status) =
+            self.history
+                .at(delay - 1.0)
+                .unwrap_or((frame.time_secs, poses, status));
         if let Solver::Network(_) = self.solver {
             let (rows, _) = grown(&mut self.window_input, (row + 1) * WINDOW_FEATURES)
                 .as_chunks_mut::<WINDOW_FEATURES>();
@@ -398,6 +547,7 @@ impl Engine {
             shown_time_secs,
             delay,
             targets,
+            shown_status,
             status,
             returned,
             features_us: micros(started),
@@ -430,9 +580,7 @@ impl Engine {
             Some(buffer) => grown(buffer, batch * BODY_ROOT_OUTPUT_SIZE),
             None => &mut [],
         };
-        models
-            .body
-            .run_with_root_into(input, batch, body_output, root_output)?;
+        models.body.run(input, batch, body_output, root_output)?;
         self.last_batch = batch;
         let body_us = micros(body_started) / batch as f32;
         let hands_started = Instant::now();
@@ -475,7 +623,7 @@ impl Engine {
         if pending.returned {
             self.foot_lock.release();
         }
-        let pose = self.solve(row, pending.delay, &pending.targets, &mut times);
+        let (pose, aimed) = self.solve(row, pending.delay, &pending.targets, &mut times);
         let mut pose = self.recovery.ease(pose, pending.returned);
         tracksuit_ik::keep_feet_above_floor(&self.skeleton, &mut pose);
         let fk_started = Instant::now();
@@ -488,8 +636,13 @@ impl Engine {
             shown_time_secs,
             delay,
             status,
+            shown_status,
             ..
         } = pending;
+        let targets = std::array::from_fn(|k| TrackerTarget {
+            pose_world: aimed[k],
+            status: shown_status[k],
+        });
         Ok(EngineFrame {
             time_secs,
             shown_time_secs,
@@ -497,6 +650,7 @@ impl Engine {
             pose,
             joints_world,
             trackers: status,
+            targets,
             stats: self.stats(),
             times,
         })
@@ -515,19 +669,20 @@ impl Engine {
         std::array::from_fn(|k| out.poses[k].unwrap_or(poses[k]))
     }
 
-    /// The pose of the shown frame of batch row `row`: the networks' output then IK, or IK alone.
+    /// The pose of the shown frame of batch row `row`: the networks' output then IK, or IK alone;
+    /// with the targets the IK aimed at.
     fn solve(
         &mut self,
         row: usize,
         delay: f32,
         targets: &[TrackerPose; TrackerRole::COUNT],
         times: &mut StageTimes,
-    ) -> Pose {
+    ) -> (Pose, [TrackerPose; TrackerRole::COUNT]) {
         let ik_started = Instant::now();
         if let Solver::IkOnly(ik) = &self.solver {
             let pose = ik.solve(&limb_targets(targets));
             times.ik_us = micros(ik_started);
-            return pose;
+            return (pose, *targets);
         }
         let mut pose = self.pose_at_delay(row, delay, targets);
         if self.config.hands && matches!(&self.solver, Solver::Network(m) if m.hand.is_some()) {
@@ -554,7 +709,7 @@ impl Engine {
         self.limbs
             .apply(&self.skeleton, &mut pose, &targets, &self.config);
         times.ik_us = micros(ik_started);
-        pose
+        (pose, targets)
     }
 
     /// The body pose of the window slot `delay` frames from its end (fractional: slerped),
@@ -648,7 +803,10 @@ struct PendingFrame {
     time_secs: f64,
     shown_time_secs: f64,
     delay: f32,
+    /// The joint targets at the shown time, and their trackers' status then.
     targets: [TrackerPose; TrackerRole::COUNT],
+    shown_status: [TrackerStatus; TrackerRole::COUNT],
+    /// The trackers' status in the newest frame.
     status: [TrackerStatus; TrackerRole::COUNT],
     /// Trackers came back after a dropout this frame.
     returned: bool,
@@ -705,7 +863,7 @@ fn micros(since: Instant) -> f32 {
 }
 
 /// The six joint poses as IK targets.
-pub fn limb_targets(poses: &[TrackerPose; TrackerRole::COUNT]) -> LimbTargets {
+pub(crate) fn limb_targets(poses: &[TrackerPose; TrackerRole::COUNT]) -> LimbTargets {
     let t = |role: TrackerRole| {
         let p = poses[role.index()];
         JointTarget::new(p.pos_world, p.rot_world)
