@@ -289,6 +289,15 @@ impl Engine {
         Ok(())
     }
 
+    /// The networks back, to build another engine on them without reloading them (an
+    /// evaluation builds one engine per clip and body); `None` for the IK-only baseline.
+    pub fn into_models(self) -> Option<Models> {
+        match self.solver {
+            Solver::Network(models) => Some(*models),
+            Solver::IkOnly(_) => None,
+        }
+    }
+
     /// The tracker stages of one frame (calibration, guard, filter, features, window, delay),
     /// writing the window into row `row` of the body model's input.
     fn prepare(&mut self, frame: &TrackerFrame, row: usize) -> PendingFrame {
