@@ -87,16 +87,6 @@ pub fn thread_count(text: &str) -> Result<usize, String> {
     number(text, 1, usize::MAX, "")
 }
 
-/// A filter cutoff, Hz.
-pub fn cutoff_hz(text: &str) -> Result<f32, String> {
-    number(text, 0.001, 1000.0, " Hz")
-}
-
-/// A One Euro speed coefficient, per m/s.
-pub fn filter_beta(text: &str) -> Result<f32, String> {
-    number(text, 0.0, 1000.0, " per m/s")
-}
-
 /// The cores this process may use.
 pub fn cores() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())

@@ -1,19 +1,25 @@
-//! `tracksuit eval --data DIR`: the IK-only baseline, the model, and the model with IK on
-//! virtual trackers of a motion folder, per delay; writes `metrics.json`, `report.md` (the
-//! paper's Tables 1 and 2) and `figure5.svg` (tracker-to-joint distance per delay).
+//! `tracksuit eval --data DIR`: the shipped engine (the one `tracksuit convert` runs) on the
+//! virtual trackers of a motion folder, fed as a 90 Hz tracker stream: the IK-only baseline,
+//! the model, and the model with IK, per body condition (`given`: the clip's own skeleton;
+//! `calibrated`: the character calibrated from the trackers) and delay; writes `metrics.json`
+//! (with every clip's numbers), `report.md` (the paper's Tables 1 and 2) and `figure5.svg`
+//! (tracker-to-joint distance per delay).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::time::Instant;
 
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use tracksuit_engine::EngineConfig;
-use tracksuit_eval::{BodyEvalOptions, BodyReport, TrackerCondition, evaluate_body, mean_pose};
+use tracksuit_eval::{
+    BodyCondition, BodyEvalOptions, BodyReport, CalibrationSource, TrackerCondition, evaluate_body,
+    mean_pose,
+};
 use tracksuit_ik::KneeDamping;
 use tracksuit_infer::{BodyModel, ModelOptions};
 use tracksuit_mocap::bvh_files;
-use tracksuit_trackers::{OneEuroParams, POSITION_FILTER, ROTATION_FILTER, TrackerFilter};
 
 use crate::arg_bounds::{self, capped_threads};
 use crate::model_path::resolve;
@@ -52,19 +58,24 @@ pub struct Args {
     /// Feed the trackers unfiltered (the engine smooths them with its One Euro filter by default).
     #[arg(long)]
     no_filter: bool,
-    /// One Euro cutoff at rest, Hz (positions and rotations; 0.001..=1000).
-    #[arg(long, default_value_t = POSITION_FILTER.min_cutoff_hz, value_parser = arg_bounds::cutoff_hz)]
-    filter_cutoff_hz: f32,
-    /// One Euro speed coefficient of positions, per m/s (rotations: the default ratio; 0..=1000).
-    #[arg(long, default_value_t = POSITION_FILTER.beta, value_parser = arg_bounds::filter_beta)]
-    filter_beta: f32,
+    /// Body conditions: `given` (the engine poses the clip's own skeleton, trackers at its
+    /// joints: an oracle), `calibrated` (the character calibrated from the trackers alone, from
+    /// a T-pose second synthesised at the clip's start with the clip's tracker offsets and
+    /// noise), or both.
+    #[arg(long, default_value = "given,calibrated")]
+    body: String,
+    /// Rate of the tracker stream fed to the engine, Hz (`tracksuit trackers` writes 90).
+    #[arg(long, default_value_t = 90.0, value_parser = arg_bounds::tracker_rate_hz)]
+    tracker_rate: f32,
     /// Knee damping of the foot IK: `straightening` (default), `integral` (eq. 4 both ways) or `off`.
     #[arg(long, default_value = "straightening")]
     knee_damping: String,
     /// ONNX Runtime intra-op threads (capped at twice the cores).
     #[arg(long, default_value_t = 2, value_parser = arg_bounds::thread_count)]
     threads: usize,
-    /// Folder for metrics.json, report.md and figure5.svg (default: print only).
+    /// Folder for metrics.json, report.md, figure5.svg and, for `calibrated`, each clip's
+    /// calibration under calibrations/ (a file `convert --calibration` reads) (default: print
+    /// only).
     #[arg(long)]
     out: Option<PathBuf>,
 }
@@ -149,57 +160,66 @@ pub fn run(args: Args) -> Result<ExitCode> {
             None
         }
     };
-    let ik = EngineConfig {
+    let config = EngineConfig {
         wrist_ik: !args.no_wrist_ik,
         foot_lock: !args.no_foot_lock,
         knee_damping: knee_damping(&args.knee_damping)?,
+        filter: !args.no_filter,
         ..EngineConfig::default()
     };
-    let position = OneEuroParams {
-        min_cutoff_hz: args.filter_cutoff_hz,
-        beta: args.filter_beta,
-        ..POSITION_FILTER
-    };
-    let rotation = OneEuroParams {
-        min_cutoff_hz: args.filter_cutoff_hz,
-        beta: args.filter_beta * ROTATION_FILTER.beta / POSITION_FILTER.beta,
-        ..ROTATION_FILTER
-    };
-    anyhow::ensure!(
-        position.min_cutoff_hz > 0.0 && position.beta >= 0.0,
-        "--filter-cutoff-hz must be positive and --filter-beta non-negative"
-    );
-    let filter = (!args.no_filter).then(|| TrackerFilter::new(position, rotation));
     let options = BodyEvalOptions {
         delays: parse_delays(&args.delays)?,
         condition,
+        bodies: parse_bodies(&args.body)?,
         seed: args.seed,
         fps: 30.0,
-        ik,
+        tracker_rate_hz: args.tracker_rate,
+        config,
         neutral,
-        filter,
+        calibrations_dir: args.out.as_ref().map(|o| o.join("calibrations")),
     };
     let threads = capped_threads("threads", args.threads);
-    let mut model = BodyModel::load(
+    let model = BodyModel::load(
         &resolve(&args.model),
         &ModelOptions {
             intra_threads: threads,
         },
     )?;
     let progress = bar(files.len());
-    let report = evaluate_body(&mut model, &files, &options, &mut || progress.inc(1))?;
+    let started = Instant::now();
+    let report = evaluate_body(model, &files, &options, &mut || progress.inc(1))?;
+    let elapsed_secs = started.elapsed().as_secs_f64();
     progress.finish_and_clear();
-    let markdown = markdown(&report, &args, neutral_dir.as_deref());
+    let markdown = markdown(&report, &args, neutral_dir.as_deref(), elapsed_secs);
     println!("{markdown}");
     if let Some(out) = &args.out {
-        write_outputs(out, &report, &markdown, &args)?;
+        write_outputs(out, &report, &markdown, &args, elapsed_secs)?;
     }
     Ok(ExitCode::SUCCESS)
 }
 
-fn markdown(report: &BodyReport, args: &Args, neutral: Option<&Path>) -> String {
+/// `given`, `calibrated` or both, comma-separated.
+fn parse_bodies(text: &str) -> Result<Vec<BodyCondition>> {
+    let mut bodies = Vec::new();
+    for name in text.split(',') {
+        let body =
+            BodyCondition::from_name(name.trim(), CalibrationSource::TPose).with_context(|| {
+                format!(
+                    "--body must list given and/or calibrated, got {}",
+                    tracksuit_fs::escape::escaped(text)
+                )
+            })?;
+        if !bodies.contains(&body) {
+            bodies.push(body);
+        }
+    }
+    Ok(bodies)
+}
+
+fn markdown(report: &BodyReport, args: &Args, neutral: Option<&Path>, elapsed_secs: f64) -> String {
     let mut text = format!(
-        "# Evaluation\n\nmodel `{}`, data `{}`, trackers `{}` (seed {}), {} clips, {} frames per delay at {} fps; IK-only neutral pose: {}; model_ik: foot IK ({} knee damping){}; trackers {}.\n\n",
+        "# Evaluation\n\nThe shipped engine fed each clip's virtual trackers as a {} Hz tracker stream (as `tracksuit convert` runs a log). model `{}`, data `{}`, trackers `{}` (seed {}), {} clips, {} frames per row at {} fps (every frame from the first), {:.1} s; IK-only neutral pose: {}; model_ik: foot IK ({} knee damping){}; trackers {}. Bodies: `given` = the clip's own skeleton and true measurements (an oracle), `calibrated` = the character calibrated from a T-pose second synthesised at the clip's start with the clip's tracker offsets and noise.\n\n",
+        report.tracker_rate_hz,
         shown(&args.model),
         shown(&args.data),
         report.trackers,
@@ -207,6 +227,7 @@ fn markdown(report: &BodyReport, args: &Args, neutral: Option<&Path>) -> String 
         report.clips,
         report.frames,
         report.fps,
+        elapsed_secs,
         neutral.map_or("none".to_string(), |p| format!("mean of `{}`", p.display())),
         args.knee_damping,
         if args.no_wrist_ik {
@@ -220,24 +241,31 @@ fn markdown(report: &BodyReport, args: &Args, neutral: Option<&Path>) -> String 
             "smoothed by the One Euro filter"
         }
     );
-    text += "## Table 1: accuracy and smoothness\n\nMPJPE and MPJRE over the 21 body joints (MPJRE: geodesic angle of the local rotation error); jitter in 10^2 m/s^3.\n\n| method | delay | MPJPE (cm) | MPJRE (deg) | jitter | tracker-to-joint (cm) |\n| --- | --- | --- | --- | --- | --- |\n";
-    for (method, delays) in &report.methods {
-        for (delay, m) in delays {
-            text += &format!(
-                "| {method} | {delay} | {:.2} | {:.2} | {:.4} | {:.2} |\n",
-                m.mpjpe_cm, m.mpjre_deg, m.jitter, m.tracker_dist_cm
-            );
+    text += "## Table 1: accuracy and smoothness\n\nMPJPE and MPJRE over the 21 body joints, world positions (MPJRE: geodesic angle of the local rotation error); jitter in 10^2 m/s^3.\n\n| body | method | delay | MPJPE (cm) | MPJRE (deg) | jitter | tracker-to-joint (cm) |\n| --- | --- | --- | --- | --- | --- | --- |\n";
+    for (body, methods) in &report.bodies {
+        for (method, delays) in methods {
+            for (delay, m) in delays {
+                text += &format!(
+                    "| {body} | {method} | {delay} | {:.2} | {:.2} | {:.4} | {:.2} |\n",
+                    m.mpjpe_cm, m.mpjre_deg, m.jitter, m.tracker_dist_cm
+                );
+            }
         }
     }
-    text += &format!("| motion data | | | | {:.4} | |\n\n", report.data.jitter);
-    text += "## Table 2: foot skating (cm per frame)\n\n| method | delay | FS1 (H = 25 cm) | FS2 (contact from the data) |\n| --- | --- | --- | --- |\n";
-    for (method, delays) in &report.methods {
-        for (delay, m) in delays {
-            text += &format!("| {method} | {delay} | {:.4} | {:.4} |\n", m.fs1, m.fs2);
+    text += &format!("| motion data | | | | | {:.4} | |\n\n", report.data.jitter);
+    text += "## Table 2: foot skating (cm per frame)\n\n| body | method | delay | FS1 (H = 25 cm) | FS2 (contact from the data) |\n| --- | --- | --- | --- | --- |\n";
+    for (body, methods) in &report.bodies {
+        for (method, delays) in methods {
+            for (delay, m) in delays {
+                text += &format!(
+                    "| {body} | {method} | {delay} | {:.4} | {:.4} |\n",
+                    m.fs1, m.fs2
+                );
+            }
         }
     }
     text += &format!(
-        "| motion data | | {:.4} | {:.4} |\n\n",
+        "| motion data | | | {:.4} | {:.4} |\n\n",
         report.data.fs1, report.data.fs2
     );
     text += "## Figure 5: mean distance between the live trackers and their joints, per delay\n\n![figure 5](figure5.svg)\n";
@@ -252,14 +280,24 @@ fn markdown(report: &BodyReport, args: &Args, neutral: Option<&Path>) -> String 
 
 fn figure5(report: &BodyReport) -> String {
     let colours = [
-        ("ik_only", "#888888"),
-        ("model", "#d62728"),
-        ("model_ik", "#1f77b4"),
+        ("ik_only", "#888888", "#bbbbbb"),
+        ("model", "#d62728", "#ff9896"),
+        ("model_ik", "#1f77b4", "#aec7e8"),
     ];
-    let series: Vec<Series<'_>> = colours
+    let names: Vec<(String, &str, &str, &str)> = report
+        .bodies
+        .keys()
+        .flat_map(|body| {
+            colours.iter().map(move |(method, given, calibrated)| {
+                let colour = if body == "given" { *given } else { *calibrated };
+                (format!("{body} {method}"), body.as_str(), *method, colour)
+            })
+        })
+        .collect();
+    let series: Vec<Series<'_>> = names
         .iter()
-        .filter_map(|(name, colour)| {
-            let delays = report.methods.get(*name)?;
+        .filter_map(|(name, body, method, colour)| {
+            let delays = report.bodies.get(*body)?.get(*method)?;
             Some(Series {
                 name,
                 colour,
@@ -278,7 +316,13 @@ fn figure5(report: &BodyReport) -> String {
     )
 }
 
-fn write_outputs(out: &Path, report: &BodyReport, markdown: &str, args: &Args) -> Result<()> {
+fn write_outputs(
+    out: &Path,
+    report: &BodyReport,
+    markdown: &str,
+    args: &Args,
+    elapsed_secs: f64,
+) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", shown(out)))?;
     let json = serde_json::json!({
         "model": args.model.display().to_string(),
@@ -287,13 +331,16 @@ fn write_outputs(out: &Path, report: &BodyReport, markdown: &str, args: &Args) -
         "knee_damping": args.knee_damping,
         "wrist_ik": !args.no_wrist_ik,
         "foot_lock": !args.no_foot_lock,
-        "filter": (!args.no_filter).then(|| serde_json::json!({"cutoff_hz": args.filter_cutoff_hz, "beta": args.filter_beta})),
+        "filter": !args.no_filter,
         "trackers": report.trackers,
+        "tracker_rate_hz": report.tracker_rate_hz,
         "clips": report.clips,
         "frames": report.frames,
         "fps": report.fps,
-        "methods": report.methods,
+        "seconds": elapsed_secs,
+        "bodies": report.bodies,
         "data_metrics": report.data,
+        "per_clip": report.per_clip,
         "skipped": report.skipped,
     });
     tracksuit_fs::write_atomically(
@@ -319,5 +366,17 @@ mod tests {
             parse_delays("0,5").is_err() && parse_delays("1..11").is_err(),
             "delays are 1..=10"
         );
+    }
+
+    #[test]
+    fn bodies_parse_once_each() {
+        assert_eq!(
+            parse_bodies("given,calibrated,given").unwrap(),
+            vec![
+                BodyCondition::Given,
+                BodyCondition::Calibrated(CalibrationSource::TPose)
+            ]
+        );
+        assert!(parse_bodies("oracle").is_err());
     }
 }

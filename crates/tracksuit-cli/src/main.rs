@@ -3,6 +3,7 @@
 
 mod arg_bounds;
 mod cmd_bench;
+mod cmd_compare;
 mod cmd_convert;
 mod cmd_dataset;
 mod cmd_doctor;
@@ -49,10 +50,12 @@ enum Command {
     Bench(cmd_bench::Args),
     /// Run a model on rows from a .npy file and write its output as .npy (parity checks).
     RunModel(cmd_run_model::Args),
-    /// Evaluate IK only, the model and the model with IK on virtual trackers of a motion folder, per delay.
+    /// Evaluate the engine (IK only, the model, the model with IK) on virtual tracker streams of a motion folder, per body condition and delay.
     Eval(cmd_eval::Args),
     /// Evaluate the hand model against the mean-pose and flat-hand baselines.
     EvalHands(cmd_eval_hands::Args),
+    /// Score one animation against another on the character's body joints (MPJPE, rotations, time shift).
+    Compare(cmd_compare::Args),
 }
 
 /// Lets a closed pipe (`tracksuit ... | head`) end the process quietly, as other command-line
@@ -88,6 +91,7 @@ fn main() -> ExitCode {
         Command::Bench(args) => cmd_bench::run(args),
         Command::Eval(args) => cmd_eval::run(args),
         Command::EvalHands(args) => cmd_eval_hands::run(args),
+        Command::Compare(args) => cmd_compare::run(args),
     };
     match result {
         Ok(code) => code,

@@ -315,8 +315,8 @@ fn numeric_arguments_are_bounded() {
         ),
         (vec!["bench", "--frames", "0"], "--frames"),
         (
-            vec!["eval", "--data", &bvh, "--filter-cutoff-hz", "0"],
-            "--filter-cutoff-hz",
+            vec!["eval", "--data", &bvh, "--tracker-rate", "0"],
+            "--tracker-rate",
         ),
     ];
     for (args, flag) in cases {

@@ -1,24 +1,24 @@
-//! [`evaluate_body`]: the reconstruction methods on virtual trackers of motion capture, per delay.
+//! [`evaluate_body`]: the shipped engine on virtual tracker streams of motion capture, per
+//! body condition, method and delay.
 
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use rand::SeedableRng;
-use rand::rngs::StdRng;
 use serde::Serialize;
 
-use tracksuit_engine::{EngineConfig, FootLock, Limbs, limb_targets};
-use tracksuit_features::{BodyMeasurements, PoseEncoding, WINDOW_FRAMES};
-use tracksuit_ik::IkOnly;
+use tracksuit_engine::{Calibration, CalibrationOptions, Engine, EngineConfig, Models};
+use tracksuit_features::WINDOW_FRAMES;
 use tracksuit_infer::BodyModel;
-use tracksuit_math::{JointTransform, Pose, character, forward_kinematics};
-use tracksuit_metrics::{foot_skating, jitter, mpjpe_cm, mpjre_deg};
-use tracksuit_mocap::virtual_trackers::{tracked_joint_indices, tracker_frames};
+use tracksuit_math::{Pose, Skeleton, character};
 use tracksuit_mocap::{Clip, load_clip};
-use tracksuit_trackers::{TrackerFilter, TrackerFrame, TrackerPose, TrackerRole};
+use tracksuit_trackers::TrackerRole;
 
-use crate::windows::{ModelWindows, engine_tracker_frames, model_windows, pose_from_window};
-use crate::{EvalError, TrackerCondition};
+use crate::clip_stream::clip_seed;
+use crate::engine_run::{ShownMotion, run_engine};
+use crate::{
+    BodyCondition, BodyMotion, CalibrationSource, ClipStream, EvalError, MotionScore,
+    TrackerCondition,
+};
 
 /// The methods compared, as named in `metrics.json`.
 pub const METHODS: [&str; 3] = ["ik_only", "model", "model_ik"];
@@ -30,16 +30,24 @@ pub struct BodyEvalOptions {
     pub delays: Vec<usize>,
     /// Tracker condition.
     pub condition: TrackerCondition,
-    /// Seed of the noisy condition (per clip: seed and clip index).
+    /// Body conditions, each evaluated on every clip.
+    pub bodies: Vec<BodyCondition>,
+    /// Seed of the noisy condition (clip `i` is drawn from [`clip_seed`]`(seed, i)`).
     pub seed: u64,
-    /// Model frame rate.
+    /// Model frame rate (the engine's and the ground truth's).
     pub fps: f32,
-    /// The IK pass of `model_ik` (foot IK always; wrist IK and the knee damping as set).
-    pub ik: EngineConfig,
-    /// The neutral pose of the IK-only baseline (local rotations; the training set's mean).
+    /// Rate of the virtual tracker stream (`tracksuit trackers` writes 90 Hz).
+    pub tracker_rate_hz: f32,
+    /// The engine settings of `model_ik` (filter, foot lock, wrist IK, knee damping); `model`
+    /// is the same with foot and wrist IK off, `ik_only` the IK-only engine with them. The
+    /// delay and the hand model are set per run.
+    pub config: EngineConfig,
+    /// The neutral pose of the IK-only baseline (local rotations; the training set's mean);
+    /// without it `ik_only` is left out.
     pub neutral: Option<Pose>,
-    /// Smooth the trackers with the engine's One Euro filter before every method.
-    pub filter: Option<TrackerFilter>,
+    /// Where to write each clip's `calibrated` calibration (a file `convert --calibration`
+    /// reads), if anywhere.
+    pub calibrations_dir: Option<PathBuf>,
 }
 
 /// Metrics of one method at one delay, means over every evaluated frame.
@@ -55,7 +63,8 @@ pub struct BodyMetrics {
     pub fs1: f64,
     /// Foot skating FS2 (contact from the ground truth), cm per frame.
     pub fs2: f64,
-    /// Mean distance between the live trackers and the matching joints of the shown pose, cm.
+    /// Mean distance between the true tracked joints at the newest frame and the same joints
+    /// of the pose shown then, cm (how far the shown pose trails the trackers).
     pub tracker_dist_cm: f64,
 }
 
@@ -70,6 +79,33 @@ pub struct DataMetrics {
     pub fs2: f64,
 }
 
+/// One clip's errors for one method at one delay.
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct ClipScore {
+    /// MPJPE of the body joints, cm.
+    pub mpjpe_cm: f64,
+    /// Geodesic local rotation error of the body joints, degrees.
+    pub mpjre_deg: f64,
+}
+
+/// Per body condition, per method, per delay.
+pub type ByBody<T> = BTreeMap<String, BTreeMap<String, BTreeMap<usize, T>>>;
+
+/// One clip of an evaluation.
+#[derive(Debug, Clone, Serialize)]
+pub struct ClipResult {
+    /// The motion file.
+    pub file: PathBuf,
+    /// The seed its trackers were drawn with (`tracksuit trackers --seed`).
+    pub seed: u64,
+    /// Frames scored (from time 0 at the model rate).
+    pub frames: usize,
+    /// Its errors, per body condition, method and delay.
+    pub scores: ByBody<ClipScore>,
+    /// The `calibrated` calibration written for it, if any.
+    pub calibration_file: Option<PathBuf>,
+}
+
 /// The evaluation of every method on one folder.
 #[derive(Debug, Clone, Serialize)]
 pub struct BodyReport {
@@ -77,15 +113,19 @@ pub struct BodyReport {
     pub trackers: &'static str,
     /// Clips evaluated.
     pub clips: usize,
-    /// Frames evaluated per delay (the same frames for every delay and method).
+    /// Frames evaluated per body condition, method and delay (the same frames for each).
     pub frames: usize,
-    /// Frame rate of the evaluation.
+    /// Frame rate of the engine and the ground truth.
     pub fps: f32,
-    /// Per method (`ik_only`, `model`, `model_ik`), per delay: the metrics. `ik_only` has no
-    /// window, so its numbers are the same at every delay.
-    pub methods: BTreeMap<String, BTreeMap<usize, BodyMetrics>>,
+    /// Rate of the tracker stream fed to the engine.
+    pub tracker_rate_hz: f32,
+    /// Per body condition (`given`, `calibrated`), per method (`ik_only`, `model`, `model_ik`),
+    /// per delay: the metrics. `ik_only` has no window: its numbers are the same at every delay.
+    pub bodies: ByBody<BodyMetrics>,
     /// The data's own jitter and foot skating.
     pub data: DataMetrics,
+    /// Every evaluated clip.
+    pub per_clip: Vec<ClipResult>,
     /// Files skipped, with the reason.
     pub skipped: Vec<(PathBuf, String)>,
 }
@@ -99,14 +139,14 @@ struct Sums {
 }
 
 impl Sums {
-    fn add(&mut self, m: &BodyMetrics, frames: usize) {
+    fn add(&mut self, s: &MotionScore, tracker_dist_cm: f64, frames: usize) {
         let (n, nj) = (frames as f64, frames.saturating_sub(3) as f64);
-        self.m.mpjpe_cm += m.mpjpe_cm * n;
-        self.m.mpjre_deg += m.mpjre_deg * n;
-        self.m.fs1 += m.fs1 * n;
-        self.m.fs2 += m.fs2 * n;
-        self.m.tracker_dist_cm += m.tracker_dist_cm * n;
-        self.m.jitter += m.jitter * nj;
+        self.m.mpjpe_cm += s.mpjpe_cm * n;
+        self.m.mpjre_deg += s.mpjre_deg * n;
+        self.m.fs1 += s.fs1 * n;
+        self.m.fs2 += s.fs2 * n;
+        self.m.tracker_dist_cm += tracker_dist_cm * n;
+        self.m.jitter += s.jitter * nj;
         self.frames += n;
         self.jerk_frames += nj;
     }
@@ -124,261 +164,310 @@ impl Sums {
     }
 }
 
-/// One clip prepared for scoring.
-struct Scored<'a> {
-    clip: &'a Clip,
-    trackers: Vec<TrackerFrame>,
-    truth: Vec<Vec<JointTransform>>,
-    truth_rot: Vec<Vec<glam::Quat>>,
-    first: usize,
-    joints: Vec<usize>,
-    feet: Vec<usize>,
-    tracked: [usize; TrackerRole::COUNT],
-    fps: f64,
+/// One engine run of a clip.
+struct Run {
+    body: &'static str,
+    method: &'static str,
+    delay: usize,
+    shown: ShownMotion,
 }
 
-impl Scored<'_> {
-    /// Metrics of `poses` (frames `first..`), shown `delay` frames late.
-    fn score(&self, poses: &[Pose], delay: usize) -> BodyMetrics {
-        let pred: Vec<Vec<JointTransform>> = poses
-            .iter()
-            .map(|p| forward_kinematics(&self.clip.skeleton, p))
-            .collect();
-        let rot: Vec<Vec<glam::Quat>> = poses.iter().map(|p| p.rot_local.clone()).collect();
-        let fs = foot_skating(&pred, &self.truth, &self.feet);
-        BodyMetrics {
-            mpjpe_cm: mpjpe_cm(&pred, &self.truth, &self.joints),
-            mpjre_deg: mpjre_deg(&rot, &self.truth_rot, &self.joints),
-            jitter: jitter(&pred, &self.joints, self.fps),
-            fs1: fs.fs1_cm,
-            fs2: fs.fs2_cm,
-            tracker_dist_cm: self.tracker_distance(&pred, delay),
-        }
-    }
-
-    /// Mean distance from each live tracker (at the newest frame) to its joint in the shown pose.
-    fn tracker_distance(&self, pred: &[Vec<JointTransform>], delay: usize) -> f64 {
-        let mut sum = 0.0;
-        let mut count = 0usize;
-        for (k, joints) in pred.iter().enumerate() {
-            let Some(live) = self.trackers.get(self.first + k + delay - 1) else {
-                continue;
-            };
-            for (role, &j) in TrackerRole::ALL.iter().zip(&self.tracked) {
-                if let (Some(t), Some(joint)) = (live.poses[role.index()], joints.get(j)) {
-                    sum += f64::from((t.pos_world - joint.pos_world).length()) * 100.0;
-                    count += 1;
-                }
-            }
-        }
-        if count == 0 { 0.0 } else { sum / count as f64 }
-    }
-
-    fn targets(&self, f: usize) -> [TrackerPose; TrackerRole::COUNT] {
-        std::array::from_fn(|k| self.trackers[f].poses[k].unwrap_or_default())
-    }
+/// The running state of an evaluation: the networks (moved into each engine and taken back),
+/// the sums and the per-clip results.
+struct Evaluation<'o> {
+    options: &'o BodyEvalOptions,
+    models: Option<Models>,
+    sums: BTreeMap<(&'static str, &'static str, usize), Sums>,
+    data: Sums,
+    per_clip: Vec<ClipResult>,
+    skipped: Vec<(PathBuf, String)>,
 }
 
-/// Evaluates the methods on every `.bvh` of `files`, calling `on_file` after each.
+/// Evaluates the methods on every `.bvh` of `files` through the engine, calling `on_file`
+/// after each.
 pub fn evaluate_body(
-    model: &mut BodyModel,
+    body: BodyModel,
     files: &[PathBuf],
     options: &BodyEvalOptions,
     on_file: &mut dyn FnMut(),
 ) -> Result<BodyReport, EvalError> {
-    if options.delays.is_empty()
-        || options
+    check(options)?;
+    let mut eval = Evaluation {
+        options,
+        models: Some(Models { body, hand: None }),
+        sums: BTreeMap::new(),
+        data: Sums::default(),
+        per_clip: Vec::new(),
+        skipped: Vec::new(),
+    };
+    for (index, path) in files.iter().enumerate() {
+        match load_clip(path) {
+            Ok(clip) => {
+                if let Err(reason) = eval.clip(path, &clip, index)? {
+                    eval.skipped.push((path.clone(), reason));
+                }
+            }
+            Err(e) => eval.skipped.push((path.clone(), e.to_string())),
+        }
+        on_file();
+    }
+    Ok(eval.report())
+}
+
+fn check(options: &BodyEvalOptions) -> Result<(), EvalError> {
+    let delays_ok = !options.delays.is_empty()
+        && options
             .delays
             .iter()
-            .any(|d| !(1..=WINDOW_FRAMES).contains(d))
-    {
+            .all(|d| (1..=WINDOW_FRAMES).contains(d));
+    if !delays_ok {
         return Err(EvalError::Input(format!(
             "delays must be in 1..={WINDOW_FRAMES}"
         )));
     }
-    let mut sums: BTreeMap<(usize, usize), Sums> = BTreeMap::new();
-    let mut data = Sums::default();
-    let (mut clips, mut skipped) = (0, Vec::new());
-    for (index, path) in files.iter().enumerate() {
-        match load_clip(path) {
-            Ok(clip) => match evaluate_clip(
-                model,
-                &clip.resampled(options.fps),
-                index,
-                options,
-                &mut sums,
-                &mut data,
-            )? {
-                true => clips += 1,
-                false => skipped.push((path.clone(), "too short for every delay".to_string())),
-            },
-            Err(e) => skipped.push((path.clone(), e.to_string())),
-        }
-        on_file();
+    if options.bodies.is_empty() {
+        return Err(EvalError::Input("no body condition to evaluate".into()));
     }
-    let mut methods: BTreeMap<String, BTreeMap<usize, BodyMetrics>> = BTreeMap::new();
-    for ((method, delay), s) in &sums {
-        methods
-            .entry(METHODS[*method].to_string())
-            .or_default()
-            .insert(*delay, s.mean());
+    let rates_ok = [options.fps, options.tracker_rate_hz]
+        .iter()
+        .all(|r| r.is_finite() && *r > 0.0 && *r <= 2000.0);
+    if !rates_ok {
+        return Err(EvalError::Input(
+            "frame and tracker rates must be in (0, 2000] Hz".into(),
+        ));
     }
-    let d = data.mean();
-    let data = DataMetrics {
-        jitter: d.jitter,
-        fs1: d.fs1,
-        fs2: d.fs2,
-    };
-    Ok(BodyReport {
-        trackers: options.condition.name(),
-        clips,
-        frames: data_frames(&sums),
-        fps: options.fps,
-        methods,
-        data,
-        skipped,
-    })
+    Ok(())
 }
 
-fn data_frames(sums: &BTreeMap<(usize, usize), Sums>) -> usize {
-    sums.values().next().map_or(0, |s| s.frames as usize)
+/// A copy of `calibration` for another engine (`Calibration` is `Copy` today; one with
+/// per-segment lengths may not be).
+#[allow(clippy::clone_on_copy)]
+fn fresh(calibration: &Calibration) -> Calibration {
+    calibration.clone()
 }
 
-/// Adds one clip to the sums; false when it is too short to evaluate.
-fn evaluate_clip(
-    model: &mut BodyModel,
-    clip: &Clip,
-    index: usize,
-    options: &BodyEvalOptions,
-    sums: &mut BTreeMap<(usize, usize), Sums>,
-    data: &mut Sums,
-) -> Result<bool, EvalError> {
-    let mut rng =
-        StdRng::seed_from_u64(options.seed ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
-    let vt = options.condition.options(&mut rng);
-    let trackers = engine_tracker_frames(
-        &tracker_frames(clip, options.fps, &vt, &mut rng)?,
-        options.filter.as_ref(),
-        options.fps,
-    );
-    let max_delay = options.delays.iter().copied().max().unwrap_or(1);
-    let first = WINDOW_FRAMES;
-    let last = trackers.len().min(clip.len()).saturating_sub(max_delay - 1);
-    if last < first + 4 {
-        return Ok(false);
-    }
-    let scored = prepare(clip, trackers, first, last, options.fps)?;
-    let n = last - first;
-    data.add(&data_metrics(&scored), n);
-    let measurements = BodyMeasurements::of_skeleton(&clip.skeleton)?;
-    model.set_body_measurements(measurements.values());
-    let windows = model_windows(model, &scored.trackers, options.fps)?;
-    let body = PoseEncoding::body(&clip.skeleton)?;
-    let limbs = Limbs::of(&clip.skeleton).map_err(|e| EvalError::Input(e.to_string()))?;
-    let ik_only = match &options.neutral {
-        Some(neutral) => {
-            let ik = IkOnly::new(clip.skeleton.clone(), neutral.clone())
-                .map_err(|e| EvalError::Input(e.to_string()))?;
-            let poses: Vec<Pose> = (first..last)
-                .map(|f| ik.solve(&limb_targets(&scored.targets(f))))
-                .collect();
-            Some(poses)
+impl Evaluation<'_> {
+    /// Adds one clip; `Ok(Err(reason))` when it cannot be evaluated.
+    fn clip(
+        &mut self,
+        path: &Path,
+        clip: &Clip,
+        index: usize,
+    ) -> Result<Result<(), String>, EvalError> {
+        let o = self.options;
+        let seed = clip_seed(o.seed, index);
+        let stream = match ClipStream::new(clip, o.condition, seed, o.tracker_rate_hz, o.fps) {
+            Ok(stream) => stream,
+            Err(e) => return Ok(Err(e.to_string())),
+        };
+        let mut runs = Vec::new();
+        let mut calibration_file = None;
+        for &body in &o.bodies {
+            let (base, calibration) = match body_setup(body, clip, &stream) {
+                Ok(setup) => setup,
+                Err(e) => return Ok(Err(format!("{} calibration: {e}", body.name()))),
+            };
+            if let (BodyCondition::Calibrated(_), Some(dir)) = (body, &o.calibrations_dir) {
+                calibration_file = Some(save_calibration(dir, path, index, &calibration)?);
+            }
+            self.run_body(body.name(), &base, &calibration, &stream, &mut runs)?;
         }
-        None => None,
-    };
-    for &delay in &options.delays {
-        let model_poses = model_poses(&scored, &windows, &body, delay, first, last)?;
-        let mut ik_config = options.ik.clone();
-        ik_config.foot_ik = true;
-        let mut lock = ik_config.foot_lock.then(FootLock::default);
-        let model_ik: Vec<Pose> = model_poses
+        let frames = runs
             .iter()
-            .zip(first..last)
-            .map(|(p, f)| {
-                let mut pose = p.clone();
-                let targets = scored.targets(f);
-                let targets = lock
-                    .as_mut()
-                    .map_or(targets, |l| l.apply(&targets, 1.0 / options.fps));
-                limbs.apply(&clip.skeleton, &mut pose, &targets, &ik_config);
-                pose
-            })
-            .collect();
-        sums.entry((1, delay))
-            .or_default()
-            .add(&scored.score(&model_poses, delay), n);
-        sums.entry((2, delay))
-            .or_default()
-            .add(&scored.score(&model_ik, delay), n);
-        if let Some(poses) = &ik_only {
-            // IK alone poses the live frame: it has no delay, whatever the others show.
-            sums.entry((0, delay))
-                .or_default()
-                .add(&scored.score(poses, 1), n);
+            .map(|r| r.shown.motion.len())
+            .fold(stream.truth.len(), usize::min);
+        if frames < 4 {
+            return Ok(Err("too short to evaluate".to_string()));
         }
+        self.score(path, &stream, &runs, frames, calibration_file);
+        Ok(Ok(()))
     }
-    Ok(true)
-}
 
-fn prepare(
-    clip: &Clip,
-    trackers: Vec<TrackerFrame>,
-    first: usize,
-    last: usize,
-    fps: f32,
-) -> Result<Scored<'_>, EvalError> {
-    let joints = character::indices_of(&clip.skeleton, &character::BODY_JOINTS)?;
-    let feet = character::indices_of(&clip.skeleton, &["left_toes", "right_toes"])?;
-    let tracked = tracked_joint_indices(&clip.skeleton)?;
-    let truth_poses = &clip.poses[first..last];
-    Ok(Scored {
-        clip,
-        trackers,
-        truth: truth_poses
-            .iter()
-            .map(|p| forward_kinematics(&clip.skeleton, p))
-            .collect(),
-        truth_rot: truth_poses.iter().map(|p| p.rot_local.clone()).collect(),
-        first,
-        joints,
-        feet,
-        tracked,
-        fps: f64::from(fps),
-    })
-}
-
-fn data_metrics(s: &Scored<'_>) -> BodyMetrics {
-    let fs = foot_skating(&s.truth, &s.truth, &s.feet);
-    BodyMetrics {
-        jitter: jitter(&s.truth, &s.joints, s.fps),
-        fs1: fs.fs1_cm,
-        fs2: fs.fs2_cm,
-        ..BodyMetrics::default()
-    }
-}
-
-/// The body model's poses of frames `first..last` at `delay`.
-fn model_poses(
-    s: &Scored<'_>,
-    windows: &ModelWindows,
-    body: &PoseEncoding,
-    delay: usize,
-    first: usize,
-    last: usize,
-) -> Result<Vec<Pose>, EvalError> {
-    (first..last)
-        .map(|f| {
-            let out = windows
-                .body_6d(f, delay)
-                .ok_or_else(|| EvalError::Input(format!("no window for frame {f}")))?;
-            let pelvis = s.trackers[f].poses[TrackerRole::Pelvis.index()].unwrap_or_default();
-            Ok(pose_from_window(
-                &s.clip.skeleton,
+    /// Every method and delay of one body condition through the engine.
+    fn run_body(
+        &mut self,
+        body: &'static str,
+        base: &Skeleton,
+        calibration: &Calibration,
+        stream: &ClipStream,
+        runs: &mut Vec<Run>,
+    ) -> Result<(), EvalError> {
+        let o = self.options;
+        let fps = f64::from(o.fps);
+        let base_config = EngineConfig {
+            model_rate_hz: fps,
+            hands: false,
+            ..o.config.clone()
+        };
+        if let Some(neutral) = &o.neutral {
+            let config = EngineConfig {
+                delay: 1,
+                ..base_config.clone()
+            };
+            let mut engine = Engine::ik_only(neutral.clone(), base, fresh(calibration), config)?;
+            let shown = run_engine(&mut engine, &stream.samples, fps)?;
+            runs.push(Run {
                 body,
-                out,
-                windows.root(f, delay),
-                &pelvis,
-            ))
-        })
-        .collect()
+                method: "ik_only",
+                delay: 0,
+                shown,
+            });
+        }
+        for &delay in &o.delays {
+            for method in ["model", "model_ik"] {
+                let ik = method == "model_ik";
+                let config = EngineConfig {
+                    delay,
+                    foot_ik: ik,
+                    wrist_ik: ik && base_config.wrist_ik,
+                    ..base_config.clone()
+                };
+                let models = self.models.take().ok_or_else(|| {
+                    EvalError::Input("the networks were lost in an earlier failure".into())
+                })?;
+                let mut engine =
+                    Engine::with_calibration(models, base, fresh(calibration), config)?;
+                let shown = run_engine(&mut engine, &stream.samples, fps)?;
+                self.models = engine.into_models();
+                runs.push(Run {
+                    body,
+                    method,
+                    delay,
+                    shown,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Scores frames `0..frames` of every run against the truth.
+    fn score(
+        &mut self,
+        path: &Path,
+        stream: &ClipStream,
+        runs: &[Run],
+        frames: usize,
+        calibration_file: Option<PathBuf>,
+    ) {
+        let fps = f64::from(self.options.fps);
+        let truth = stream.truth.slice(0..frames);
+        self.data.add(&truth.score(&truth, fps), 0.0, frames);
+        let mut scores: ByBody<ClipScore> = BTreeMap::new();
+        for run in runs {
+            let shown = run.shown.motion.slice(0..frames);
+            let score = shown.score(&truth, fps);
+            let trailing = trailing_cm(&run.shown, &stream.truth, frames);
+            // IK alone poses the live frame: it has no delay, whatever the others show.
+            let delays: Vec<usize> = match run.delay {
+                0 => self.options.delays.clone(),
+                d => vec![d],
+            };
+            for delay in delays {
+                self.sums
+                    .entry((run.body, run.method, delay))
+                    .or_default()
+                    .add(&score, trailing, frames);
+                scores
+                    .entry(run.body.to_string())
+                    .or_default()
+                    .entry(run.method.to_string())
+                    .or_default()
+                    .insert(
+                        delay,
+                        ClipScore {
+                            mpjpe_cm: score.mpjpe_cm,
+                            mpjre_deg: score.mpjre_deg,
+                        },
+                    );
+            }
+        }
+        self.per_clip.push(ClipResult {
+            file: path.to_path_buf(),
+            seed: stream.seed,
+            frames,
+            scores,
+            calibration_file,
+        });
+    }
+
+    fn report(self) -> BodyReport {
+        let mut bodies: ByBody<BodyMetrics> = BTreeMap::new();
+        for ((body, method, delay), s) in &self.sums {
+            bodies
+                .entry(body.to_string())
+                .or_default()
+                .entry(method.to_string())
+                .or_default()
+                .insert(*delay, s.mean());
+        }
+        let d = self.data.mean();
+        BodyReport {
+            trackers: self.options.condition.name(),
+            clips: self.per_clip.len(),
+            frames: self.data.frames as usize,
+            fps: self.options.fps,
+            tracker_rate_hz: self.options.tracker_rate_hz,
+            bodies,
+            data: DataMetrics {
+                jitter: d.jitter,
+                fs1: d.fs1,
+                fs2: d.fs2,
+            },
+            per_clip: self.per_clip,
+            skipped: self.skipped,
+        }
+    }
+}
+
+/// The engine's base skeleton and calibration for `body`.
+fn body_setup(
+    body: BodyCondition,
+    clip: &Clip,
+    stream: &ClipStream,
+) -> Result<(Skeleton, Calibration), EvalError> {
+    match body {
+        BodyCondition::Given => Ok((clip.skeleton.clone(), Calibration::default())),
+        BodyCondition::Calibrated(CalibrationSource::TPose) => {
+            let base = character::skeleton();
+            let calibration =
+                Calibration::from_tpose(&stream.tpose, &base, &CalibrationOptions::default())?;
+            Ok((base, calibration))
+        }
+    }
+}
+
+/// Writes clip `index`'s calibration into `dir` as `NNNN-STEM.json`.
+fn save_calibration(
+    dir: &Path,
+    clip: &Path,
+    index: usize,
+    calibration: &Calibration,
+) -> Result<PathBuf, EvalError> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| EvalError::Input(format!("cannot create {}: {e}", dir.display())))?;
+    let stem = clip
+        .file_stem()
+        .map_or("clip".into(), |s| s.to_string_lossy());
+    let file = dir.join(format!("{index:04}-{stem}.json"));
+    calibration.save(&file)?;
+    Ok(file)
+}
+
+/// Mean distance between the true tracked joints at each shown frame's newest frame and the
+/// same joints of the shown pose, over shown frames `0..frames`, cm.
+fn trailing_cm(shown: &ShownMotion, truth: &BodyMotion, frames: usize) -> f64 {
+    let (mut sum, mut count) = (0.0, 0usize);
+    for (k, &newest) in shown.newest.iter().enumerate().take(frames) {
+        for role in TrackerRole::ALL {
+            let (Some(a), Some(b)) = (
+                shown.motion.tracked_position(k, role),
+                truth.tracked_position(newest, role),
+            ) else {
+                continue;
+            };
+            sum += f64::from((a - b).length()) * 100.0;
+            count += 1;
+        }
+    }
+    if count == 0 { 0.0 } else { sum / count as f64 }
 }

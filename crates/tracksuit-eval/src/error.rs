@@ -12,6 +12,12 @@ pub enum EvalError {
     /// The clip's skeleton lacks a joint the evaluation needs.
     #[error(transparent)]
     MissingJoint(#[from] tracksuit_math::MissingJoint),
+    /// The engine could not be built or run.
+    #[error(transparent)]
+    Engine(#[from] tracksuit_engine::EngineError),
+    /// A calibration could not be made or written.
+    #[error(transparent)]
+    Calibration(#[from] tracksuit_engine::CalibrationError),
     /// The options make no sense, or the input is unusable.
     #[error("{0}")]
     Input(String),

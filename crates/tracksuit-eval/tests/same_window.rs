@@ -1,26 +1,30 @@
-//! One pose for one window on every path (issue 12): the same tracker windows through the
-//! frame-by-frame engine ([`Engine::process`]), the batched path `tracksuit convert` drives
-//! ([`Engine::push`] then [`Engine::poll_batch`] of 512) and the path `tracksuit eval` uses
-//! ([`model_windows`], 256 windows a call) give the same network outputs, with the default
-//! model `models/body_int8.onnx`, to [`TOLERANCE`]. A model whose numbers depend on the batch
-//! (dynamic quantisation: activation scales taken over the whole batch) fails this. Skips when
-//! ONNX Runtime or the model is missing.
+//! One pose for one window on every path (issues 12 and 13): the same tracker stream through
+//! the frame-by-frame engine ([`Engine::process`]), the batched path `tracksuit convert`
+//! drives ([`Engine::push`] then [`Engine::poll_batch`] of 512) and `tracksuit eval`'s
+//! [`run_engine`] (the same engine, driven the same way) give the same network outputs, with
+//! the default model `models/body_int8.onnx`, to [`TOLERANCE`], and eval shows the engine's
+//! own poses. A model whose numbers depend on the batch (dynamic quantisation: activation
+//! scales taken over the whole batch) fails this. Skips when ONNX Runtime or the model is
+//! missing.
 
 use std::path::PathBuf;
 
 use tracksuit_engine::{Engine, EngineConfig, Models};
-use tracksuit_eval::{ModelWindows, engine_tracker_frames, model_windows};
-use tracksuit_features::{BodyMeasurements, WINDOW_FRAMES};
+use tracksuit_eval::{BodyJoints, run_engine};
+use tracksuit_features::WINDOW_FRAMES;
 use tracksuit_infer::{BODY_OUTPUT_SIZE, BodyModel, ModelOptions, Runtime};
 use tracksuit_math::character;
 use tracksuit_trackers::{
-    ReadMode, Resampler, ResamplerConfig, TrackerFilter, TrackerFrame, TrackerLogReader,
-    TrackerSample,
+    ReadMode, Resampler, ResamplerConfig, TrackerFrame, TrackerLogReader, TrackerSample,
 };
 
 /// Largest difference allowed between two paths' outputs for one window (the issue's
 /// "to 1e-4 in the network's outputs").
 const TOLERANCE: f32 = 1e-4;
+
+/// Largest difference allowed between eval's joint positions and the frame-by-frame engine's,
+/// metres: the same network outputs (to [`TOLERANCE`]) through the same IK and kinematics.
+const POSITION_TOLERANCE_M: f32 = 1e-4;
 
 /// The converter's batch (`tracksuit-convert`'s `FRAMES_PER_BATCH`).
 const CONVERTER_BATCH: usize = 512;
@@ -103,14 +107,10 @@ fn converter_batches(engine: &mut Engine, samples: &[TrackerSample]) -> (Vec<f64
     (times, rows)
 }
 
-/// (c) As `tracksuit eval` runs a clip: the engine's tracker stages (its calibration and One
-/// Euro filter) over the frames, then every full window in batches of 256.
-fn eval_windows(model: &mut BodyModel, frames: &[TrackerFrame]) -> ModelWindows {
-    let measurements =
-        BodyMeasurements::of_skeleton(&character::skeleton()).expect("character measurements");
-    model.set_body_measurements(measurements.values());
-    let trackers = engine_tracker_frames(frames, Some(&TrackerFilter::default()), FPS as f32);
-    model_windows(model, &trackers, FPS as f32).expect("eval windows run")
+/// (c) As `tracksuit eval` runs a clip: [`run_engine`] on the samples, then the shown body
+/// joints and the network outputs of the last batch it ran.
+fn eval_run(engine: &mut Engine, samples: &[TrackerSample]) -> tracksuit_eval::ShownMotion {
+    run_engine(engine, samples, FPS).expect("eval's run")
 }
 
 fn max_difference(a: &[f32], b: &[f32]) -> f32 {
@@ -123,8 +123,7 @@ fn max_difference(a: &[f32], b: &[f32]) -> f32 {
 
 #[test]
 fn engine_converter_and_eval_give_one_output_per_window() {
-    let (Some(a), Some(b), Some(mut c)) = (default_model(), default_model(), default_model())
-    else {
+    let (Some(a), Some(b), Some(c)) = (default_model(), default_model(), default_model()) else {
         return;
     };
     let samples = sample_log();
@@ -136,22 +135,38 @@ fn engine_converter_and_eval_give_one_output_per_window() {
         frames.iter().map(|f| f.time_secs).collect::<Vec<_>>(),
         "the engine's resampler makes the same frames"
     );
-    let eval = eval_windows(&mut c, &frames);
+    let mut eval_engine = engine(c);
+    let eval = eval_run(&mut eval_engine, &samples);
     assert_eq!(
-        eval.windows,
-        frames.len() - WINDOW_FRAMES,
-        "eval has a window for every frame from the tenth on"
+        eval.motion.len(),
+        frames.len(),
+        "eval shows one pose for every frame of the stream"
     );
+    let joints = BodyJoints::of(eval_engine.skeleton()).expect("body joints");
+    let mut worst_pose_m = 0.0f32;
+    let mut reference = engine(default_model().expect("model loads again"));
+    for (k, frame) in frames.iter().enumerate() {
+        let shown = reference.process(frame).expect("frame runs");
+        let (world, _) = joints.select(&shown.joints_world, &shown.pose);
+        for (a, b) in world.iter().zip(&eval.motion.world[k]) {
+            worst_pose_m = worst_pose_m.max((a.pos_world - b.pos_world).length());
+        }
+    }
     let (mut worst_batch, mut worst_eval) = (0.0f32, 0.0f32);
-    // Frame k's engine window holds the features of frames k-9..=k: eval's window k - 10.
+    let eval_rows: Vec<&[f32]> = eval_engine
+        .last_body_output()
+        .chunks_exact(BODY_OUTPUT_SIZE)
+        .collect();
+    // eval's last batch holds the stream's last frames: line them up with the tail of `single`.
+    let tail = frames.len() - eval_rows.len();
     for k in WINDOW_FRAMES..frames.len() {
-        let w = k - WINDOW_FRAMES;
-        let eval_row = &eval.outputs[w * BODY_OUTPUT_SIZE..(w + 1) * BODY_OUTPUT_SIZE];
         worst_batch = worst_batch.max(max_difference(&single[k], &batched[k]));
-        worst_eval = worst_eval.max(max_difference(&single[k], eval_row));
+        if k >= tail {
+            worst_eval = worst_eval.max(max_difference(&single[k], eval_rows[k - tail]));
+        }
     }
     eprintln!(
-        "largest output difference from the frame-by-frame engine: converter batches {worst_batch:e}, eval {worst_eval:e}"
+        "largest difference from the frame-by-frame engine: converter batches {worst_batch:e}, eval {worst_eval:e} (outputs), eval {worst_pose_m:e} m (joints)"
     );
     assert!(
         single[WINDOW_FRAMES..]
@@ -166,5 +181,9 @@ fn engine_converter_and_eval_give_one_output_per_window() {
     assert!(
         worst_eval <= TOLERANCE,
         "eval's path changes the output by {worst_eval}"
+    );
+    assert!(
+        worst_pose_m <= POSITION_TOLERANCE_M,
+        "eval's poses differ from the engine's by {worst_pose_m} m"
     );
 }
