@@ -59,11 +59,14 @@ pub struct Args {
     #[arg(long)]
     no_filter: bool,
     /// Body conditions: `given` (the engine poses the clip's own skeleton, trackers at its
-    /// joints: an oracle), `calibrated` (the character calibrated from the trackers alone, from
-    /// a T-pose second synthesised at the clip's start with the clip's tracker offsets and
-    /// noise), or both.
+    /// joints: an oracle), `calibrated` (the character calibrated from the tracker stream
+    /// alone, as `tracksuit convert` calibrates a log), or both.
     #[arg(long, default_value = "given,calibrated")]
     body: String,
+    /// Calibrate `calibrated` from a T-pose second synthesised at the clip's start (the clip's
+    /// skeleton at rest, with its trackers' offsets and noise) instead of from the motion.
+    #[arg(long)]
+    tpose: bool,
     /// Rate of the tracker stream fed to the engine, Hz (`tracksuit trackers` writes 90).
     #[arg(long, default_value_t = 90.0, value_parser = arg_bounds::tracker_rate_hz)]
     tracker_rate: f32,
@@ -170,7 +173,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let options = BodyEvalOptions {
         delays: parse_delays(&args.delays)?,
         condition,
-        bodies: parse_bodies(&args.body)?,
+        bodies: parse_bodies(&args.body, source(&args))?,
         seed: args.seed,
         fps: 30.0,
         tracker_rate_hz: args.tracker_rate,
@@ -198,17 +201,24 @@ pub fn run(args: Args) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+fn source(args: &Args) -> CalibrationSource {
+    if args.tpose {
+        CalibrationSource::TPose
+    } else {
+        CalibrationSource::Motion
+    }
+}
+
 /// `given`, `calibrated` or both, comma-separated.
-fn parse_bodies(text: &str) -> Result<Vec<BodyCondition>> {
+fn parse_bodies(text: &str, source: CalibrationSource) -> Result<Vec<BodyCondition>> {
     let mut bodies = Vec::new();
     for name in text.split(',') {
-        let body =
-            BodyCondition::from_name(name.trim(), CalibrationSource::TPose).with_context(|| {
-                format!(
-                    "--body must list given and/or calibrated, got {}",
-                    tracksuit_fs::escape::escaped(text)
-                )
-            })?;
+        let body = BodyCondition::from_name(name.trim(), source).with_context(|| {
+            format!(
+                "--body must list given and/or calibrated, got {}",
+                tracksuit_fs::escape::escaped(text)
+            )
+        })?;
         if !bodies.contains(&body) {
             bodies.push(body);
         }
@@ -218,7 +228,7 @@ fn parse_bodies(text: &str) -> Result<Vec<BodyCondition>> {
 
 fn markdown(report: &BodyReport, args: &Args, neutral: Option<&Path>, elapsed_secs: f64) -> String {
     let mut text = format!(
-        "# Evaluation\n\nThe shipped engine fed each clip's virtual trackers as a {} Hz tracker stream (as `tracksuit convert` runs a log). model `{}`, data `{}`, trackers `{}` (seed {}), {} clips, {} frames per row at {} fps (every frame from the first), {:.1} s; IK-only neutral pose: {}; model_ik: foot IK ({} knee damping){}; trackers {}. Bodies: `given` = the clip's own skeleton and true measurements (an oracle), `calibrated` = the character calibrated from a T-pose second synthesised at the clip's start with the clip's tracker offsets and noise.\n\n",
+        "# Evaluation\n\nThe shipped engine fed each clip's virtual trackers as a {} Hz tracker stream (as `tracksuit convert` runs a log). model `{}`, data `{}`, trackers `{}` (seed {}), {} clips, {} frames per row at {} fps (every frame from the first), {:.1} s; IK-only neutral pose: {}; model_ik: foot IK ({} knee damping){}; trackers {}. Bodies: `given` = the clip's own skeleton and true measurements (an oracle), `calibrated` = the character calibrated from {}.\n\n",
         report.tracker_rate_hz,
         shown(&args.model),
         shown(&args.data),
@@ -239,6 +249,12 @@ fn markdown(report: &BodyReport, args: &Args, neutral: Option<&Path>, elapsed_se
             "unfiltered"
         } else {
             "smoothed by the One Euro filter"
+        },
+        match source(args) {
+            CalibrationSource::Motion =>
+                "the tracker stream alone (`fit_calibration` on the whole clip, as `convert` calibrates a log)",
+            CalibrationSource::TPose =>
+                "a T-pose second synthesised at the clip's start with the clip's tracker offsets and noise",
         }
     );
     text += "## Table 1: accuracy and smoothness\n\nMPJPE and MPJRE over the 21 body joints, world positions (MPJRE: geodesic angle of the local rotation error); jitter in 10^2 m/s^3.\n\n| body | method | delay | MPJPE (cm) | MPJRE (deg) | jitter | tracker-to-joint (cm) |\n| --- | --- | --- | --- | --- | --- | --- |\n";
@@ -332,6 +348,7 @@ fn write_outputs(
         "wrist_ik": !args.no_wrist_ik,
         "foot_lock": !args.no_foot_lock,
         "filter": !args.no_filter,
+        "calibration": source(args).name(),
         "trackers": report.trackers,
         "tracker_rate_hz": report.tracker_rate_hz,
         "clips": report.clips,
@@ -371,12 +388,12 @@ mod tests {
     #[test]
     fn bodies_parse_once_each() {
         assert_eq!(
-            parse_bodies("given,calibrated,given").unwrap(),
+            parse_bodies("given,calibrated,given", CalibrationSource::Motion).unwrap(),
             vec![
                 BodyCondition::Given,
-                BodyCondition::Calibrated(CalibrationSource::TPose)
+                BodyCondition::Calibrated(CalibrationSource::Motion)
             ]
         );
-        assert!(parse_bodies("oracle").is_err());
+        assert!(parse_bodies("oracle", CalibrationSource::TPose).is_err());
     }
 }

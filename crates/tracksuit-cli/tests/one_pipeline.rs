@@ -7,7 +7,8 @@
 //! Both paths must see the same body: `convert` poses the character skeleton, so
 //! - on the embedded sample (made on the character skeleton) eval's `given` body is compared
 //!   with a convert under the default calibration (the character as it is, trackers at the
-//!   joints), written to a file so a calibrating `convert` default cannot change it;
+//!   joints), written to a file so a calibrating `convert` default cannot change it, and its
+//!   `calibrated` body with a convert under the calibration eval fitted for it;
 //! - on held-out clips (when `$TRACKSUIT_DATA` is there) eval's `calibrated` body is compared
 //!   with a convert under the very calibration eval used for the clip (eval writes it under
 //!   `--out DIR/calibrations/`).
@@ -155,14 +156,30 @@ fn eval_and_the_users_commands_agree_on_the_sample() {
     }
     let tmp = tempfile::tempdir().unwrap();
     let sample = root().join("assets/samples/procedural_walk.bvh");
-    let numbers = eval_numbers(std::slice::from_ref(&sample), "given", tmp.path());
+    let given = eval_numbers(
+        std::slice::from_ref(&sample),
+        "given",
+        &tmp.path().join("given"),
+    );
     let calibration = tmp.path().join("character.json");
     Calibration::default().save(&calibration).unwrap();
-    let (mpjpe, mpjre, _) = numbers[0];
+    let (mpjpe, mpjre, _) = given[0];
     assert_agree(
         "sample, given",
         (mpjpe, mpjre),
         user_path(&sample, &calibration, tmp.path()),
+    );
+    let calibrated = eval_numbers(
+        std::slice::from_ref(&sample),
+        "calibrated",
+        &tmp.path().join("calibrated"),
+    );
+    let (mpjpe, mpjre, fitted) = calibrated[0].clone();
+    let fitted = fitted.expect("eval wrote the sample's calibration");
+    assert_agree(
+        "sample, calibrated",
+        (mpjpe, mpjre),
+        user_path(&sample, &fitted, tmp.path()),
     );
 }
 

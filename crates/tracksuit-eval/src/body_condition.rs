@@ -14,6 +14,9 @@ pub enum BodyCondition {
 /// Where the `calibrated` condition's calibration comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CalibrationSource {
+    /// The clip's own motion, as `tracksuit convert` calibrates a log by default:
+    /// `tracksuit_engine::fit_calibration` on the stream's 30 fps frames.
+    Motion,
     /// A T-pose second synthesised at the clip's start (same offsets and noise as the clip's
     /// trackers) through `Calibration::from_tpose`.
     TPose,
@@ -39,9 +42,10 @@ impl BodyCondition {
 }
 
 impl CalibrationSource {
-    /// `tpose`.
+    /// `motion` or `tpose`.
     pub fn name(self) -> &'static str {
         match self {
+            Self::Motion => "motion",
             Self::TPose => "tpose",
         }
     }

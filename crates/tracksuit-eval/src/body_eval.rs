@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use tracksuit_engine::{Calibration, CalibrationOptions, Engine, EngineConfig, Models};
+use tracksuit_engine::{
+    Calibration, CalibrationOptions, Engine, EngineConfig, FitOptions, Models, fit_calibration,
+};
 use tracksuit_features::WINDOW_FRAMES;
 use tracksuit_infer::BodyModel;
 use tracksuit_math::{Pose, Skeleton, character};
@@ -104,6 +106,18 @@ pub struct ClipResult {
     pub scores: ByBody<ClipScore>,
     /// The `calibrated` calibration written for it, if any.
     pub calibration_file: Option<PathBuf>,
+    /// The motion fit's residual (RMS tracker distance), cm, and its warnings, when the
+    /// `calibrated` body came from the motion.
+    pub calibration_fit: Option<FitSummary>,
+}
+
+/// What a motion calibration of a clip reported.
+#[derive(Debug, Clone, Serialize)]
+pub struct FitSummary {
+    /// RMS distance between the trackers and the fitted body, cm.
+    pub residual_rms_cm: f32,
+    /// The fit's warnings, as sentences.
+    pub warnings: Vec<String>,
 }
 
 /// The evaluation of every method on one folder.
@@ -261,12 +275,16 @@ impl Evaluation<'_> {
             Err(e) => return Ok(Err(e.to_string())),
         };
         let mut runs = Vec::new();
-        let mut calibration_file = None;
+        let (mut calibration_file, mut calibration_fit) = (None, None);
         for &body in &o.bodies {
-            let (base, calibration) = match body_setup(body, clip, &stream) {
+            let (base, calibration, fit) = match self.body_setup(body, clip, &stream) {
                 Ok(setup) => setup,
-                Err(e) => return Ok(Err(format!("{} calibration: {e}", body.name()))),
+                Err(EvalError::Calibration(e)) => {
+                    return Ok(Err(format!("{} calibration: {e}", body.name())));
+                }
+                Err(e) => return Err(e),
             };
+            calibration_fit = calibration_fit.or(fit);
             if let (BodyCondition::Calibrated(_), Some(dir)) = (body, &o.calibrations_dir) {
                 calibration_file = Some(save_calibration(dir, path, index, &calibration)?);
             }
@@ -280,7 +298,69 @@ impl Evaluation<'_> {
             return Ok(Err("too short to evaluate".to_string()));
         }
         self.score(path, &stream, &runs, frames, calibration_file);
+        if let Some(last) = self.per_clip.last_mut() {
+            last.calibration_fit = calibration_fit;
+        }
         Ok(Ok(()))
+    }
+
+    /// The engine's base skeleton and calibration for `body` (and the fit's report when it
+    /// came from the motion).
+    fn body_setup(
+        &mut self,
+        body: BodyCondition,
+        clip: &Clip,
+        stream: &ClipStream,
+    ) -> Result<(Skeleton, Calibration, Option<FitSummary>), EvalError> {
+        let source = match body {
+            BodyCondition::Given => {
+                return Ok((clip.skeleton.clone(), Calibration::default(), None));
+            }
+            BodyCondition::Calibrated(source) => source,
+        };
+        let base = character::skeleton();
+        match source {
+            CalibrationSource::TPose => {
+                let calibration =
+                    Calibration::from_tpose(&stream.tpose, &base, &CalibrationOptions::default())?;
+                Ok((base, calibration, None))
+            }
+            CalibrationSource::Motion => {
+                let (calibration, fit) = self.fit_motion(&base, stream)?;
+                Ok((base, calibration, Some(fit)))
+            }
+        }
+    }
+
+    /// The calibration `fit_calibration` finds in the clip's stream, on the character.
+    fn fit_motion(
+        &mut self,
+        base: &Skeleton,
+        stream: &ClipStream,
+    ) -> Result<(Calibration, FitSummary), EvalError> {
+        let fps = f64::from(self.options.fps);
+        let frames = stream.frames_at(fps)?;
+        let config = EngineConfig {
+            model_rate_hz: fps,
+            hands: false,
+            ..self.options.config.clone()
+        };
+        let models = self.take_models()?;
+        let mut engine = Engine::with_calibration(models, base, Calibration::default(), config)?;
+        let fit = fit_calibration(&mut engine, &frames, &FitOptions::default());
+        self.models = engine.into_models();
+        let fit = fit?;
+        let summary = FitSummary {
+            residual_rms_cm: fit.residual_rms_cm,
+            warnings: fit.warnings.iter().map(ToString::to_string).collect(),
+        };
+        Ok((fit.calibration, summary))
+    }
+
+    fn take_models(&mut self) -> Result<Models, EvalError> {
+        self.models
+            .take()
+            .ok_or_else(|| EvalError::Input("the networks were lost in an earlier failure".into()))
     }
 
     /// Every method and delay of one body condition through the engine.
@@ -322,9 +402,7 @@ impl Evaluation<'_> {
                     wrist_ik: ik && base_config.wrist_ik,
                     ..base_config.clone()
                 };
-                let models = self.models.take().ok_or_else(|| {
-                    EvalError::Input("the networks were lost in an earlier failure".into())
-                })?;
+                let models = self.take_models()?;
                 let mut engine =
                     Engine::with_calibration(models, base, fresh(calibration), config)?;
                 let shown = run_engine(&mut engine, &stream.samples, fps)?;
@@ -387,6 +465,7 @@ impl Evaluation<'_> {
             frames,
             scores,
             calibration_file,
+            calibration_fit: None,
         });
     }
 
@@ -415,23 +494,6 @@ impl Evaluation<'_> {
             },
             per_clip: self.per_clip,
             skipped: self.skipped,
-        }
-    }
-}
-
-/// The engine's base skeleton and calibration for `body`.
-fn body_setup(
-    body: BodyCondition,
-    clip: &Clip,
-    stream: &ClipStream,
-) -> Result<(Skeleton, Calibration), EvalError> {
-    match body {
-        BodyCondition::Given => Ok((clip.skeleton.clone(), Calibration::default())),
-        BodyCondition::Calibrated(CalibrationSource::TPose) => {
-            let base = character::skeleton();
-            let calibration =
-                Calibration::from_tpose(&stream.tpose, &base, &CalibrationOptions::default())?;
-            Ok((base, calibration))
         }
     }
 }

@@ -6,7 +6,7 @@ use rand::rngs::StdRng;
 use tracksuit_math::Pose;
 use tracksuit_mocap::Clip;
 use tracksuit_mocap::virtual_trackers::{VirtualTrackerOptions, frames_to_samples, tracker_frames};
-use tracksuit_trackers::{TrackerFrame, TrackerSample};
+use tracksuit_trackers::{Resampler, ResamplerConfig, TrackerFrame, TrackerSample};
 
 use crate::{BodyMotion, EvalError, TrackerCondition};
 
@@ -58,6 +58,22 @@ impl ClipStream {
             tpose,
             seed,
         })
+    }
+}
+
+/// Longest gap the resampler bridges (the engine's and `convert`'s calibration sample's).
+const RESAMPLER_MAX_GAP_SECS: f64 = 0.1;
+
+impl ClipStream {
+    /// The samples as tracker frames at `rate_hz` (the engine's resampler on them), what a
+    /// motion calibration of the log fits.
+    pub fn frames_at(&self, rate_hz: f64) -> Result<Vec<TrackerFrame>, EvalError> {
+        let config = ResamplerConfig::new(rate_hz).with_max_gap_secs(RESAMPLER_MAX_GAP_SECS);
+        let mut resampler = Resampler::with_config(config)
+            .map_err(|e| EvalError::Input(format!("resampler: {e}")))?;
+        self.samples.iter().for_each(|s| resampler.push(s));
+        resampler.finish();
+        Ok(std::iter::from_fn(|| resampler.pop_frame()).collect())
     }
 }
 

@@ -24,8 +24,8 @@ mod mean_pose;
 
 pub use body_condition::{BodyCondition, CalibrationSource};
 pub use body_eval::{
-    BodyEvalOptions, BodyMetrics, BodyReport, ByBody, ClipResult, ClipScore, DataMetrics, METHODS,
-    evaluate_body,
+    BodyEvalOptions, BodyMetrics, BodyReport, ByBody, ClipResult, ClipScore, DataMetrics,
+    FitSummary, METHODS, evaluate_body,
 };
 pub use body_motion::{BodyJoints, BodyMotion, MotionScore};
 pub use clip_stream::{ClipStream, TPOSE_SECS, clip_seed};
