@@ -114,7 +114,8 @@ pub struct ClipResult {
 /// What a motion calibration of a clip reported.
 #[derive(Debug, Clone, Serialize)]
 pub struct FitSummary {
-    /// RMS distance between the trackers and the fitted body, cm.
+    /// RMS distance between the trackers and the fitted body, cm (NaN, written `null`, when
+    /// the fit failed and the character's body was used, as `convert` does).
     pub residual_rms_cm: f32,
     /// The fit's warnings, as sentences.
     pub warnings: Vec<String>,
@@ -349,12 +350,25 @@ impl Evaluation<'_> {
         let mut engine = Engine::with_calibration(models, base, Calibration::default(), config)?;
         let fit = fit_calibration(&mut engine, &frames, &FitOptions::default());
         self.models = engine.into_models();
-        let fit = fit?;
-        let summary = FitSummary {
-            residual_rms_cm: fit.residual_rms_cm,
-            warnings: fit.warnings.iter().map(ToString::to_string).collect(),
-        };
-        Ok((fit.calibration, summary))
+        Ok(match fit {
+            Ok(fit) => {
+                let summary = FitSummary {
+                    residual_rms_cm: fit.residual_rms_cm,
+                    warnings: fit.warnings.iter().map(ToString::to_string).collect(),
+                };
+                (fit.calibration, summary)
+            }
+            // As `convert` does: a log that cannot be fitted gets the character's own body.
+            Err(e) => {
+                let summary = FitSummary {
+                    residual_rms_cm: f32::NAN,
+                    warnings: vec![format!(
+                        "no calibration from the motion ({e}): the character's body"
+                    )],
+                };
+                (Calibration::default(), summary)
+            }
+        })
     }
 
     fn take_models(&mut self) -> Result<Models, EvalError> {
