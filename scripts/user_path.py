@@ -13,6 +13,10 @@ the very trackers `tracksuit eval --trackers noisy --seed SEED` feeds. Scratch f
 temporary folder (or --work).
 
     scripts/user_path.py $TRACKSUIT_DATA/bandai-namco/test --noisy --limit 20
+
+Without a calibration option `convert` calibrates as it does by default; `--calibrations
+DIR/calibrations` converts each clip with the calibration `tracksuit eval --out DIR` fitted for
+it, which reproduces eval's `calibrated` numbers through the user's commands.
 """
 
 import argparse
@@ -39,14 +43,14 @@ def run(binary, args):
     return done.stdout
 
 
-def one_clip(binary, clip, work, options, seed):
+def one_clip(binary, clip, work, options, seed, calibration):
     log, out, gt = work / "log.csv", work / "out.bvh", work / "gt.bvh"
     trackers = ["trackers", str(clip), "-o", str(log), "--force", "--seed", str(seed)]
     run(binary, trackers + (NOISE if options.noisy else []))
     convert = ["convert", str(log), "-o", str(out), "--delay", str(options.delay)]
     convert += ["--fps", "30", "--force"]
-    if options.calibration:
-        convert += ["--calibration", str(options.calibration)]
+    if calibration:
+        convert += ["--calibration", str(calibration)]
     run(binary, convert)
     run(binary, ["retarget", str(clip), "-o", str(gt), "--fps", "30", "--force"])
     return json.loads(run(binary, ["compare", str(gt), str(out), "--shift", options.shift, "--json"]))
@@ -58,6 +62,9 @@ def main():
     parser.add_argument("--bin", default=os.environ.get("TRACKSUIT_BIN", "target/release/tracksuit"))
     parser.add_argument("--noisy", action="store_true", help="the noisy trackers of tracksuit eval")
     parser.add_argument("--calibration", type=Path, help="passed to convert --calibration")
+    parser.add_argument("--calibrations", type=Path,
+                        help="a folder of per-clip calibrations as tracksuit eval --out DIR writes "
+                             "them (DIR/calibrations/NNNN-NAME.json): clip i converts with its own")
     parser.add_argument("--delay", type=int, default=1)
     parser.add_argument("--shift", default="0", help="compare --shift: 0 (as eval scores) or auto")
     parser.add_argument("--seed", type=int, default=0, help="tracksuit eval --seed")
@@ -74,7 +81,11 @@ def main():
         rows = []
         for index, clip in clips:
             try:
-                c = one_clip(options.bin, clip, work, options, clip_seed(options.seed, index))
+                calibration = options.calibration
+                if options.calibrations:
+                    calibration = options.calibrations / f"{index:04}-{clip.stem}.json"
+                c = one_clip(options.bin, clip, work, options, clip_seed(options.seed, index),
+                             calibration)
             except RuntimeError as error:
                 print(f"{clip.name}: skipped: {error}", file=sys.stderr)
                 continue
