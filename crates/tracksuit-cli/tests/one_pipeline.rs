@@ -62,28 +62,50 @@ fn runtime_missing() -> bool {
     }
 }
 
+/// The noise flags of `tracksuit trackers` that make eval's `noisy` trackers.
+const NOISY: [&str; 8] = [
+    "--noise-mm",
+    "5",
+    "--noise-deg",
+    "1",
+    "--offset-mm",
+    "10",
+    "--offset-deg",
+    "3",
+];
+
 /// `tracksuit eval` on `clips` (copied into a folder of their own), exact trackers, delay 1:
 /// per clip, (MPJPE, MPJRE) of model_ik for `body` and the calibration file it used, if any.
 fn eval_numbers(clips: &[PathBuf], body: &str, dir: &Path) -> Vec<(f64, f64, Option<PathBuf>)> {
+    eval_numbers_with(clips, body, &["--trackers", "exact"], dir)
+}
+
+/// [`eval_numbers`] with other tracker arguments (`--trackers noisy --seed N`).
+fn eval_numbers_with(
+    clips: &[PathBuf],
+    body: &str,
+    trackers: &[&str],
+    dir: &Path,
+) -> Vec<(f64, f64, Option<PathBuf>)> {
     let data = dir.join("data");
     std::fs::create_dir_all(&data).unwrap();
     for (k, clip) in clips.iter().enumerate() {
         std::fs::copy(clip, data.join(format!("{k:02}.bvh"))).unwrap();
     }
     let out = dir.join("eval");
-    tracksuit(&[
+    let mut args = vec![
         "eval",
         "--data",
         s(&data),
-        "--trackers",
-        "exact",
         "--delays",
         "1",
         "--body",
         body,
         "--out",
         s(&out),
-    ]);
+    ];
+    args.extend_from_slice(trackers);
+    tracksuit(&args);
     let text = std::fs::read_to_string(out.join("metrics.json")).unwrap();
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();
     let per_clip = json["per_clip"].as_array().expect("per-clip results");
@@ -104,8 +126,20 @@ fn eval_numbers(clips: &[PathBuf], body: &str, dir: &Path) -> Vec<(f64, f64, Opt
 
 /// The user's commands on `clip` with `calibration`: (MPJPE, MPJRE, shift) from `compare`.
 fn user_path(clip: &Path, calibration: &Path, dir: &Path) -> (f64, f64, i64) {
+    user_path_with(clip, calibration, &[], dir)
+}
+
+/// [`user_path`] with more `tracksuit trackers` arguments (noise, seed).
+fn user_path_with(
+    clip: &Path,
+    calibration: &Path,
+    trackers: &[&str],
+    dir: &Path,
+) -> (f64, f64, i64) {
     let (log, out, gt) = (dir.join("log.csv"), dir.join("out.bvh"), dir.join("gt.bvh"));
-    tracksuit(&["trackers", s(clip), "-o", s(&log), "--force"]);
+    let mut args = vec!["trackers", s(clip), "-o", s(&log), "--force"];
+    args.extend_from_slice(trackers);
+    tracksuit(&args);
     tracksuit(&[
         "convert",
         s(&log),
@@ -180,6 +214,35 @@ fn eval_and_the_users_commands_agree_on_the_sample() {
         "sample, calibrated",
         (mpjpe, mpjre),
         user_path(&sample, &fitted, tmp.path()),
+    );
+}
+
+#[test]
+fn eval_noisy_trackers_are_the_trackers_command_with_the_clips_seed() {
+    if runtime_missing() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let sample = root().join("assets/samples/procedural_walk.bvh");
+    let noisy = ["--trackers", "noisy", "--seed", "7"];
+    let given = eval_numbers_with(std::slice::from_ref(&sample), "given", &noisy, tmp.path());
+    let calibration = tmp.path().join("character.json");
+    Calibration::default().save(&calibration).unwrap();
+    // The only clip of the folder: clip_seed(7, 0) = 7.
+    let seed = tracksuit_eval::clip_seed(7, 0).to_string();
+    let mut trackers = NOISY.to_vec();
+    trackers.extend(["--seed", seed.as_str()]);
+    let (mpjpe, mpjre, _) = given[0];
+    assert_agree(
+        "sample, noisy, given",
+        (mpjpe, mpjre),
+        user_path_with(&sample, &calibration, &trackers, tmp.path()),
+    );
+    let exact = user_path(&sample, &calibration, tmp.path());
+    assert!(
+        (exact.0 - mpjpe).abs() > 10.0 * MPJPE_TOLERANCE_CM,
+        "the noise changes the number ({} exact, {mpjpe} noisy), so the agreement means something",
+        exact.0
     );
 }
 
