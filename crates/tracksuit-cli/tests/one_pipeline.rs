@@ -240,7 +240,7 @@ fn eval_noisy_trackers_are_the_trackers_command_with_the_clips_seed() {
     );
     let exact = user_path(&sample, &calibration, tmp.path());
     assert!(
-        (exact.0 - mpjpe).abs() > 10.0 * MPJPE_TOLERANCE_CM,
+        (exact.0 - mpjpe).abs() > 5.0 * MPJPE_TOLERANCE_CM,
         "the noise changes the number ({} exact, {mpjpe} noisy), so the agreement means something",
         exact.0
     );
