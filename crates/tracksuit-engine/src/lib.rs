@@ -42,7 +42,9 @@ pub use error::EngineError;
 pub use frame::{EngineFrame, EngineStats, StageTimes, TrackerStatus, TrackerTarget};
 /// The IK pass after the networks, for the per-stage benchmarks (`benches/`).
 pub use limbs::Limbs;
-pub use motion_fit::{BodyPoser, CalibrationFit, FitOptions, FitWarning, fit_calibration_with};
+pub use motion_fit::{
+    BodyPoser, CalibrationFit, FitOptions, FitWarning, MIN_OFFSET_M, fit_calibration_with,
+};
 pub use pose_model::PoseModel;
 pub use proportions::{BodyProportions, Segment};
 pub use recovery::RECOVERY_FRAMES;

@@ -59,6 +59,15 @@ const REFERENCE_MEAN_SQUARED_RESIDUAL_M2: f64 = 0.007 * 0.007;
 /// exact-pose fit's segments past 1.5 cm).
 const OFFSET_PRIOR_WEIGHT: f64 = 3e-3;
 
+/// A fitted position offset shorter than this is taken as zero: the fit's offsets are off by
+/// 1.5 cm on average (2.5-3 cm at worst) with the network's poses, so a smaller one cannot be
+/// told from none. Measured on 21 + 21 held-out clips (`calibration_gap` example of
+/// tracksuit-eval): zeroing the fitted offsets took model + IK from 2.64 to 2.24 cm
+/// (bandai-namco, exact trackers) and 3.93 to 3.82 (mixamo), and left the noisy condition
+/// (true offsets of 1 cm per axis) as it was (3.03 -> 3.01, 4.15 -> 4.10). Trackers worn
+/// further from their joints keep the fitted offset.
+pub const MIN_OFFSET_M: f32 = 0.03;
+
 /// Frames (at 30 fps) below which the capture is called too short.
 const SHORT_CAPTURE_FRAMES: usize = 300;
 
@@ -81,8 +90,13 @@ pub struct FitOptions {
     pub iterations: usize,
     /// The user's height (top of the head above the floor), metres, for the prior.
     pub height_m: Option<f32>,
-    /// Height of the floor in the tracking space (SteamVR standing: 0); `None`: unknown, the
-    /// ankle height stays the prior's.
+    /// Height of the floor in the tracking space (SteamVR standing: 0), to take the ankle
+    /// height from the lowest ankle joints above it; `None` (the default): the ankle height
+    /// stays the prior's. Off by default because the floor gives the ankle joint's height
+    /// above the *sole*, and a skeleton's ankle height is the drop from the ankle to its toes
+    /// joint, which motion capture puts above the sole: on held-out clips the floor's estimate
+    /// was 6.3 cm off the clips' own (bandai-namco) and made model + IK 3.84 cm where the
+    /// prior's gave 2.73 (`calibration_gap` example of tracksuit-eval, docs/engine.md).
     pub floor_y_m: Option<f32>,
     /// A calibration to start from and regularise toward (e.g. [`Calibration::from_tpose`]);
     /// `None`: the base's proportions scaled to `height_m`, or to the head tracker's height.
@@ -92,6 +106,9 @@ pub struct FitOptions {
     /// with a bias of their own, and on held-out clips the estimate came out worse (10-100
     /// degrees) than keeping the prior's (identity: the tracker's own frame is the joint's).
     pub rotation_offsets: bool,
+    /// Fitted position offsets shorter than this, metres, are set to zero (see
+    /// [`MIN_OFFSET_M`], the default; 0 keeps every fitted offset, e.g. with exact poses).
+    pub min_offset_m: f32,
 }
 
 impl Default for FitOptions {
@@ -100,9 +117,10 @@ impl Default for FitOptions {
             max_frames: 3000,
             iterations: 4,
             height_m: None,
-            floor_y_m: Some(0.0),
+            floor_y_m: None,
             prior: None,
             rotation_offsets: false,
+            min_offset_m: MIN_OFFSET_M,
         }
     }
 }
@@ -220,37 +238,74 @@ pub fn fit_calibration_with(
     let prior_terms = Prior::of(&prior, base);
     let mut current = prior;
     let mut rounds = 0;
-    let mut last = None;
-    for _ in 0..options.iterations.max(1) {
+    let mut best: Option<Candidate<'_>> = None;
+    let mut solved_warnings = Vec::new();
+    for pass in 0..=options.iterations.max(1) {
         let posed = pose_stretches(poser, &current, &stretches)?;
+        let equations = equations_of(&chains, &posed)?;
+        let consistency = equations.mean_squared_residual(&unknowns_of(&current, base));
+        let converged = pass > 0
+            && best.as_ref().is_some_and(|b| {
+                lengths_moved_m(&b.proportions, &current.proportions(base)) < 1e-3
+            });
+        if best
+            .as_ref()
+            .is_none_or(|b| consistency < b.mean_squared_m2)
+        {
+            best = Some(Candidate {
+                calibration: current,
+                proportions: current.proportions(base),
+                posed,
+                mean_squared_m2: consistency,
+                warnings: std::mem::take(&mut solved_warnings),
+            });
+        } else if pass > 0 {
+            // Posed with its own lengths, the new body explains the trackers worse than an
+            // earlier one: the network's poses drifted with it. Keep the earlier body.
+            break;
+        }
+        if pass == options.iterations.max(1) || converged {
+            break;
+        }
+        let Some(candidate) = best.as_ref() else {
+            break;
+        };
         let solved = solve(
             &chains,
-            &posed,
+            &equations,
+            &candidate.posed,
             &prior_terms,
             &current,
             options.rotation_offsets,
         )?;
         rounds += 1;
         tracing::debug!(
-            "calibration round {rounds}: lengths {:?} m, residual {:.2} cm",
+            "calibration round {rounds}: lengths {:?} m, residual {:.2} cm, posed residual before {:.2} cm",
             solved.calibration.proportions(base).lengths_m(),
-            solved.residual_rms_cm
+            solved.residual_rms_cm,
+            consistency.sqrt() * 100.0
         );
-        let moved = lengths_moved_m(
-            &current.proportions(base),
-            &solved.calibration.proportions(base),
-        );
+        solved_warnings = solved.warnings;
         current = solved.calibration;
-        last = Some((solved, posed));
-        if moved < 1e-3 {
-            break;
-        }
     }
-    let Some((solved, posed)) = last else {
+    let Some(Candidate {
+        calibration: mut current,
+        posed,
+        mean_squared_m2,
+        warnings: chosen_warnings,
+        ..
+    }) = best
+    else {
         return Err(CalibrationError::NotEnoughMotion("no round ran".into()));
     };
+    let residual_rms_cm = (mean_squared_m2.sqrt() * 100.0) as f32;
+    warnings.extend(chosen_warnings);
+    for offset in &mut current.offsets {
+        if offset.pos_local.length() < options.min_offset_m {
+            offset.pos_local = Vec3::ZERO;
+        }
+    }
     let mut proportions = current.proportions(base);
-    warnings.extend(solved.warnings);
     if let Some(floor_y) = options.floor_y_m {
         set_ankle_height(&mut proportions, &posed, &current, floor_y, &mut warnings);
     }
@@ -262,14 +317,14 @@ pub fn fit_calibration_with(
             secs: frames_used as f32 / 30.0,
         });
     }
-    if solved.residual_rms_cm > HIGH_RESIDUAL_CM {
+    if residual_rms_cm > HIGH_RESIDUAL_CM {
         warnings.push(FitWarning::HighResidual {
-            rms_cm: solved.residual_rms_cm,
+            rms_cm: residual_rms_cm,
         });
     }
     Ok(CalibrationFit {
         calibration: current,
-        residual_rms_cm: solved.residual_rms_cm,
+        residual_rms_cm,
         frames_used,
         iterations: rounds,
         warnings,
@@ -473,21 +528,12 @@ fn regularised_solution(
 /// averaging, with the rotations of `posed` fixed.
 fn solve(
     chains: &Chains,
+    equations: &NormalEquations,
     posed: &[Posed<'_>],
     prior: &Prior,
     current: &Calibration,
     estimate_rotations: bool,
 ) -> Result<Solved, CalibrationError> {
-    let mut equations = NormalEquations::new(UNKNOWNS);
-    let mut row = [0.0f64; UNKNOWNS];
-    for frame in posed {
-        add_frame_rows(chains, frame, &mut equations, &mut row);
-    }
-    if equations.rows() == 0 {
-        return Err(CalibrationError::NotEnoughMotion(
-            "no frame had the pelvis and another tracker".into(),
-        ));
-    }
     let data = equations.scaled(1.0 / equations.rows() as f64);
     // Priors as strong as the model's own error is large: tuned at the residual of exact
     // rotations and tracker noise, and stronger with the square of the misfit when the poses
@@ -533,6 +579,52 @@ fn solve(
         residual_rms_cm,
         warnings,
     })
+}
+
+/// The least-squares rows of every posed frame (an error when there are none).
+fn equations_of(chains: &Chains, posed: &[Posed<'_>]) -> Result<NormalEquations, CalibrationError> {
+    let mut equations = NormalEquations::new(UNKNOWNS);
+    let mut row = [0.0f64; UNKNOWNS];
+    for frame in posed {
+        add_frame_rows(chains, frame, &mut equations, &mut row);
+    }
+    if equations.rows() == 0 {
+        return Err(CalibrationError::NotEnoughMotion(
+            "no frame had the pelvis and another tracker".into(),
+        ));
+    }
+    Ok(equations)
+}
+
+/// `calibration` as the unknowns of the least squares: its lengths, then each position offset
+/// in its tracker's frame.
+fn unknowns_of(calibration: &Calibration, base: &Skeleton) -> Vec<f64> {
+    let lengths = calibration.proportions(base);
+    let mut x = vec![0.0; UNKNOWNS];
+    for segment in Segment::ALL {
+        x[segment.index()] = f64::from(lengths.get(segment));
+    }
+    for role in TrackerRole::ALL {
+        let offset = &calibration.offsets[role.index()];
+        let in_tracker = offset.rot_local.inverse() * offset.pos_local;
+        let c = offset_column(role);
+        for i in 0..3 {
+            x[c + i] = f64::from(in_tracker[i]);
+        }
+    }
+    x
+}
+
+/// A calibration the fit posed the frames with, and how well its body explains the trackers
+/// in those poses.
+struct Candidate<'a> {
+    calibration: Calibration,
+    proportions: BodyProportions,
+    posed: Vec<Posed<'a>>,
+    /// Mean squared tracker residual of this calibration in its own poses, m².
+    mean_squared_m2: f64,
+    /// The warnings of the solve that found it.
+    warnings: Vec<FitWarning>,
 }
 
 /// The three rows per tracker (but the pelvis) of one posed frame.

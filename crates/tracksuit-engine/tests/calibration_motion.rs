@@ -125,6 +125,9 @@ fn ground_truth_rotations_give_back_the_lengths_and_offsets_of_a_new_body() {
     let base = tracksuit_math::character::skeleton();
     let options = FitOptions {
         rotation_offsets: true,
+        // Exact poses: every fitted offset is kept (the default drops those under 3 cm,
+        // the network's poses' offset error).
+        min_offset_m: 0.0,
         ..FitOptions::default()
     };
     let fit =
@@ -296,6 +299,7 @@ fn a_tpose_prior_and_the_motion_together() {
         &frames,
         &FitOptions {
             prior: Some(prior),
+            min_offset_m: 0.0,
             ..FitOptions::default()
         },
     )

@@ -81,10 +81,13 @@ fn errors_of(
     truth: &Skeleton,
     offsets: &[TrackerOffset; 6],
     residual_cm: f32,
-    true_ankle_m: f32,
 ) -> Errors {
     let found_lengths = found.proportions(base);
     let true_lengths = BodyProportions::of_skeleton(truth);
+    // The skeleton's own ankle height (ankle to toes joint drop), the length the calibrated
+    // skeleton uses; not the ankle joint's height above the floor (the sole), which motion
+    // capture puts 2-6 cm higher (its toes joint is above the sole).
+    let true_ankle_m = true_lengths.get(Segment::AnkleHeight);
     let mut segment_cm = 0.0f32;
     let mut mean_segment_cm = 0.0f32;
     let mut line = String::new();
@@ -152,9 +155,8 @@ fn measure(engine: &mut tracksuit_engine::Engine, clip: &Clip, seed: u64, tpose:
         &clip.skeleton,
         &offsets,
         fit.residual_rms_cm,
-        true_ankle_height_m(clip),
     );
-    let guessed = errors_of(&guess, &base, &clip.skeleton, &offsets, 0.0, 0.0);
+    let guessed = errors_of(&guess, &base, &clip.skeleton, &offsets, 0.0);
     eprintln!(
         "  scaled character with zero offsets: offsets {:.2} cm / {:.2} deg",
         guessed.offset_cm, guessed.offset_deg
@@ -211,21 +213,6 @@ fn scaled_character_guess(base: &Skeleton, frames: &[TrackerFrame]) -> Calibrati
         ),
         ..Calibration::default()
     }
-}
-
-/// The ankle height the fit estimates, on the true joints: the 5th percentile of the ankle
-/// joints' heights over the clip (the floor at y = 0).
-fn true_ankle_height_m(clip: &Clip) -> f32 {
-    let ankles: Vec<usize> = ["left_foot", "right_foot"]
-        .iter()
-        .filter_map(|n| clip.skeleton.index_of(n))
-        .collect();
-    let mut heights: Vec<f32> = (0..clip.len())
-        .filter_map(|f| clip.world_transforms(f))
-        .flat_map(|w| ankles.iter().map(|&j| w[j].pos_world.y).collect::<Vec<_>>())
-        .collect();
-    heights.sort_by(f32::total_cmp);
-    heights.get(heights.len() / 20).copied().unwrap_or(0.0)
 }
 
 /// Test clips of `set` (`mixamo/test`), every `step`-th, at most `count`.
