@@ -5,19 +5,25 @@
 //! The fit alternates two steps, a few times (it stops when no length moves by 1 mm):
 //! 1. *Pose* the frames with the current calibration ([`BodyPoser`]: the engine's network with
 //!    foot and wrist IK and the filter off, so the pose is the network's, not bent to fit),
-//!    keeping each joint's world rotation.
+//!    keeping each joint's world rotation. How well that calibration explains the trackers in
+//!    its own poses (the residual of step 2's equations at its lengths and offsets) ranks it:
+//!    the fit returns the best ranked calibration it posed, the prior included, and stops when
+//!    a round's comes out worse than an earlier one (the network's poses drifted with it).
 //! 2. With those rotations fixed, every tracker's position relative to the pelvis tracker is
 //!    *linear* in the segment lengths and in the trackers' position offsets:
 //!    `T_k - T_pelvis = Σ_bones R_parent(b) · dir_b · L_seg(b) + Rt_k · u_k - Rt_pelvis · u_pelvis`,
 //!    with `Rt` the tracker's own rotation and `u` its offset from the joint in the tracker's
 //!    frame. That is solved by linear least squares over the frames, ridge-regularised toward
 //!    the prior lengths and zero offsets (which only decides what the motion cannot: a split
-//!    of a limb that never bends, the ankle height). Each rotation offset is the mean rotation
-//!    from the posed joint to its tracker.
+//!    of a limb that never bends). Each rotation offset is the mean rotation from the posed
+//!    joint to its tracker.
 //!
-//! The ankle height (the sole below the ankle joint) is invisible to relative positions: with
-//! the floor at a known height (tracking spaces put y = 0 on the floor) it is the low
-//! percentile of the ankle joints' heights over the capture.
+//! Position offsets shorter than [`FitOptions::min_offset_m`] (3 cm) are then set to zero:
+//! with the network's poses the fit cannot tell them from none.
+//!
+//! The ankle height (the ankle joint above the toes joint) is invisible to relative positions;
+//! it stays the prior's unless [`FitOptions::floor_y_m`] asks for the low percentile of the
+//! ankle joints' heights above a known floor.
 
 use std::fmt;
 

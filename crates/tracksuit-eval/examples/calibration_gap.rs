@@ -26,6 +26,13 @@
 //!   eval's `calibrated`); `fit_zero_off`: its body with zero offsets; `fit_floor`: the fit
 //!   with the ankle height from the floor (`floor_y_m: Some(0.0)`, the default before).
 //! - `fit_len_true_ankle` / `true_len_fit_ankle`: the ankle height swapped between the two.
+//! - `true_len_clip_hip_shoulder_dirs`: `true_len` with the clip's own hip and shoulder bones
+//!   (the only bones whose direction the retargeted clips change, 7-16 degrees);
+//!   `true_len_clip_trunk_dirs` adds the clip's spine, chest, neck and head bones (its split of
+//!   the trunk); `true_len_clip_spine_split` only the latter; all with trackers at the joints.
+//! - `fit_clip_spine_split`: the full fit with the clip's split of the trunk (its spine, chest,
+//!   neck and head bones scaled to the fit's pelvis-to-neck and neck-to-head): what the fit
+//!   would give if it measured that split.
 //! - `*_tracker_root`: the same, with the root at the calibrated pelvis tracker instead of the
 //!   network's root output.
 //!
@@ -49,7 +56,17 @@ use tracksuit_trackers::{TrackerOffset, TrackerRole};
 const FPS: f64 = 30.0;
 const TRACKER_RATE_HZ: f32 = 90.0;
 /// The conditions of a `quick` run (no tracker-root variants).
-const QUICK: [&str; 5] = ["given", "none", "true_len", "fit", "fit_zero_off"];
+const QUICK: [&str; 9] = [
+    "given",
+    "none",
+    "true_len",
+    "true_len_clip_hip_shoulder_dirs",
+    "true_len_clip_trunk_dirs",
+    "true_len_clip_spine_split",
+    "fit_clip_spine_split",
+    "fit",
+    "fit_zero_off",
+];
 
 /// The body model with its root output hidden: the engine roots the pose at the pelvis tracker.
 struct TrackerRoot(BodyModel);
@@ -84,6 +101,8 @@ struct Totals {
     frames: f64,
     segment_err_cm: Vec<f64>,
     offset_err_cm: Vec<f64>,
+    /// Per character joint: the summed angle between its bone in the clip and in the character.
+    bone_angle_deg: Vec<f64>,
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -118,6 +137,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         frames: 0.0,
         segment_err_cm: vec![0.0; Segment::COUNT],
         offset_err_cm: Vec::new(),
+        bone_angle_deg: vec![0.0; character::skeleton().len()],
     };
     let character = character::skeleton();
     for &index in &chosen {
@@ -162,6 +182,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 Calibration::default()
             }
         };
+        add_bone_angles(&character, &clip.skeleton, &mut totals.bone_angle_deg);
         let truth_lengths = BodyProportions::of_skeleton(&clip.skeleton);
         let fit_lengths = fit.proportions(&character);
         for s in Segment::ALL {
@@ -221,6 +242,31 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             ("fit_zero_off", character.clone(), with(fit.body, zero)),
             ("fit_floor", character.clone(), fit_floor),
         ];
+        conditions.push((
+            "true_len_clip_hip_shoulder_dirs",
+            with_clip_bones(
+                &character,
+                &clip.skeleton,
+                &truth_lengths,
+                &HIP_SHOULDER_BONES,
+            ),
+            Calibration::default(),
+        ));
+        conditions.push((
+            "true_len_clip_trunk_dirs",
+            with_clip_bones(&character, &clip.skeleton, &truth_lengths, &TRUNK_BONES),
+            Calibration::default(),
+        ));
+        conditions.push((
+            "true_len_clip_spine_split",
+            with_clip_bones(&character, &clip.skeleton, &truth_lengths, &SPINE_BONES),
+            Calibration::default(),
+        ));
+        conditions.push((
+            "fit_clip_spine_split",
+            with_trunk_split_of(&character, &clip.skeleton, &fit_lengths, &truth_lengths),
+            with(BodyShape::AsBase, fit.offsets),
+        ));
         if condition == TrackerCondition::Noisy {
             conditions.push((
                 "true_len_true_off",
@@ -286,6 +332,98 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
+/// The bones whose direction the retargeted clips change: pelvis -> hips, chest -> shoulders.
+const HIP_SHOULDER_BONES: [&str; 6] = [
+    "left_upper_leg",
+    "right_upper_leg",
+    "left_shoulder",
+    "right_shoulder",
+    "left_upper_arm",
+    "right_upper_arm",
+];
+
+/// The same and the spine's split (spine, chest, neck, head).
+const TRUNK_BONES: [&str; 10] = [
+    "left_upper_leg",
+    "right_upper_leg",
+    "left_shoulder",
+    "right_shoulder",
+    "left_upper_arm",
+    "right_upper_arm",
+    "spine",
+    "chest",
+    "neck",
+    "head",
+];
+
+/// The trunk's bones: pelvis -> spine -> chest -> neck -> head.
+const SPINE_BONES: [&str; 4] = ["spine", "chest", "neck", "head"];
+
+/// The character with `lengths`, its trunk split as the clip's: the clip's spine, chest and
+/// neck bones scaled to `lengths`' pelvis-to-neck, its head bone to the neck-to-head.
+fn with_trunk_split_of(
+    character: &Skeleton,
+    clip: &Skeleton,
+    lengths: &BodyProportions,
+    truth: &BodyProportions,
+) -> Skeleton {
+    let skeleton = lengths.apply(character);
+    let mut offsets = skeleton.offsets_in_parent().to_vec();
+    let ratio = |s: Segment| lengths.get(s) / truth.get(s).max(1e-3);
+    for name in SPINE_BONES {
+        let segment = if name == "head" {
+            Segment::NeckToHead
+        } else {
+            Segment::PelvisToNeck
+        };
+        if let (Some(j), Some(k)) = (skeleton.index_of(name), clip.index_of(name)) {
+            offsets[j] = clip.offsets_in_parent()[k] * ratio(segment);
+        }
+    }
+    skeleton.with_offsets(offsets).unwrap_or(skeleton)
+}
+
+/// The character with `lengths`, its `bones` (offsets in the parent) taken from `clip`.
+fn with_clip_bones(
+    character: &Skeleton,
+    clip: &Skeleton,
+    lengths: &BodyProportions,
+    bones: &[&str],
+) -> Skeleton {
+    let skeleton = lengths.apply(character);
+    let mut offsets = skeleton.offsets_in_parent().to_vec();
+    for name in bones {
+        if let (Some(j), Some(k)) = (skeleton.index_of(name), clip.index_of(name)) {
+            offsets[j] = clip.offsets_in_parent()[k];
+        }
+    }
+    skeleton.with_offsets(offsets).unwrap_or(skeleton)
+}
+
+/// Whether `name` is a finger joint of the character.
+fn is_finger(name: &str) -> bool {
+    ["thumb", "index", "middle", "ring", "little"]
+        .iter()
+        .any(|f| name.contains(f))
+}
+
+/// Adds, per joint of `character`, the angle between its bone (offset in the parent) and the
+/// same joint's bone in `clip` (matched by name), degrees.
+fn add_bone_angles(character: &Skeleton, clip: &Skeleton, sums: &mut [f64]) {
+    for (j, name) in character.names().iter().enumerate() {
+        let Some(k) = clip.index_of(name) else {
+            continue;
+        };
+        let (a, b) = (
+            character.offsets_in_parent()[j],
+            clip.offsets_in_parent()[k],
+        );
+        if j > 0 && a.length() > 1e-4 && b.length() > 1e-4 {
+            sums[j] += f64::from(a.angle_between(b).to_degrees());
+        }
+    }
+}
+
 fn report(totals: &Totals, clips: usize, condition: TrackerCondition) {
     println!(
         "\n{} clips, {} frames, trackers {}; model_ik delay 1 (MPJPE cm / local rot deg):",
@@ -308,6 +446,19 @@ fn report(totals: &Totals, clips: usize, condition: TrackerCondition) {
             s.label(),
             totals.segment_err_cm[s.index()] / n
         );
+    }
+    let character = character::skeleton();
+    let mut angles: Vec<(f64, &str)> = totals
+        .bone_angle_deg
+        .iter()
+        .zip(character.names())
+        .filter(|(_, name)| !name.contains('_') || !is_finger(name))
+        .map(|(a, name)| (a / n, name.as_str()))
+        .collect();
+    angles.sort_by(|a, b| b.0.total_cmp(&a.0));
+    println!("bones whose direction differs most from the character's (mean angle, deg):");
+    for (angle, name) in angles.iter().take(10) {
+        println!("  {name:<18} {angle:5.1}");
     }
     let offsets: f64 = totals.offset_err_cm.iter().sum::<f64>() / n;
     println!("fit's mean position offset error (cm, per tracker): {offsets:.2}");
