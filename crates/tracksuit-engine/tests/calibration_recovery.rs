@@ -319,7 +319,8 @@ fn measure_recovery_over_the_test_splits() {
 }
 
 /// Two held-out clips, without and with a T-pose second first: the fit beats the starting guess (the character scaled to the head
-/// tracker) on every clip and finds the ankle height within 3 cm (measured: 2.2 and 1.3). The targets
+/// tracker) on every clip and finds the ankle height within 3 cm of the clip's own (the prior's:
+/// measured 0.5 and 1.1 cm, release build). The targets
 /// (segments within 1.5 cm, offsets within 1 cm / 3 deg) are NOT met with the network's poses
 /// (docs/engine.md, Calibration): this test holds what is.
 #[test]
