@@ -3,7 +3,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use tracksuit_engine::Calibration;
+use tracksuit_engine::{BodyShape, Calibration};
 
 fuzz_target!(|data: &[u8]| {
     // the file reader checks the size, then reads the text as UTF-8 and parses it with this
@@ -11,11 +11,16 @@ fuzz_target!(|data: &[u8]| {
         return;
     };
     if let Ok(calibration) = Calibration::from_json_str(text, "fuzz") {
-        assert!(
-            calibration.scale.is_finite() && calibration.scale > 0.0,
-            "scale {}",
-            calibration.scale
-        );
+        match calibration.body {
+            BodyShape::AsBase => {}
+            BodyShape::Scaled(scale) => {
+                assert!(scale.is_finite() && scale > 0.0, "scale {scale}")
+            }
+            BodyShape::Measured(body) => assert!(
+                body.lengths_m().iter().all(|l| l.is_finite() && *l > 0.0),
+                "segment lengths {body:?}"
+            ),
+        }
         for offset in calibration.offsets {
             assert!(
                 offset.pos_local.is_finite(),
