@@ -20,35 +20,18 @@ use tracksuit_trackers::{TrackerFrame, TrackerNoise, TrackerOffset};
 /// The embedded sample walk on a body with longer legs, a shorter trunk and shorter arms.
 fn reproportioned_sample() -> Clip {
     let clip = load_clip(&common::root().join("assets/samples/procedural_walk.bvh")).unwrap();
-    let mut body = BodyProportions::of_skeleton(&clip.skeleton);
-    for (segment, factor) in [
-        (Segment::Thigh, 1.12),
-        (Segment::Shin, 1.06),
-        (Segment::PelvisToNeck, 0.93),
-        (Segment::UpperArm, 0.9),
-        (Segment::LowerArm, 0.86),
-        (Segment::Shoulder, 1.1),
-        (Segment::PelvisToHip, 1.15),
-    ] {
-        body.set(segment, body.get(segment) * factor);
-    }
-    let skeleton = body.apply(&clip.skeleton);
-    // The motion keeps its rotations; the root rises with the legs.
-    let lift = skeleton.offsets_in_parent()[0].y - clip.skeleton.offsets_in_parent()[0].y;
-    let poses = clip
-        .poses
-        .iter()
-        .map(|p| {
-            let mut p = p.clone();
-            p.root_pos_world.y += lift;
-            p
-        })
-        .collect();
-    Clip {
-        skeleton,
-        fps: clip.fps,
-        poses,
-    }
+    common::bodies::with_segments_scaled(
+        &clip,
+        &[
+            (Segment::Thigh, 1.12),
+            (Segment::Shin, 1.06),
+            (Segment::PelvisToNeck, 0.93),
+            (Segment::UpperArm, 0.9),
+            (Segment::LowerArm, 0.86),
+            (Segment::Shoulder, 1.1),
+            (Segment::PelvisToHip, 1.15),
+        ],
+    )
 }
 
 /// Poses each frame with the clip's own rotations (as the network would at best).
@@ -71,20 +54,6 @@ impl BodyPoser for GroundTruth<'_> {
             })
             .collect())
     }
-}
-
-/// The noisy trackers of `tracksuit eval`: offsets of 10 mm / 3 deg, noise 5 mm / 1 deg.
-fn noisy_trackers(clip: &Clip, seed: u64) -> (Vec<TrackerFrame>, [TrackerOffset; 6]) {
-    let mut rng = StdRng::seed_from_u64(seed);
-    let offsets = std::array::from_fn(|_| TrackerOffset::random(0.01, 3f32.to_radians(), &mut rng));
-    let options = VirtualTrackerOptions {
-        offsets: Some(offsets),
-        noise: Some(TrackerNoise::new(0.005, 1f32.to_radians())),
-    };
-    (
-        tracker_frames(clip, 30.0, &options, &mut rng).unwrap(),
-        offsets,
-    )
 }
 
 /// Worst segment error (cm) but the ankle height, and worst offset errors (cm, deg).
@@ -121,7 +90,7 @@ fn errors(
 #[test]
 fn ground_truth_rotations_give_back_the_lengths_and_offsets_of_a_new_body() {
     let clip = reproportioned_sample();
-    let (frames, offsets) = noisy_trackers(&clip, 13);
+    let (frames, offsets) = common::bodies::noisy_trackers(&clip, 13);
     let base = tracksuit_math::character::skeleton();
     let options = FitOptions {
         rotation_offsets: true,
@@ -174,7 +143,7 @@ fn the_engine_fit_recovers_a_new_body_from_the_sample_walk() {
         return;
     };
     let clip = reproportioned_sample();
-    let (frames, offsets) = noisy_trackers(&clip, 13);
+    let (frames, offsets) = common::bodies::noisy_trackers(&clip, 13);
     let base = engine.base_skeleton().clone();
     let config = engine.config().clone();
     let fit =
@@ -225,7 +194,7 @@ fn the_engine_fit_recovers_a_new_body_from_the_sample_walk() {
 #[test]
 fn bad_captures_give_an_error_or_a_warning() {
     let clip = reproportioned_sample();
-    let (mut frames, _) = noisy_trackers(&clip, 3);
+    let (mut frames, _) = common::bodies::noisy_trackers(&clip, 3);
     let base = tracksuit_math::character::skeleton();
     let mut poser = GroundTruth { clip: &clip };
     let options = FitOptions::default();
@@ -263,7 +232,7 @@ fn bad_captures_give_an_error_or_a_warning() {
 #[test]
 fn a_tpose_prior_and_the_motion_together() {
     let clip = reproportioned_sample();
-    let (frames, offsets) = noisy_trackers(&clip, 21);
+    let (frames, offsets) = common::bodies::noisy_trackers(&clip, 21);
     let base = tracksuit_math::character::skeleton();
     let tpose = Clip {
         skeleton: clip.skeleton.clone(),

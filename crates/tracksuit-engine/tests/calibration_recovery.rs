@@ -37,41 +37,14 @@ struct Errors {
 
 /// `clip` with its legs and arms scaled (what scale_bvh.py does to a file).
 fn reproportioned(clip: &Clip, legs: f32, arms: f32) -> Clip {
-    let mut body = BodyProportions::of_skeleton(&clip.skeleton);
-    for segment in [Segment::Thigh, Segment::Shin] {
-        body.set(segment, body.get(segment) * legs);
-    }
-    for segment in [Segment::UpperArm, Segment::LowerArm] {
-        body.set(segment, body.get(segment) * arms);
-    }
-    let skeleton = body.apply(&clip.skeleton);
-    let lift = skeleton.offsets_in_parent()[0].y - clip.skeleton.offsets_in_parent()[0].y;
-    let poses = clip
-        .poses
-        .iter()
-        .map(|p| {
-            let mut p = p.clone();
-            p.root_pos_world.y += lift;
-            p
-        })
-        .collect();
-    Clip {
-        skeleton,
-        fps: clip.fps,
-        poses,
-    }
-}
-
-fn noisy_trackers(clip: &Clip, seed: u64) -> (Vec<TrackerFrame>, [TrackerOffset; 6]) {
-    let mut rng = StdRng::seed_from_u64(seed);
-    let offsets = std::array::from_fn(|_| TrackerOffset::random(0.01, 3f32.to_radians(), &mut rng));
-    let options = VirtualTrackerOptions {
-        offsets: Some(offsets),
-        noise: Some(TrackerNoise::new(0.005, 1f32.to_radians())),
-    };
-    (
-        tracker_frames(clip, 30.0, &options, &mut rng).unwrap(),
-        offsets,
+    common::bodies::with_segments_scaled(
+        clip,
+        &[
+            (Segment::Thigh, legs),
+            (Segment::Shin, legs),
+            (Segment::UpperArm, arms),
+            (Segment::LowerArm, arms),
+        ],
     )
 }
 
@@ -127,7 +100,7 @@ fn errors_of(
 
 /// Fits `clip` (noisy trackers) through the engine and measures the errors.
 fn measure(engine: &mut tracksuit_engine::Engine, clip: &Clip, seed: u64, tpose: bool) -> Errors {
-    let (frames, offsets) = noisy_trackers(clip, seed);
+    let (frames, offsets) = common::bodies::noisy_trackers(clip, seed);
     let base = engine.base_skeleton().clone();
     engine
         .set_calibration(Calibration::default())

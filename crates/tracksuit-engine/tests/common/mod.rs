@@ -3,6 +3,7 @@
 
 #![allow(dead_code)]
 
+pub mod bodies;
 pub mod pose_model;
 
 use std::path::PathBuf;
