@@ -149,8 +149,8 @@ def test_root_metrics_read_the_pelvis_tracker_of_a_body_aware_input_too():
     root = torch.cat([torch.tensor([1.0, 0, 0, 0, 1, 0]).repeat(n, frames, 1), torch.zeros(n, frames, 3)], dim=-1)
     offsets = torch.tensor([TINY_OFFSETS]).repeat(n, 1, 1)
     window = torch.randn(n, frames, 90)
-    plain = root_metrics(fk, window, pose, pose, root, root, offsets)
-    aware = root_metrics(fk, torch.cat([window.reshape(n, -1), torch.randn(n, 10)], dim=1), pose, pose, root, root, offsets)
+    plain = root_metrics(fk, window, pose, pose, root, root, (offsets, offsets))
+    aware = root_metrics(fk, torch.cat([window.reshape(n, -1), torch.randn(n, 10)], dim=1), pose, pose, root, root, (offsets, offsets))
     for key, value in plain.items():
         torch.testing.assert_close(aware[key], value, msg=key)
 

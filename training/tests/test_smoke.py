@@ -13,7 +13,8 @@ import torch
 
 from tracksuit_train.build import BinaryUnavailable, build_dataset, tracksuit_binary
 from tracksuit_train.config import REPO_DIR, TRAINING_DIR, load_config
-from tracksuit_train.data import load_split
+from tracksuit_train.data import load_split, read_skeleton
+from tracksuit_train.kinematics import BodyFK
 from tracksuit_train.export import export_model, fixture_inputs, onnx_max_diff
 from tracksuit_train.train import load_checkpoint, train
 
@@ -166,3 +167,34 @@ def test_cli_entry_points_run(tiny_dataset):
         proc = subprocess.run([sys.executable, "-m", f"tracksuit_train.{mod}", "--config", str(path), *extra], capture_output=True, text=True, env=env, cwd=TRAINING_DIR)
         assert proc.returncode == 0, proc.stderr[-2000:]
     assert Path(cfg["export"]["path"]).exists()
+
+
+def test_a_calibrated_body_build_gives_each_copy_a_true_and_a_posed_skeleton(tiny_dataset):
+    root, bvh, binary = tiny_dataset
+    cfg = _config(root, bvh, "body", fk=1.0)
+    cfg["data"].update(dataset=str(root / "ds_calibrated"), copies=2, exact_copy=True, noise_mm=5.0, height_sigma=0.05, limb_sigma=0.05, calibrated_body_mm=20.0)
+    ds = build_dataset(cfg, binary=binary)
+    assert json.loads((ds / "manifest.json").read_text())["options"]["calibrated_body_length_sigma_m"] == pytest.approx(0.02)
+    split = load_split(ds, "body", 0.5, 1234, measurements=True)
+    clips, copies = 2, 3
+    assert split.skeletons.shape == split.posed_skeletons.shape == (clips * copies, 64, 3)
+    # each window's skeleton is its clip's copy's
+    copy = np.load(ds / "body_window_copy.npy")
+    assert np.array_equal(split.skeleton_of, split.clip * copies + copy)
+    assert len(np.unique(split.skeleton_of)) == clips * copies
+    # the true pose on the posed skeleton misses the truth by the calibration's error: the FK
+    # loss sees it; on a build without a calibrated body the two skeletons are one
+    fk = BodyFK(read_skeleton(ds))
+    idx = np.arange(0, len(split.clip), 7)
+    y = torch.from_numpy(np.ascontiguousarray(split.targets[idx]))
+    which = torch.from_numpy(split.skeleton_of[idx])
+    truth = fk.positions(y, torch.from_numpy(split.skeletons)[which])
+    posed = fk.positions(y, torch.from_numpy(split.posed_skeletons)[which])
+    assert 0.005 < float((truth - posed).norm(dim=-1).mean()) < 0.15
+    own = load_split(build_dataset(_config(root, bvh, "body", fk=1.0), binary=binary), "body", 0.5, 1234)
+    assert np.array_equal(own.skeletons, own.posed_skeletons) and np.array_equal(own.skeleton_of, own.clip)
+    # and a training step runs on it
+    cfg["train"]["keep"] = "last"
+    cfg["output"]["dir"] = str(root / "tiny_calibrated")
+    summary = train(cfg, quiet=True)
+    assert np.isfinite(summary["final_train_loss"]) and "mpjpe_cm" in summary["val_best"]

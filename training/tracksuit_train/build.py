@@ -66,6 +66,8 @@ def dataset_command(cfg: dict, out: str | Path, binary: str | Path) -> list[str]
         cmd += ["--exact-copy"]
     if d["height_sigma"] > 0 or d["limb_sigma"] > 0:
         cmd += ["--height-sigma", str(d["height_sigma"]), "--limb-sigma", str(d["limb_sigma"])]
+    if d.get("calibrated_body_mm") is not None:
+        cmd += ["--calibrated-body-mm", str(d["calibrated_body_mm"])]
     return cmd
 
 

@@ -35,6 +35,9 @@ DEFAULTS: dict[str, Any] = {
         # Random body size / limb lengths per augmented copy (std of the log scale factors).
         "height_sigma": 0.0,
         "limb_sigma": 0.0,
+        # Train for a calibrated engine: every copy is told and posed on the skeleton a
+        # calibration would give, its segment lengths off by this many mm (None: its own skeleton).
+        "calibrated_body_mm": None,
         "seed": 0,
         "val_fraction": 0.05,
         "val_seed": 1234,

@@ -26,7 +26,12 @@ class Split:
     val_clip_files: list[str]
     stats: dict  # input_mean, input_std, target_mean, target_std
     manifest: dict
-    clip_offsets: np.ndarray | None = None  # [C, J, 3] (body only)
+    # body only: the skeletons of the FK loss, [S, J, 3] bone offsets each, and which one a window
+    # has: ``skeletons`` the body the trackers were worn on (the truth), ``posed_skeletons`` the
+    # one the engine poses (a calibrated body, see docs/dataset.md; else the same)
+    skeletons: np.ndarray | None = None
+    posed_skeletons: np.ndarray | None = None
+    skeleton_of: np.ndarray | None = None  # [N] int index into them
     roots: np.ndarray | None = None  # [N, 10, 9] root targets (body, dataset format 2 and later)
     exact: np.ndarray | None = None  # [N] bool: the window has exact trackers (body; None if unknown)
     measurements: np.ndarray | None = None  # [N, 10] body measurements (body, when asked for)
@@ -77,7 +82,7 @@ def load_split(dataset: str | Path, kind: str, val_fraction: float, val_seed: in
         clip = np.load(ds / "body_window_clip.npy")
         clips = manifest["body_clips"]
         prefix = "body"
-        offsets = np.load(ds / "body_clip_offsets.npy")
+        skeletons = body_skeletons(ds, clip)
         roots = np.load(ds / "body_root_targets.npy", mmap_mode=mode) if (ds / "body_root_targets.npy").exists() else None
         exact = exact_windows(ds, manifest, len(clip))
         body = load_measurements(ds, len(clip)) if measurements else None
@@ -87,7 +92,7 @@ def load_split(dataset: str | Path, kind: str, val_fraction: float, val_seed: in
         clip = np.load(ds / "hand_sample_clip.npy")
         clips = manifest["hand_clips"]
         prefix = "hand"
-        offsets = None
+        skeletons = (None, None, None)
         roots = None
         exact = None
         body = None
@@ -121,11 +126,32 @@ def load_split(dataset: str | Path, kind: str, val_fraction: float, val_seed: in
         val_clip_files=sorted(val_files),
         stats=stats,
         manifest=manifest,
-        clip_offsets=offsets,
+        skeletons=skeletons[0],
+        posed_skeletons=skeletons[1],
+        skeleton_of=skeletons[2],
         roots=roots,
         exact=exact,
         measurements=body,
     )
+
+
+def body_skeletons(ds: Path, clip: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The FK skeletons of a body dataset and each window's: one per copy of every clip where the
+    build wrote them (``body_copy_offsets.npy``, ``body_copy_posed_offsets.npy``, format 4), else
+    one per clip (its own skeleton, truth and posed alike)."""
+    truth, posed = ds / "body_copy_offsets.npy", ds / "body_copy_posed_offsets.npy"
+    if not (truth.exists() and posed.exists() and (ds / "body_window_copy.npy").exists()):
+        offsets = np.load(ds / "body_clip_offsets.npy")
+        return offsets, offsets, clip
+    truth, posed = np.load(truth), np.load(posed)
+    if truth.shape != posed.shape or truth.ndim != 4:
+        raise ValueError(f"{ds}: body_copy_offsets.npy and body_copy_posed_offsets.npy disagree")
+    clips, copies = truth.shape[:2]
+    copy = np.load(ds / "body_window_copy.npy")
+    if len(copy) != len(clip) or (len(clip) and (clip.max() >= clips or copy.max() >= copies)):
+        raise ValueError(f"{ds}: body_window_copy.npy disagrees with body_copy_offsets.npy")
+    flat = (clips * copies,) + truth.shape[2:]
+    return truth.reshape(flat), posed.reshape(flat), clip.astype(np.int64) * copies + copy
 
 
 def load_measurements(ds: Path, count: int) -> np.ndarray:

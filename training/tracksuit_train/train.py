@@ -47,14 +47,16 @@ def seed_everything(seed: int) -> None:
 
 
 def _batch(split: Split, idx: np.ndarray) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor | None, torch.Tensor]:
-    """Inputs, pose targets, root targets (None when the dataset has none) and clip indices."""
+    """Inputs, pose targets, root targets (None when the dataset has none) and FK skeleton
+    indices (``Split.skeleton_of``; the clip index for hand data)."""
     idx = np.sort(idx)
     x = as_tensor(split.inputs[idx])
     if split.measurements is not None:
         x = torch.cat([x.reshape(len(idx), -1), as_tensor(split.measurements[idx])], dim=1)
     y = as_tensor(split.targets[idx])
     r = as_tensor(split.roots[idx]) if split.roots is not None else None
-    c = torch.from_numpy(split.clip[idx].astype(np.int64))
+    which = split.skeleton_of if split.skeleton_of is not None else split.clip
+    c = torch.from_numpy(which[idx].astype(np.int64))
     return x, y, r, c
 
 
@@ -93,11 +95,12 @@ def _geodesic_deg(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
 
 
 def root_metrics(fk: BodyFK, x, y_raw, pose_raw, root_true, root_pred, off) -> dict[str, torch.Tensor]:
-    """Per-frame sums over a batch (``[F]`` each) of the root-aware errors (see the module doc)."""
+    """Per-frame sums over a batch (``[F]`` each) of the root-aware errors (see the module doc);
+    ``off``: the bone offsets of the true and of the posed skeleton."""
     n, frames = y_raw.shape[:2]
     pad = torch.zeros(n, frames, 1, 3)
-    local_true = torch.cat([pad, fk.positions(y_raw, off)], dim=2)
-    local_pred = torch.cat([pad, fk.positions(pose_raw, off)], dim=2)
+    local_true = torch.cat([pad, fk.positions(y_raw, off[0])], dim=2)
+    local_pred = torch.cat([pad, fk.positions(pose_raw, off[1])], dim=2)
 
     def place(local, root6d, offset):
         return offset.unsqueeze(2) + (rot6d_to_matrix(root6d).unsqueeze(2) @ local.unsqueeze(-1)).squeeze(-1)
@@ -136,7 +139,8 @@ class LossFn:
         self.fk = None
         if self.fk_weight > 0:
             self.fk = BodyFK(read_skeleton(dataset))
-            self.offsets = as_tensor(split.clip_offsets)
+            self.offsets = as_tensor(split.skeletons)
+            self.posed_offsets = as_tensor(split.posed_skeletons)
 
     def __call__(self, x, y, r, c) -> tuple[torch.Tensor, dict]:
         pred, root = self.model.forward_both(x)
@@ -151,10 +155,9 @@ class LossFn:
         if self.fk is not None:
             frames = self.model.out_frames
             pred_raw = (pred * self.model.target_std + self.model.target_mean).reshape(len(x), frames, -1)
-            off = self.offsets[c]
-            fk_pred = self.fk.positions(pred_raw, off)
+            fk_pred = self.fk.positions(pred_raw, self.posed_offsets[c])
             with torch.no_grad():
-                fk_true = self.fk.positions(y.reshape(len(x), frames, -1), off)
+                fk_true = self.fk.positions(y.reshape(len(x), frames, -1), self.offsets[c])
             fk = torch.mean(torch.sum((fk_pred - fk_true) ** 2, dim=-1))
             parts["fk_m2"] = float(fk.detach())
             loss = loss + self.fk_weight * fk
@@ -189,8 +192,8 @@ def evaluate(model, split: Split, idx: np.ndarray, batch_size: int, loss_fn: Los
         total["raw_mse"] += float(torch.mean((raw - y.reshape(n, -1)) ** 2)) * n
         if loss_fn is not None and loss_fn.fk is not None:
             frames = model.out_frames
-            off = loss_fn.offsets[c]
-            d = loss_fn.fk.positions(raw.reshape(n, frames, -1), off) - loss_fn.fk.positions(y.reshape(n, frames, -1), off)
+            off = (loss_fn.offsets[c], loss_fn.posed_offsets[c])
+            d = loss_fn.fk.positions(raw.reshape(n, frames, -1), off[1]) - loss_fn.fk.positions(y.reshape(n, frames, -1), off[0])
             total["mpjpe_cm"] = total.get("mpjpe_cm", 0.0) + float(d.norm(dim=-1).mean()) * 100 * n
             if r is not None:
                 sums = root_metrics(loss_fn.fk, x, y.reshape(n, frames, -1), raw.reshape(n, frames, -1), r, root_raw, off)

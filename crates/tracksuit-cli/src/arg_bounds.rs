@@ -67,6 +67,11 @@ pub fn log_scale_sigma(text: &str) -> Result<f32, String> {
     number(text, 0.0, 0.3, "")
 }
 
+/// A calibration's segment-length error for `tracksuit dataset` (up to 100 mm).
+pub fn calibration_error_mm(text: &str) -> Result<f32, String> {
+    number(text, 0.0, 100.0, " mm")
+}
+
 /// Frames between dataset windows (`tracksuit-dataset` takes up to 100).
 pub fn stride_frames(text: &str) -> Result<usize, String> {
     number(text, 1, 100, " frames")

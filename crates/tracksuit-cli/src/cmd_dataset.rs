@@ -7,7 +7,8 @@ use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use tracksuit_dataset::{
-    BodyProportions, DatasetInputs, DatasetOptions, TrackerAugmentation, build_dataset,
+    CalibratedBody, DatasetInputs, DatasetOptions, ProportionSpread, TrackerAugmentation,
+    build_dataset,
 };
 
 use crate::arg_bounds;
@@ -46,6 +47,11 @@ pub struct Args {
     /// Random extra length of the legs, the arms and the trunk per augmented copy: standard deviation of each log scale (0..=0.3)
     #[arg(long, default_value_t = 0.0, value_parser = arg_bounds::log_scale_sigma)]
     limb_sigma: f32,
+    /// Train for a calibrated engine: tell and pose every copy on the skeleton a calibration
+    /// would give (the copy's segment lengths, each off by a normal error of this many
+    /// millimetres, on the character's bones) while its trackers and targets stay its own, 0..=100
+    #[arg(long, value_name = "MM", value_parser = arg_bounds::calibration_error_mm)]
+    calibrated_body_mm: Option<f32>,
     /// Seed of every random draw.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -61,11 +67,14 @@ fn options(args: &Args) -> DatasetOptions {
             noise: args.noise.noise(),
             offset_sigma_m: args.noise.offset_sigmas().0,
             offset_sigma_rad: args.noise.offset_sigmas().1,
-            proportions: BodyProportions {
+            proportions: ProportionSpread {
                 height_sigma: args.height_sigma,
                 limb_sigma: args.limb_sigma,
             },
         },
+        calibrated_body: args.calibrated_body_mm.map(|mm| CalibratedBody {
+            length_sigma_m: mm / 1000.0,
+        }),
         seed: args.seed,
     }
 }

@@ -25,11 +25,22 @@ pub struct BodyClipArrays {
     /// `frames x 9` root targets: the true pelvis joint seen from the pelvis tracker ([`RootPose`]).
     pub roots: Vec<f32>,
     /// The clip's own skeleton offsets (joint order of the character; not those of a copy resized
-    /// by [`BodyProportions`](crate::BodyProportions)), metres.
+    /// by [`ProportionSpread`](crate::ProportionSpread)), metres.
     pub offsets: Vec<Vec3>,
-    /// The body the trackers were worn on (this copy's skeleton, resized or not).
+    /// This copy's skeleton offsets (resized or not): the body the trackers were worn on and
+    /// the targets move, metres.
+    pub copy_offsets: Vec<Vec3>,
+    /// The offsets of the skeleton the engine poses for this copy: the
+    /// [`CalibratedBody`](crate::CalibratedBody) when the options ask for one, else
+    /// `copy_offsets`, metres.
+    pub posed_offsets: Vec<Vec3>,
+    /// The measurements of the posed skeleton: what the model is told.
     pub measurements: BodyMeasurements,
 }
+
+/// Mixed into the seed of a copy's calibration errors, a stream of its own: the trackers,
+/// offsets and noise of a copy stay those of a build without a calibrated body.
+const CALIBRATION_SALT: u64 = 0xCA11_B8A7_E5D0_0D1E;
 
 fn clip_rng(seed: u64, clip: usize, copy: usize) -> StdRng {
     StdRng::seed_from_u64(
@@ -58,8 +69,15 @@ pub fn body_clip_arrays(
     let vt = VirtualTrackerOptions { offsets, noise };
     let trackers = tracker_frames(clip, options.fps, &vt, &mut rng)
         .map_err(|e| DatasetError::Options(e.to_string()))?;
-    let measurements = BodyMeasurements::of_skeleton(&clip.skeleton)
-        .map_err(|e| DatasetError::Options(e.to_string()))?;
+    let posed = options.calibrated_body.map(|body| {
+        body.skeleton(
+            &clip.skeleton,
+            &mut clip_rng(options.seed ^ CALIBRATION_SALT, clip_id, copy),
+        )
+    });
+    let posed = posed.as_ref().unwrap_or(&clip.skeleton);
+    let measurements =
+        BodyMeasurements::of_skeleton(posed).map_err(|e| DatasetError::Options(e.to_string()))?;
     let encoding =
         PoseEncoding::body(&clip.skeleton).map_err(|e| DatasetError::Options(e.to_string()))?;
     let poses: Vec<[TrackerPose; TrackerRole::COUNT]> = trackers
@@ -89,6 +107,8 @@ pub fn body_clip_arrays(
         targets,
         roots,
         offsets: source.skeleton.offsets_in_parent().to_vec(),
+        copy_offsets: clip.skeleton.offsets_in_parent().to_vec(),
+        posed_offsets: posed.offsets_in_parent().to_vec(),
         measurements,
     })
 }

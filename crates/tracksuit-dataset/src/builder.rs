@@ -282,7 +282,38 @@ fn write_body(
         &[clips.len(), joints, 3],
         &offsets,
     )?;
+    write_copy_offsets(out, "body_copy_offsets.npy", clips, |a| &a.copy_offsets)?;
+    write_copy_offsets(out, "body_copy_posed_offsets.npy", clips, |a| {
+        &a.posed_offsets
+    })?;
     Ok(count)
+}
+
+/// `[clips, copies, joints, 3]`: one skeleton per copy of every clip (every clip has the same
+/// number of copies).
+fn write_copy_offsets(
+    out: &Path,
+    name: &str,
+    clips: &[(ClipRecord, Vec<BodyClipArrays>)],
+    offsets_of: impl Fn(&BodyClipArrays) -> &[glam::Vec3],
+) -> Result<(), DatasetError> {
+    let copies = clips.first().map_or(0, |(_, c)| c.len());
+    let values: Vec<f32> = clips
+        .iter()
+        .flat_map(|(_, c)| c.iter().flat_map(&offsets_of))
+        .flat_map(|v| v.to_array())
+        .collect();
+    write_f32_array(
+        &out.join(name),
+        &[
+            clips.len(),
+            copies,
+            tracksuit_math::character::JOINT_COUNT,
+            3,
+        ],
+        &values,
+    )?;
+    Ok(())
 }
 
 fn write_hands(out: &Path, clips: &[(ClipRecord, HandClipArrays)]) -> Result<usize, DatasetError> {

@@ -7,6 +7,7 @@
 
 mod body;
 mod builder;
+mod calibrated_body;
 mod error;
 mod hands;
 mod manifest;
@@ -16,7 +17,8 @@ mod stats;
 
 pub use body::{BodyClipArrays, body_clip_arrays};
 pub use builder::{DatasetInputs, DatasetSummary, build_dataset};
+pub use calibrated_body::CalibratedBody;
 pub use error::DatasetError;
 pub use hands::{HAND_CONTEXT_FRAMES, HandClipArrays, hand_clip_arrays};
 pub use options::{DatasetOptions, TrackerAugmentation};
-pub use proportions::BodyProportions;
+pub use proportions::ProportionSpread;

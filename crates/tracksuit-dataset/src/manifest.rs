@@ -12,7 +12,7 @@ use tracksuit_trackers::TrackerRole;
 use crate::{DatasetError, DatasetOptions, DatasetSummary};
 
 /// Format version of the dataset folder; bump on any change of meaning.
-pub const DATASET_VERSION: u32 = 3;
+pub const DATASET_VERSION: u32 = 4;
 
 /// One clip used.
 #[derive(Debug, Clone)]
@@ -81,6 +81,7 @@ pub fn write_manifest(
             "noise_pos_sigma_m": a.noise.pos_sigma_m, "noise_rot_sigma_rad": a.noise.rot_sigma_rad,
             "offset_pos_sigma_m": a.offset_sigma_m, "offset_rot_sigma_rad": a.offset_sigma_rad,
             "height_sigma": a.proportions.height_sigma, "limb_sigma": a.proportions.limb_sigma,
+            "calibrated_body_length_sigma_m": options.calibrated_body.map(|b| b.length_sigma_m),
         },
         "counts": {
             "body_clips": summary.body_clips, "body_windows": summary.body_windows,

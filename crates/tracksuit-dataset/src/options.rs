@@ -3,7 +3,7 @@
 use tracksuit_features::WINDOW_FRAMES;
 use tracksuit_trackers::TrackerNoise;
 
-use crate::{BodyProportions, DatasetError};
+use crate::{CalibratedBody, DatasetError, ProportionSpread};
 
 /// How an augmented copy of a body clip is perturbed: its virtual trackers and its body's proportions.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -15,7 +15,7 @@ pub struct TrackerAugmentation {
     /// Standard deviation of the per-clip rotation offset, per axis (radians).
     pub offset_sigma_rad: f32,
     /// Random body size and limb lengths per copy.
-    pub proportions: BodyProportions,
+    pub proportions: ProportionSpread,
 }
 
 impl Default for TrackerAugmentation {
@@ -24,7 +24,7 @@ impl Default for TrackerAugmentation {
             noise: TrackerNoise::NONE,
             offset_sigma_m: 0.0,
             offset_sigma_rad: 0.0,
-            proportions: BodyProportions::default(),
+            proportions: ProportionSpread::default(),
         }
     }
 }
@@ -54,6 +54,9 @@ pub struct DatasetOptions {
     pub exact_copy: bool,
     /// Tracker perturbation.
     pub augmentation: TrackerAugmentation,
+    /// Train for a calibrated engine: every copy (the exact one too) is told, and posed on, the
+    /// skeleton a calibration of its body would give ([`CalibratedBody`]); `None`: its own.
+    pub calibrated_body: Option<CalibratedBody>,
     /// Seed of every random draw.
     pub seed: u64,
 }
@@ -66,6 +69,7 @@ impl Default for DatasetOptions {
             copies: 1,
             exact_copy: false,
             augmentation: TrackerAugmentation::default(),
+            calibrated_body: None,
             seed: 0,
         }
     }
@@ -113,6 +117,14 @@ impl DatasetOptions {
             return Err(DatasetError::Options(format!(
                 "height and limb sigmas must be in [0, 0.3], got {} and {}",
                 p.height_sigma, p.limb_sigma
+            )));
+        }
+        if let Some(body) = self.calibrated_body
+            && !(body.length_sigma_m.is_finite() && (0.0..=0.1).contains(&body.length_sigma_m))
+        {
+            return Err(DatasetError::Options(format!(
+                "the calibrated body's length error must be in [0, 0.1] m, got {}",
+                body.length_sigma_m
             )));
         }
         Ok(())

@@ -1,4 +1,4 @@
-//! [`BodyProportions`]: random body sizes and limb lengths for augmentation copies, so that a
+//! [`ProportionSpread`]: random body sizes and limb lengths for augmentation copies, so that a
 //! model trained on one actor's skeleton also sees shorter, taller, longer-armed bodies.
 
 use rand::Rng;
@@ -9,7 +9,7 @@ use tracksuit_mocap::Clip;
 
 /// Spread of the random body proportions of an augmented copy (log-normal scale factors).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct BodyProportions {
+pub struct ProportionSpread {
     /// Standard deviation of the log of the whole body's scale (0.05: about 5 % of height).
     pub height_sigma: f32,
     /// Standard deviation of the log of each limb group's extra scale (legs, arms, and the trunk:
@@ -17,7 +17,7 @@ pub struct BodyProportions {
     pub limb_sigma: f32,
 }
 
-/// Which scale factor a joint's offset takes (an index into the factors of [`BodyProportions::resized`]).
+/// Which scale factor a joint's offset takes (an index into the factors of [`ProportionSpread::resized`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Limb {
     Legs = 0,
@@ -44,7 +44,7 @@ fn limb_of(joint_name: &str) -> Limb {
     }
 }
 
-impl BodyProportions {
+impl ProportionSpread {
     /// True when it changes nothing.
     pub fn is_none(&self) -> bool {
         self.height_sigma == 0.0 && self.limb_sigma == 0.0
@@ -122,7 +122,7 @@ mod tests {
             fps: 30.0,
             poses,
         };
-        let proportions = BodyProportions {
+        let proportions = ProportionSpread {
             height_sigma: 0.1,
             limb_sigma: 0.1,
         };

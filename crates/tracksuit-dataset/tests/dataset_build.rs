@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 use glam::{Quat, Vec3};
 use rand::SeedableRng;
 use tracksuit_dataset::{
-    BodyProportions, DatasetInputs, DatasetOptions, TrackerAugmentation, build_dataset,
+    CalibratedBody, DatasetInputs, DatasetOptions, ProportionSpread, TrackerAugmentation,
+    build_dataset,
 };
 use tracksuit_features::{
     FEATURES_PER_TRACKER, FRAME_FEATURES, ROOT_POSE_LEN, RootPose, WINDOW_FRAMES, frame_features,
@@ -336,7 +337,7 @@ fn an_exact_copy_is_the_clean_build() {
 fn resized_copies_keep_the_pose_and_move_the_trackers() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = one_clip_dir(tmp.path(), "in", &load_clip(&sample()).unwrap());
-    let proportions = BodyProportions {
+    let proportions = ProportionSpread {
         height_sigma: 0.1,
         limb_sigma: 0.1,
     };
@@ -378,7 +379,7 @@ fn resized_copies_keep_the_pose_and_move_the_trackers() {
     assert!(r[..e.len()] != r[e.len()..], "each copy draws its own body");
     let bad = DatasetOptions {
         augmentation: TrackerAugmentation {
-            proportions: BodyProportions {
+            proportions: ProportionSpread {
                 height_sigma: 1.0,
                 limb_sigma: 0.0,
             },
@@ -393,5 +394,80 @@ fn resized_copies_keep_the_pose_and_move_the_trackers() {
     assert!(
         build_dataset(&inputs, &tmp.path().join("bad"), &bad, &|_| {}).is_err(),
         "a 100 % spread is refused"
+    );
+}
+
+#[test]
+fn calibrated_copies_keep_their_trackers_and_record_the_body_the_engine_poses() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = one_clip_dir(tmp.path(), "in", &load_clip(&sample()).unwrap());
+    let own = DatasetOptions {
+        copies: 2,
+        exact_copy: true,
+        augmentation: TrackerAugmentation {
+            noise: TrackerNoise {
+                pos_sigma_m: 0.005,
+                rot_sigma_rad: 0.02,
+            },
+            proportions: ProportionSpread {
+                height_sigma: 0.08,
+                limb_sigma: 0.08,
+            },
+            ..TrackerAugmentation::default()
+        },
+        seed: 4,
+        ..DatasetOptions::default()
+    };
+    let calibrated = DatasetOptions {
+        calibrated_body: Some(CalibratedBody {
+            length_sigma_m: 0.02,
+        }),
+        ..own.clone()
+    };
+    build(&dir, &tmp.path().join("own"), &own);
+    build(&dir, &tmp.path().join("cal"), &calibrated);
+    let read = |d: &str, f: &str| read_f32_array(&tmp.path().join(d).join(f)).unwrap();
+    for file in [
+        "body_inputs.npy",
+        "body_targets.npy",
+        "body_copy_offsets.npy",
+    ] {
+        assert_eq!(
+            read("own", file),
+            read("cal", file),
+            "{file}: the trackers, targets and true bodies stay the copies' own"
+        );
+    }
+    let joints = tracksuit_math::character::JOINT_COUNT;
+    let (shape, truth) = read("own", "body_copy_offsets.npy");
+    assert_eq!(
+        shape,
+        vec![1, 3, joints, 3],
+        "one skeleton per copy, the exact one too"
+    );
+    assert_eq!(read("own", "body_copy_posed_offsets.npy").1, truth);
+    let posed = read("cal", "body_copy_posed_offsets.npy").1;
+    let bones =
+        |v: &[f32]| -> Vec<Vec3> { v.chunks_exact(3).map(|c| Vec3::from_slice(c)).collect() };
+    let (truth, posed) = (bones(&truth), bones(&posed));
+    let character = tracksuit_math::character::skeleton();
+    let arm = character.index_of("left_lower_arm").unwrap();
+    for copy in 0..3 {
+        let (t, p) = (truth[copy * joints + arm], posed[copy * joints + arm]);
+        let base = character.offsets_in_parent()[arm];
+        assert!(
+            p.normalize().dot(base.normalize()) > 0.9999,
+            "copy {copy}: the character's bone direction"
+        );
+        let error = (p.length() - t.length()).abs();
+        assert!(
+            error > 1e-4 && error <= 0.06 + 1e-4,
+            "copy {copy}: the upper arm off by a fit's error, within 3 sigma: {error} m"
+        );
+    }
+    assert_ne!(
+        read("own", "body_measurements.npy").1,
+        read("cal", "body_measurements.npy").1,
+        "the model is told the calibrated body"
     );
 }

@@ -19,7 +19,7 @@ use tracksuit_trackers::{TrackerFrame, TrackerOffset, TrackerPose, TrackerRole};
 
 use tracksuit_math::character::tracked_rest_positions;
 
-use crate::proportions::{BodyProportions, Segment};
+use tracksuit_math::{BodyProportions, Segment};
 
 /// Format version of calibration files written (version 2: segment lengths; version 1, a
 /// uniform `scale`, still reads).

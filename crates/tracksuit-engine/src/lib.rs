@@ -27,7 +27,6 @@ mod history;
 mod limbs;
 mod motion_fit;
 mod pose_model;
-mod proportions;
 mod recovery;
 
 pub use calibration::{
@@ -46,8 +45,8 @@ pub use motion_fit::{
     BodyPoser, CalibrationFit, FitOptions, FitWarning, MIN_OFFSET_M, fit_calibration_with,
 };
 pub use pose_model::PoseModel;
-pub use proportions::{BodyProportions, Segment};
 pub use recovery::RECOVERY_FRAMES;
+pub use tracksuit_math::{BodyProportions, Segment};
 
 use delay::SmoothDelay;
 use foot_lock::FootLock;

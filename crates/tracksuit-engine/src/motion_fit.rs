@@ -33,8 +33,8 @@ use tracksuit_math::character::tracked_joint_indices;
 use tracksuit_trackers::{TrackerFrame, TrackerOffset, TrackerPose, TrackerRole};
 
 use crate::calibration_lsq::NormalEquations;
-use crate::proportions::{BodyProportions, Segment, SegmentMap};
 use crate::{BodyShape, Calibration, CalibrationError};
+use tracksuit_math::{BodyProportions, Segment, SegmentMap};
 
 /// Motion frames posed per contiguous stretch when the capture is subsampled.
 const STRETCH_FRAMES: usize = 300;

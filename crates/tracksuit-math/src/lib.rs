@@ -6,6 +6,7 @@
 //! - [`RootFrame`]: the pelvis projected to the floor, yaw only (METHOD.md).
 //! - [`character`]: the project's own humanoid with full hands.
 //! - [`Foot`]: a foot's floor points (heel, ball, toe tip), for the floor step and its metric.
+//! - [`BodyProportions`]: a body segment by segment ([`Segment`] lengths), applied to a base skeleton.
 //! - [`MissingJoint`]: the one error for a joint looked up by name and not found.
 
 pub mod character;
@@ -13,6 +14,7 @@ mod error;
 mod fk;
 mod foot;
 mod pose;
+mod proportions;
 mod root_frame;
 pub mod rotation;
 mod skeleton;
@@ -21,5 +23,6 @@ pub use error::MissingJoint;
 pub use fk::{JointTransform, forward_kinematics, forward_kinematics_into};
 pub use foot::Foot;
 pub use pose::Pose;
+pub use proportions::{BodyProportions, Segment, SegmentMap};
 pub use root_frame::RootFrame;
 pub use skeleton::{Skeleton, SkeletonError};

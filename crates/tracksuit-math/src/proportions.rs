@@ -12,8 +12,8 @@
 //! The root's rest height is set so that the lowest foot joint (the toes, on the sole) stays
 //! where the base has it: the body stands on the same floor.
 
+use crate::Skeleton;
 use glam::Vec3;
-use tracksuit_math::Skeleton;
 
 /// One named length of the body.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -328,7 +328,7 @@ fn lowest_foot_y(skeleton: &Skeleton, offsets: &[Vec3]) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use tracksuit_math::character;
+    use crate::character;
 
     #[test]
     fn the_character_measures_its_own_table() {
