@@ -238,11 +238,15 @@ fn eval_noisy_trackers_are_the_trackers_command_with_the_clips_seed() {
         (mpjpe, mpjre),
         user_path_with(&sample, &calibration, &trackers, tmp.path()),
     );
+    // The noise moves the numbers (positions or rotations: noise need not raise the mean
+    // position error, and on this clip it barely does), so the agreement means something.
     let exact = user_path(&sample, &calibration, tmp.path());
     assert!(
-        (exact.0 - mpjpe).abs() > 5.0 * MPJPE_TOLERANCE_CM,
-        "the noise changes the number ({} exact, {mpjpe} noisy), so the agreement means something",
-        exact.0
+        (exact.0 - mpjpe).abs() > 5.0 * MPJPE_TOLERANCE_CM
+            || (exact.1 - mpjre).abs() > 5.0 * MPJRE_TOLERANCE_DEG,
+        "the noise changes the numbers ({} cm / {} deg exact, {mpjpe} / {mpjre} noisy)",
+        exact.0,
+        exact.1
     );
 }
 
