@@ -447,8 +447,7 @@ fn calibrated_copies_keep_their_trackers_and_record_the_body_the_engine_poses() 
     );
     assert_eq!(read("own", "body_copy_posed_offsets.npy").1, truth);
     let posed = read("cal", "body_copy_posed_offsets.npy").1;
-    let bones =
-        |v: &[f32]| -> Vec<Vec3> { v.chunks_exact(3).map(|c| Vec3::from_slice(c)).collect() };
+    let bones = |v: &[f32]| -> Vec<Vec3> { v.chunks_exact(3).map(Vec3::from_slice).collect() };
     let (truth, posed) = (bones(&truth), bones(&posed));
     let character = tracksuit_math::character::skeleton();
     let arm = character.index_of("left_lower_arm").unwrap();
