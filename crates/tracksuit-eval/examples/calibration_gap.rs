@@ -4,8 +4,11 @@
 //! model's root can be told apart.
 //!
 //! ```text
-//! cargo run --release -p tracksuit-eval --example calibration_gap -- DIR [CLIPS] [exact|noisy] [quick]
+//! cargo run --release -p tracksuit-eval --example calibration_gap -- DIR [CLIPS] [exact|noisy] [quick] [no-ik]
 //! ```
+//!
+//! `no-ik` scores the network alone (no foot or wrist IK: `tracksuit eval`'s `model`, the
+//! fit still run with the engine's defaults) instead of model + IK.
 //!
 //! `quick` runs only `given`, `none`, `true_len`, `fit` and `fit_zero_off` (no tracker-root
 //! variants).
@@ -114,7 +117,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let count: usize = args.get(2).map_or(Ok(30), |s| s.parse())?;
     let condition = TrackerCondition::from_name(args.get(3).map_or("exact", String::as_str))
         .ok_or("trackers: exact or noisy")?;
-    let quick = args.get(4).is_some_and(|a| a == "quick");
+    let quick = args.iter().skip(4).any(|a| a == "quick");
+    let ik = !args.iter().skip(4).any(|a| a == "no-ik");
     let model_path = std::env::var("TRACKSUIT_BODY_MODEL")
         .unwrap_or_else(|_| "models/body_int8.onnx".to_string());
     let load = || BodyModel::load(Path::new(&model_path), &ModelOptions { intra_threads: 1 });
@@ -154,6 +158,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             hands: false,
             delay: 1,
             ..EngineConfig::default()
+        };
+        // The conditions are scored with this one; the fit runs with `config`.
+        let scored = EngineConfig {
+            foot_ik: ik,
+            wrist_ik: ik,
+            ..config.clone()
         };
         let frames = stream.frames_at(FPS)?;
         let mut engine = Engine::with_calibration(
@@ -284,14 +294,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let shown = if tracker_root {
                     let model = Box::new(TrackerRoot(load()?));
                     let mut e =
-                        Engine::with_pose_model(model, None, base, *calibration, config.clone())?;
+                        Engine::with_pose_model(model, None, base, *calibration, scored.clone())?;
                     run_engine(&mut e, &stream.samples, FPS)?
                 } else {
                     let mut e = Engine::with_calibration(
                         models.take().ok_or("models lost")?,
                         base,
                         *calibration,
-                        config.clone(),
+                        scored.clone(),
                     )?;
                     let shown = run_engine(&mut e, &stream.samples, FPS)?;
                     models = e.into_models();
@@ -328,7 +338,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         totals.frames += frames as f64;
         println!("{line} offset_err={offset_err:.3}");
     }
-    report(&totals, chosen.len(), condition);
+    report(&totals, chosen.len(), condition, ik);
     Ok(())
 }
 
@@ -424,12 +434,13 @@ fn add_bone_angles(character: &Skeleton, clip: &Skeleton, sums: &mut [f64]) {
     }
 }
 
-fn report(totals: &Totals, clips: usize, condition: TrackerCondition) {
+fn report(totals: &Totals, clips: usize, condition: TrackerCondition, ik: bool) {
     println!(
-        "\n{} clips, {} frames, trackers {}; model_ik delay 1 (MPJPE cm / local rot deg):",
+        "\n{} clips, {} frames, trackers {}; {} delay 1 (MPJPE cm / local rot deg):",
         clips,
         totals.frames,
-        condition.name()
+        condition.name(),
+        if ik { "model_ik" } else { "model (no IK)" }
     );
     for (name, (p, r)) in totals.names.iter().zip(&totals.sums) {
         println!(
