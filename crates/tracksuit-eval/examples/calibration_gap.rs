@@ -38,6 +38,12 @@
 //!   would give if it measured that split.
 //! - `*_tracker_root`: the same, with the root at the calibrated pelvis tracker instead of the
 //!   network's root output.
+//! - With `CALIB_SHAPE_PRIOR=DIR:DIR` (training folders): `fit_prior_shape` and
+//!   `true_len_prior_shape` pose the fit's (or the true) lengths on the character with its hip,
+//!   shoulder and trunk bones replaced by the mean of the distinct skeletons among every 10th
+//!   clip of those folders, each scaled to the character's height (a shape prior learnt from
+//!   training bodies; computed at run time, nothing is written). The fit itself still runs on
+//!   the character.
 //!
 //! Also printed: the fit's mean absolute segment error against the true lengths, and its
 //! mean position offset error. Nothing is written; the motion data stays where it is.
@@ -144,6 +150,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         bone_angle_deg: vec![0.0; character::skeleton().len()],
     };
     let character = character::skeleton();
+    let prior = match std::env::var("CALIB_SHAPE_PRIOR") {
+        Ok(dirs) => Some(shape_prior(&dirs, &character)?),
+        Err(_) => None,
+    };
     for &index in &chosen {
         let path = &files[index];
         let clip = load_clip(path)?;
@@ -287,6 +297,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if quick {
             conditions.retain(|(name, _, _)| QUICK.contains(name));
         }
+        if let Some(prior) = &prior {
+            conditions.push(("fit_prior_shape", prior.clone(), fit));
+            conditions.push((
+                "true_len_prior_shape",
+                prior.clone(),
+                with(measured(truth_lengths), zero),
+            ));
+        }
         let mut results = Vec::new();
         for (name, base, calibration) in &conditions {
             let roots: &[bool] = if quick { &[false] } else { &[false, true] };
@@ -391,6 +409,51 @@ fn with_trunk_split_of(
         }
     }
     skeleton.with_offsets(offsets).unwrap_or(skeleton)
+}
+
+/// The character with its hip, shoulder and trunk bones (`TRUNK_BONES`) the mean of the
+/// distinct skeletons among every 10th clip of `dirs` (`:`-separated folders), each scaled to
+/// the character's height first: a shape prior learnt from training bodies.
+fn shape_prior(dirs: &str, character: &Skeleton) -> Result<Skeleton, Box<dyn std::error::Error>> {
+    let height = |s: &Skeleton| BodyProportions::of_skeleton(s).height_m(s);
+    let mut keys: Vec<Vec<i64>> = Vec::new();
+    let mut sums = vec![glam::Vec3::ZERO; TRUNK_BONES.len()];
+    for dir in dirs.split(':') {
+        let mut files: Vec<PathBuf> = std::fs::read_dir(dir)?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "bvh"))
+            .collect();
+        files.sort();
+        for path in files.iter().step_by(10) {
+            let s = load_clip(path)?.skeleton;
+            let bones: Option<Vec<glam::Vec3>> = TRUNK_BONES
+                .iter()
+                .map(|n| s.index_of(n).map(|j| s.offsets_in_parent()[j]))
+                .collect();
+            let Some(bones) = bones else { continue };
+            let key: Vec<i64> = bones
+                .iter()
+                .flat_map(|b| b.to_array())
+                .map(|v| (v * 1000.0).round() as i64)
+                .collect();
+            if keys.contains(&key) {
+                continue;
+            }
+            keys.push(key);
+            let scale = height(character) / height(&s);
+            for (sum, bone) in sums.iter_mut().zip(&bones) {
+                *sum += *bone * scale;
+            }
+        }
+    }
+    println!("shape prior: {} distinct skeletons", keys.len());
+    let mut offsets = character.offsets_in_parent().to_vec();
+    for (name, sum) in TRUNK_BONES.iter().zip(&sums) {
+        if let Some(j) = character.index_of(name) {
+            offsets[j] = *sum / keys.len().max(1) as f32;
+        }
+    }
+    Ok(character.with_offsets(offsets)?)
 }
 
 /// The character with `lengths`, its `bones` (offsets in the parent) taken from `clip`.
