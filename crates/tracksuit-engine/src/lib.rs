@@ -28,6 +28,7 @@ mod limbs;
 mod motion_fit;
 mod pose_model;
 mod recovery;
+mod running_calibration;
 
 pub use calibration::{
     BodyShape, CALIBRATION_QUAT_LENGTH_RANGE, CALIBRATION_SCALE_RANGE, CALIBRATION_VERSION,
@@ -46,6 +47,7 @@ pub use motion_fit::{
 };
 pub use pose_model::PoseModel;
 pub use recovery::RECOVERY_FRAMES;
+pub use running_calibration::RunningCalibration;
 pub use tracksuit_math::{BodyProportions, Segment};
 
 use delay::SmoothDelay;

@@ -8,8 +8,8 @@ use glam::Quat;
 use rand::SeedableRng;
 use rand::rngs::StdRng;
 use tracksuit_engine::{
-    BodyPoser, BodyProportions, Calibration, CalibrationError, FitOptions, Segment,
-    fit_calibration_with,
+    BodyPoser, BodyProportions, Calibration, CalibrationError, FitOptions, RunningCalibration,
+    Segment, fit_calibration_with,
 };
 use tracksuit_math::rotation::geodesic_angle;
 use tracksuit_math::{Skeleton, forward_kinematics};
@@ -286,4 +286,42 @@ fn a_tpose_prior_and_the_motion_together() {
         tpose_pos_cm > pos_cm,
         "the motion improves the T-pose's offsets"
     );
+}
+
+/// A live session: the running estimate keeps a bounded window of the stream, refits on its
+/// cadence once enough motion is in, each fit being the offline fit of the same recent frames,
+/// and it learns the new body from a few seconds (poses from the ground truth: no models).
+#[test]
+fn a_running_estimate_refits_on_the_recent_window() {
+    let clip = reproportioned_sample();
+    let (frames, _) = common::bodies::noisy_trackers(&clip, 5);
+    let base = tracksuit_math::character::skeleton();
+    let (window, every, min) = (120, 60, 90);
+    let mut running = RunningCalibration::new(4.0, 2.0, 3.0, FitOptions::default());
+    let mut poser = GroundTruth { clip: &clip };
+    let mut fit_at = Vec::new();
+    for (k, frame) in frames.iter().enumerate() {
+        running.observe(*frame);
+        assert!(running.len() <= window, "bounded: {} frames", running.len());
+        if !running.is_due() {
+            continue;
+        }
+        let fit = running.refit_with(&mut poser, &base).unwrap().clone();
+        fit_at.push(k + 1);
+        let recent = &frames[(k + 1).saturating_sub(window)..=k];
+        let offline = fit_calibration_with(&mut poser, &base, recent, &FitOptions::default());
+        assert_eq!(fit, offline.unwrap(), "the fit of the window at frame {k}");
+        assert!(!running.is_due(), "not due again at once");
+    }
+    let expected: Vec<usize> = (min..=frames.len()).step_by(every).collect();
+    assert!(!expected.is_empty(), "{} frames", frames.len());
+    assert_eq!(
+        fit_at, expected,
+        "a fit once {min} frames are in, then every {every}"
+    );
+    let latest = running.latest().expect("a fit ran");
+    let error = mean_segment_error_cm(&latest.calibration, &base, &clip.skeleton);
+    let start = mean_segment_error_cm(&Calibration::default(), &base, &clip.skeleton);
+    eprintln!("running estimate: mean segment error {error:.2} cm (the character: {start:.2})");
+    assert!(error < 0.5 * start, "{error:.2} cm vs {start:.2} cm");
 }
