@@ -18,6 +18,8 @@ use crate::{CalibrationError, Engine, fit_calibration};
 
 /// Model frames a second (the fit's rate, METHOD.md).
 const MODEL_RATE_HZ: f32 = 30.0;
+/// The longest window kept (10 min: 18,000 frames, a few MB), whatever is asked.
+const MAX_WINDOW_SECS: f32 = 600.0;
 
 /// The recent motion and the latest estimate of a live calibration.
 #[derive(Debug, Clone)]
@@ -33,14 +35,18 @@ pub struct RunningCalibration {
 
 impl RunningCalibration {
     /// Keeps the last `window_secs` of frames (at 30 fps), refits every `refit_every_secs` of
-    /// new motion once at least `min_secs` are in, each fit with `options`.
+    /// new motion once at least `min_secs` are in, each fit with `options`. Times are clamped
+    /// to 0..=10 min (a non-finite one counts as 0).
     pub fn new(
         window_secs: f32,
         refit_every_secs: f32,
         min_secs: f32,
         options: FitOptions,
     ) -> Self {
-        let frames_of = |secs: f32| (secs.max(0.0) * MODEL_RATE_HZ).round() as usize;
+        let frames_of = |secs: f32| {
+            let secs = if secs.is_finite() { secs } else { 0.0 };
+            (secs.clamp(0.0, MAX_WINDOW_SECS) * MODEL_RATE_HZ).round() as usize
+        };
         let capacity = frames_of(window_secs).max(1);
         Self {
             frames: VecDeque::with_capacity(capacity),
@@ -108,5 +114,23 @@ impl RunningCalibration {
         let frames: Vec<TrackerFrame> = self.frames.iter().copied().collect();
         let fitted = fit(&frames, &self.options)?;
         Ok(self.latest.insert(fitted))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hostile_times_give_a_bounded_window() {
+        for secs in [f32::NAN, f32::INFINITY, -5.0, 1e30] {
+            let running = RunningCalibration::new(secs, secs, secs, FitOptions::default());
+            assert!(
+                running.capacity >= 1 && running.capacity <= 18_000,
+                "{secs}"
+            );
+            assert!(running.min_frames >= 1 && running.min_frames <= running.capacity);
+            assert!(running.refit_every >= 1 && !running.is_due() && running.is_empty());
+        }
     }
 }
