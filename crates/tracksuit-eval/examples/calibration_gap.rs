@@ -59,7 +59,7 @@ use tracksuit_engine::{
 use tracksuit_eval::{ClipStream, TrackerCondition, clip_seed, run_engine};
 use tracksuit_infer::{BODY_MEASUREMENTS, BodyModel, ModelOptions};
 use tracksuit_math::{Skeleton, character};
-use tracksuit_mocap::load_clip;
+use tracksuit_mocap::{bvh_files, load_clip};
 use tracksuit_trackers::{TrackerOffset, TrackerRole};
 
 const FPS: f64 = 30.0;
@@ -132,11 +132,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         body: load()?,
         hand: None,
     });
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "bvh"))
-        .collect();
-    files.sort();
+    let files = bvh_folder(&dir)?;
     let step = (files.len() as f64 / count.max(1) as f64).max(1.0);
     let chosen: Vec<usize> = (0..count.min(files.len()))
         .map(|k| (k as f64 * step) as usize)
@@ -274,7 +270,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ));
         conditions.push((
             "true_len_clip_trunk_dirs",
-            with_clip_bones(&character, &clip.skeleton, &truth_lengths, &TRUNK_BONES),
+            with_clip_bones(&character, &clip.skeleton, &truth_lengths, &trunk_bones()),
             Calibration::default(),
         ));
         conditions.push((
@@ -370,22 +366,13 @@ const HIP_SHOULDER_BONES: [&str; 6] = [
     "right_upper_arm",
 ];
 
-/// The same and the spine's split (spine, chest, neck, head).
-const TRUNK_BONES: [&str; 10] = [
-    "left_upper_leg",
-    "right_upper_leg",
-    "left_shoulder",
-    "right_shoulder",
-    "left_upper_arm",
-    "right_upper_arm",
-    "spine",
-    "chest",
-    "neck",
-    "head",
-];
-
 /// The trunk's bones: pelvis -> spine -> chest -> neck -> head.
 const SPINE_BONES: [&str; 4] = ["spine", "chest", "neck", "head"];
+
+/// The hip and shoulder bones and the spine's split.
+fn trunk_bones() -> Vec<&'static str> {
+    [&HIP_SHOULDER_BONES[..], &SPINE_BONES[..]].concat()
+}
 
 /// The character with `lengths`, its trunk split as the clip's: the clip's spine, chest and
 /// neck bones scaled to `lengths`' pelvis-to-neck, its head bone to the neck-to-head.
@@ -411,22 +398,18 @@ fn with_trunk_split_of(
     skeleton.with_offsets(offsets).unwrap_or(skeleton)
 }
 
-/// The character with its hip, shoulder and trunk bones (`TRUNK_BONES`) the mean of the
+/// The character with its hip, shoulder and trunk bones ([`trunk_bones`]) the mean of the
 /// distinct skeletons among every 10th clip of `dirs` (`:`-separated folders), each scaled to
 /// the character's height first: a shape prior learnt from training bodies.
 fn shape_prior(dirs: &str, character: &Skeleton) -> Result<Skeleton, Box<dyn std::error::Error>> {
     let height = |s: &Skeleton| BodyProportions::of_skeleton(s).height_m(s);
+    let trunk = trunk_bones();
     let mut keys: Vec<Vec<i64>> = Vec::new();
-    let mut sums = vec![glam::Vec3::ZERO; TRUNK_BONES.len()];
+    let mut sums = vec![glam::Vec3::ZERO; trunk.len()];
     for dir in dirs.split(':') {
-        let mut files: Vec<PathBuf> = std::fs::read_dir(dir)?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.extension().is_some_and(|x| x == "bvh"))
-            .collect();
-        files.sort();
-        for path in files.iter().step_by(10) {
+        for path in bvh_folder(Path::new(dir))?.iter().step_by(10) {
             let s = load_clip(path)?.skeleton;
-            let bones: Option<Vec<glam::Vec3>> = TRUNK_BONES
+            let bones: Option<Vec<glam::Vec3>> = trunk
                 .iter()
                 .map(|n| s.index_of(n).map(|j| s.offsets_in_parent()[j]))
                 .collect();
@@ -448,7 +431,7 @@ fn shape_prior(dirs: &str, character: &Skeleton) -> Result<Skeleton, Box<dyn std
     }
     println!("shape prior: {} distinct skeletons", keys.len());
     let mut offsets = character.offsets_in_parent().to_vec();
-    for (name, sum) in TRUNK_BONES.iter().zip(&sums) {
+    for (name, sum) in trunk.iter().zip(&sums) {
         if let Some(j) = character.index_of(name) {
             offsets[j] = *sum / keys.len().max(1) as f32;
         }
@@ -473,11 +456,17 @@ fn with_clip_bones(
     skeleton.with_offsets(offsets).unwrap_or(skeleton)
 }
 
+/// The sorted `.bvh` files of `dir` (`tracksuit_mocap::bvh_files`), an error if it is no folder.
+fn bvh_folder(dir: &Path) -> Result<Vec<PathBuf>, Box<dyn std::error::Error>> {
+    if !dir.is_dir() {
+        return Err(format!("{} is not a folder", dir.display()).into());
+    }
+    Ok(bvh_files(dir))
+}
+
 /// Whether `name` is a finger joint of the character.
 fn is_finger(name: &str) -> bool {
-    ["thumb", "index", "middle", "ring", "little"]
-        .iter()
-        .any(|f| name.contains(f))
+    character::FINGERS.iter().any(|f| name.contains(f))
 }
 
 /// Adds, per joint of `character`, the angle between its bone (offset in the parent) and the
@@ -526,7 +515,7 @@ fn report(totals: &Totals, clips: usize, condition: TrackerCondition, ik: bool) 
         .bone_angle_deg
         .iter()
         .zip(character.names())
-        .filter(|(_, name)| !name.contains('_') || !is_finger(name))
+        .filter(|(_, name)| !is_finger(name))
         .map(|(a, name)| (a / n, name.as_str()))
         .collect();
     angles.sort_by(|a, b| b.0.total_cmp(&a.0));
