@@ -405,10 +405,7 @@ fn calibrated_copies_keep_their_trackers_and_record_the_body_the_engine_poses() 
         copies: 2,
         exact_copy: true,
         augmentation: TrackerAugmentation {
-            noise: TrackerNoise {
-                pos_sigma_m: 0.005,
-                rot_sigma_rad: 0.02,
-            },
+            noise: TrackerNoise::new(0.005, 0.02),
             proportions: ProportionSpread {
                 height_sigma: 0.08,
                 limb_sigma: 0.08,

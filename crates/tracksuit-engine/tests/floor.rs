@@ -90,18 +90,17 @@ fn held_out_motion_keeps_its_feet_above_the_floor_with_noisy_trackers() {
         let name = path.file_name().unwrap().to_string_lossy().to_string();
         let out = contact(&engine, &frames);
         assert_above_floor(&name, &out);
-        // On the floor, or floating no higher than the motion's own soles (the data's ankles
-        // sit about 2 cm higher over the floor than the character's) by more than the gap.
-        assert!(
-            out.mean_planted_sole_m < truth.mean_planted_sole_m + MAX_PLANTED_SOLE_GAP_M,
+        let soles = format!(
             "{name}: planted soles at {:.1} mm, the motion's at {:.1} mm",
             out.mean_planted_sole_m * 1000.0,
             truth.mean_planted_sole_m * 1000.0
         );
-        eprintln!(
-            "{name}: planted soles at {:.1} mm, the motion's at {:.1} mm",
-            out.mean_planted_sole_m * 1000.0,
-            truth.mean_planted_sole_m * 1000.0
+        eprintln!("{soles}");
+        // On the floor, or floating no higher than the motion's own soles (the data's ankles
+        // sit about 2 cm higher over the floor than the character's) by more than the gap.
+        assert!(
+            out.mean_planted_sole_m < truth.mean_planted_sole_m + MAX_PLANTED_SOLE_GAP_M,
+            "{soles}"
         );
     }
 }
