@@ -500,7 +500,7 @@ def calibration_cases(rng: random.Random) -> Corpus:
           "the head offset under a name of terminal escapes")
 
     # Version and format.
-    for name, text in [("3", "3"), ("string", '"1"'), ("float", "1.0"), ("negative", "-1"), ("u64_overflow", "18446744073709551617")]:
+    for name, text in [("4", "4"), ("string", '"1"'), ("float", "1.0"), ("negative", "-1"), ("u64_overflow", "18446744073709551617")]:
         expect = "ok_or_error" if name == "float" else "error"
         c.add(f"version_{name}", base.replace('"version": 1', f'"version": {text}', 1), expect, f"version is {text}")
     c.add("version_missing", mutated(lambda d: d.pop("version")), "error", "no version")
@@ -531,6 +531,32 @@ def calibration_cases(rng: random.Random) -> Corpus:
     c.add("v2_segments_array", v2(lambda d: d.__setitem__("segments_m", list(segments.values()))), "error",
           "segment lengths as an array")
     c.add("v2_segment_string", v2(lambda d: d["segments_m"].__setitem__("thigh_m", "0.42")), "error", "a length as a string")
+    # Version 3: the trunk shape (bones per metre of height) beside the segment lengths.
+    trunk = {"left_upper_leg": [0.05, -0.03, 0.0], "right_upper_leg": [-0.05, -0.03, 0.0],
+             "left_shoulder": [0.033, 0.07, 0.0], "right_shoulder": [-0.033, 0.07, 0.0],
+             "left_upper_arm": [0.068, 0.0, 0.0], "right_upper_arm": [-0.068, 0.0, 0.0],
+             "spine": [0.0, 0.06, 0.0], "chest": [0.0, 0.133, 0.0], "neck": [0.0, 0.088, 0.0],
+             "head": [0.0, 0.047, 0.005]}
+
+    def v3(change=None):
+        def edit(d):
+            d["version"] = 3
+            d["trunk_bones_per_m_height"] = {k: list(v) for k, v in trunk.items()}
+            if change:
+                change(d)
+        return v2(edit)
+
+    c.add("v3_trunk", v3(), "ok", "version 3 with a trunk shape")
+    c.add("v2_trunk", v3(lambda d: d.__setitem__("version", 2)), "error", "a trunk shape in a version 2 file")
+    c.add("v3_trunk_bone_missing", v3(lambda d: d["trunk_bones_per_m_height"].pop("spine")), "error", "no spine bone")
+    c.add("v3_trunk_bone_unknown", v3(lambda d: d["trunk_bones_per_m_height"].__setitem__(ESCAPES, [0.0, 0.1, 0.0])), "error",
+          "a trunk bone named with terminal escapes")
+    c.add("v3_trunk_bone_huge", v3(lambda d: d["trunk_bones_per_m_height"].__setitem__("neck", [0.0, 1e39, 0.0])), "error",
+          "a trunk bone beyond the f32 range")
+    c.add("v3_trunk_bone_short", v3(lambda d: d["trunk_bones_per_m_height"].__setitem__("neck", [0.0, 0.1])), "error",
+          "a trunk bone of two numbers")
+    c.add("v3_trunk_array", v3(lambda d: d.__setitem__("trunk_bones_per_m_height", list(trunk.values()))), "error",
+          "trunk bones as an array")
     c.add("format_wrong", mutated(lambda d: d.__setitem__("format", "something else")), "error", "format is not 'tracksuit calibration'")
     c.add("format_escapes", mutated(lambda d: d.__setitem__("format", ESCAPES)), "error", "format is terminal escapes")
     c.add("format_missing", mutated(lambda d: d.pop("format")), "ok_or_error", "no format field")

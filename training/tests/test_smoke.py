@@ -88,6 +88,8 @@ def test_build_train_export_body_and_hand(tiny_dataset):
     assert manifest["counts"]["body_windows"] > 0 and manifest["counts"]["hand_samples"] > 0
     rooted = _config(root, bvh, "body", fk=0.0, root_output=True)
     rooted["train"]["keep"] = "last"
+    # the dataset's mean trunk shape ships beside the body model
+    rooted["export"]["trunk_shape"] = str(root / "shipped" / "trunk_shape.json")
     for cfg in (body, rooted, _config(root, bvh, "hand", fk=0.0)):
         summary = train(cfg, quiet=True)
         assert summary["info"]["total_steps"] == 5
@@ -100,6 +102,10 @@ def test_build_train_export_body_and_hand(tiny_dataset):
             assert torch.load(out / "model.pt", weights_only=False)["epoch"] == summary["epochs"]
         report = export_model(cfg, fixtures=False)
         assert report["max_abs_diff_vs_torch"] <= 1e-5
+        if cfg["export"]["trunk_shape"]:
+            shipped = json.loads(Path(report["trunk_shape"]).read_text())
+            assert shipped == json.loads((ds / "trunk_shape.json").read_text())
+            assert shipped["format"] == "tracksuit trunk shape" and shipped["skeletons"] == 1
         onnx_path = Path(report["onnx"])
         assert onnx_path.exists() and not list(onnx_path.parent.glob("*.data"))
         # independent check on another batch size, against the PyTorch checkpoint

@@ -104,6 +104,10 @@ DEFAULTS: dict[str, Any] = {
     "export": {
         "path": "",  # e.g. "models/body.onnx"; empty = <output.dir>/model.onnx
         "also": [],  # extra copies, e.g. ["models/body.onnx"]
+        # where to copy the dataset's trunk_shape.json (the mean hip, shoulder and trunk bones
+        # of its bodies, which the engine's calibration gives a user), e.g.
+        # "models/trunk_shape.json"; empty = not copied
+        "trunk_shape": "",
         "opset": 17,
         "fixture_name": "",  # models/fixtures/<fixture_name>_{input,output}.npy; empty = no fixtures
         "fixture_rows": 8,
@@ -160,6 +164,7 @@ def resolve_paths(cfg: dict) -> dict:
     exp = cfg["export"]
     exp["path"] = str(_repo_path(exp["path"])) if exp["path"] else str(Path(cfg["output"]["dir"]) / "model.onnx")
     exp["also"] = [str(_repo_path(p)) for p in exp["also"]]
+    exp["trunk_shape"] = str(_repo_path(exp["trunk_shape"])) if exp["trunk_shape"] else ""
     return cfg
 
 

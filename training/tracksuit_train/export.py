@@ -108,6 +108,18 @@ def _metadata(cfg: dict, ckpt: dict) -> dict[str, str]:
     return meta
 
 
+def copy_trunk_shape(cfg: dict) -> str:
+    """Copy the dataset's ``trunk_shape.json`` (``tracksuit dataset`` writes it) to
+    ``export.trunk_shape``; the engine's calibration reads it beside the body model."""
+    src = Path(cfg["data"]["dataset"]) / "trunk_shape.json"
+    if not src.exists():
+        raise FileNotFoundError(f"{src} is missing: rebuild the dataset with this tracksuit (python -m tracksuit_train.build)")
+    dst = Path(cfg["export"]["trunk_shape"])
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(src, dst)
+    return str(dst)
+
+
 def export_model(cfg: dict, checkpoint: str | Path | None = None, out: str | Path | None = None, fixtures: bool = True) -> dict:
     """Write the ONNX file (and fixtures); returns a report with the parity check."""
     checkpoint = Path(checkpoint) if checkpoint else Path(cfg["output"]["dir"]) / "model.pt"
@@ -168,6 +180,8 @@ def export_model(cfg: dict, checkpoint: str | Path | None = None, out: str | Pat
         Path(extra).parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(out, extra)
     report["also"] = list(cfg["export"]["also"])
+    if cfg["export"]["trunk_shape"]:
+        report["trunk_shape"] = copy_trunk_shape(cfg)
     steps.update(1)
     steps.close()
     return report

@@ -21,6 +21,8 @@ use crate::arg_bounds::{self, capped_threads, cores};
 use crate::interrupt;
 use crate::model_path::resolve;
 use crate::output::{prepare_output, seconds, shown};
+use crate::trunk_shape_args::TrunkShapeArgs;
+use tracksuit_math::TrunkShape;
 
 /// Fewest frames of a T-pose (a third of a second at 30 fps).
 const MIN_TPOSE_FRAMES: usize = 10;
@@ -57,6 +59,9 @@ pub struct Args {
     /// first one.
     #[arg(long)]
     lenient: bool,
+    /// The trunk shape the calibrated body gets.
+    #[command(flatten)]
+    trunk: TrunkShapeArgs,
     /// Body model that poses the motion for the fit.
     #[arg(long, default_value = "models/body_int8.onnx")]
     model: PathBuf,
@@ -74,8 +79,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
         return Ok(interrupted());
     };
     let base = character::skeleton();
+    let trunk = args.trunk.load()?;
     let estimate = check_trackers(&sample)
-        .and_then(|()| estimate(&args, &sample, &base))
+        .and_then(|()| estimate(&args, &sample, &base, trunk))
         .with_context(|| shown(&args.log))?;
     if interrupt::requested() {
         return Ok(interrupted());
@@ -111,15 +117,20 @@ fn read_sample(args: &Args) -> Result<Option<CalibrationSample>> {
 
 /// The calibration: from the T-pose, refined by the motion when the log holds some (the
 /// T-pose's alone, with a warning, when the refinement fails); else from the motion alone.
-fn estimate(args: &Args, sample: &CalibrationSample, base: &Skeleton) -> Result<Estimate> {
+fn estimate(
+    args: &Args,
+    sample: &CalibrationSample,
+    base: &Skeleton,
+    trunk: Option<TrunkShape>,
+) -> Result<Estimate> {
     let Some(range) = &args.tpose else {
-        return from_motion(args, sample, base, None);
+        return from_motion(args, sample, base, trunk, None);
     };
-    let tpose = from_tpose(sample, range, base, args.height)?;
+    let tpose = from_tpose(sample, range, base, args.height, trunk)?;
     if !has_motion(sample) {
         return Ok(tpose);
     }
-    match from_motion(args, sample, base, Some(tpose.clone())) {
+    match from_motion(args, sample, base, trunk, Some(tpose.clone())) {
         Ok(refined) => Ok(refined),
         Err(e) => {
             let mut kept = tpose;
@@ -185,6 +196,7 @@ fn from_motion(
     args: &Args,
     sample: &CalibrationSample,
     base: &Skeleton,
+    trunk: Option<TrunkShape>,
     tpose: Option<Estimate>,
 ) -> Result<Estimate> {
     let motion_secs = sample.motion.len() as f64 / CALIBRATION_RATE_HZ;
@@ -214,6 +226,7 @@ fn from_motion(
     let options = FitOptions {
         height_m: args.height,
         prior: tpose.as_ref().map(|t| t.calibration),
+        trunk,
         ..FitOptions::default()
     };
     let fit = fit_calibration(&mut engine, &sample.motion, &options)?;
@@ -254,6 +267,7 @@ fn from_tpose(
     range: &Range<f64>,
     base: &Skeleton,
     height_m: Option<f32>,
+    trunk: Option<TrunkShape>,
 ) -> Result<Estimate> {
     let frames = &sample.tpose;
     if frames.len() < MIN_TPOSE_FRAMES {
@@ -275,6 +289,7 @@ fn from_tpose(
     }
     let options = CalibrationOptions {
         height_m,
+        trunk,
         ..CalibrationOptions::default()
     };
     let calibration = Calibration::from_tpose(frames, base, &options)?;

@@ -11,7 +11,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
 use tracksuit_convert::{AutoCalibration, ConvertError, Converter, SampleOptions};
-use tracksuit_engine::{Calibration, Engine, EngineConfig, Models};
+use tracksuit_engine::{Calibration, Engine, EngineConfig, FitOptions, Models};
 use tracksuit_export::OutputFormat;
 use tracksuit_fs::check_output_target;
 use tracksuit_infer::{BodyModel, HandModel, ModelOptions};
@@ -22,6 +22,7 @@ use crate::arg_bounds::{self, capped_threads, cores};
 use crate::convert_summary::{Outcome, Skipped, Summary, Task};
 use crate::model_path::resolve;
 use crate::output::shown;
+use crate::trunk_shape_args::TrunkShapeArgs;
 use crate::{error_message, interrupt};
 
 /// Arguments of `tracksuit convert`.
@@ -57,6 +58,9 @@ pub struct Args {
     /// Don't calibrate from the log: pose the character as it is, trackers on its joints.
     #[arg(long, conflicts_with = "calibration")]
     no_calibrate: bool,
+    /// The trunk shape a log's calibration gives the body.
+    #[command(flatten)]
+    trunk: TrunkShapeArgs,
     /// Write the animation on the character's own proportions (for retargeting onto a fixed
     /// avatar): the engine still poses the user's body; the local rotations are written on the
     /// character's skeleton, the root's translation scaled by the ratio of the hip heights.
@@ -301,14 +305,20 @@ fn converter(args: &Args, threads: usize) -> Result<Converter> {
 }
 
 /// The per-log calibration step, unless a file is given or `--no-calibrate`.
-fn auto_calibration(args: &Args) -> Option<AutoCalibration> {
-    (args.calibration.is_none() && !args.no_calibrate).then(|| AutoCalibration {
+fn auto_calibration(args: &Args) -> Result<Option<AutoCalibration>> {
+    if args.calibration.is_some() || args.no_calibrate {
+        return Ok(None);
+    }
+    Ok(Some(AutoCalibration {
         sample: SampleOptions {
             mode: read_mode(args),
             ..SampleOptions::default()
         },
-        ..AutoCalibration::default()
-    })
+        fit: FitOptions {
+            trunk: args.trunk.load()?,
+            ..FitOptions::default()
+        },
+    }))
 }
 
 fn read_mode(args: &Args) -> ReadMode {
@@ -321,6 +331,7 @@ fn read_mode(args: &Args) -> ReadMode {
 
 /// Every task's outcome, and the seconds spent loading the models.
 fn convert_all(args: &Args, tasks: &[Task], workers: Workers) -> Result<(Vec<Outcome>, f64)> {
+    let auto = auto_calibration(args)?;
     let loading = Instant::now();
     let Workers { jobs, threads } = workers;
     let converters: Vec<Mutex<Converter>> = (0..jobs)
@@ -334,7 +345,6 @@ fn convert_all(args: &Args, tasks: &[Task], workers: Workers) -> Result<(Vec<Out
     let progress = progress_bar(tasks.iter().map(|t| t.bytes).sum());
     let counts = Mutex::new((0usize, 0u64));
     let started = Instant::now();
-    let auto = auto_calibration(args);
     let outcomes = pool.install(|| {
         tasks
             .par_iter()

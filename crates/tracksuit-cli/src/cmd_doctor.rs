@@ -1,4 +1,5 @@
-//! `tracksuit doctor`: what tracksuit found on this machine (ONNX Runtime, models).
+//! `tracksuit doctor`: what tracksuit found on this machine (ONNX Runtime, models, the trunk
+//! shape).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -6,6 +7,7 @@ use std::process::ExitCode;
 use anyhow::Result;
 
 use tracksuit_infer::{ModelOptions, OnnxModel, Runtime, describe, runtime_search_paths};
+use tracksuit_math::TrunkShape;
 
 use crate::model_path::resolve;
 use crate::output::shown;
@@ -62,6 +64,24 @@ fn report_model(path: &Path, required: bool) -> bool {
     }
 }
 
+/// Prints the trunk shape's line (`convert`, `calibrate` and `eval` need it unless told
+/// `--no-trunk-shape`); true when it reads.
+fn report_trunk_shape(path: &Path) -> bool {
+    match TrunkShape::load(path) {
+        Ok(_) => {
+            println!(
+                "  {:<18} ok: where a calibrated body's hips, shoulders and spine joints sit",
+                file_name(path)
+            );
+            true
+        }
+        Err(e) => {
+            println!("  {:<18} unusable: {e}", file_name(path));
+            false
+        }
+    }
+}
+
 fn file_name(path: &Path) -> String {
     path.file_name()
         .map(|n| tracksuit_fs::escape::escaped(&n.to_string_lossy()))
@@ -88,6 +108,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         .or_else(|_| std::path::absolute(&folder))
         .unwrap_or_else(|_| folder.clone());
     println!("models in {}:", shown(&folder_shown));
+    let trunk_ok = report_trunk_shape(&folder.join("trunk_shape.json"));
     if !runtime_ok {
         println!("  not checked: the models need ONNX Runtime");
         return Ok(ExitCode::FAILURE);
@@ -99,7 +120,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     for model in OPTIONAL_MODELS {
         report_model(&folder.join(model), false);
     }
-    Ok(if required_ok {
+    Ok(if required_ok && trunk_ok {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE

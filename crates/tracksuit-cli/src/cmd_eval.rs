@@ -25,6 +25,7 @@ use crate::arg_bounds::{self, capped_threads};
 use crate::model_path::resolve;
 use crate::output::shown;
 use crate::report_svg::{Series, line_chart};
+use crate::trunk_shape_args::TrunkShapeArgs;
 
 /// Arguments of `tracksuit eval`.
 #[derive(clap::Args)]
@@ -67,6 +68,9 @@ pub struct Args {
     /// skeleton at rest, with its trackers' offsets and noise) instead of from the motion.
     #[arg(long)]
     tpose: bool,
+    /// The trunk shape the `calibrated` body gets (as `convert` calibrates).
+    #[command(flatten)]
+    trunk: TrunkShapeArgs,
     /// Rate of the tracker stream fed to the engine, Hz (`tracksuit trackers` writes 90).
     #[arg(long, default_value_t = 90.0, value_parser = arg_bounds::tracker_rate_hz)]
     tracker_rate: f32,
@@ -180,6 +184,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         config,
         neutral,
         calibrations_dir: args.out.as_ref().map(|o| o.join("calibrations")),
+        trunk: args.trunk.load()?,
     };
     let threads = capped_threads("threads", args.threads);
     let model = BodyModel::load(

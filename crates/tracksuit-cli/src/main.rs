@@ -20,6 +20,7 @@ mod model_path;
 mod noise_args;
 mod output;
 mod report_svg;
+mod trunk_shape_args;
 
 use std::process::ExitCode;
 

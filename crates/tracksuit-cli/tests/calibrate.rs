@@ -7,7 +7,7 @@ use std::process::{Command, Output};
 
 use glam::{Quat, Vec3};
 use tracksuit_engine::Calibration;
-use tracksuit_math::{Skeleton, character};
+use tracksuit_math::{Skeleton, TrunkShape, character};
 use tracksuit_testkit::repo_root as root;
 use tracksuit_trackers::{TrackerLogWriter, TrackerPose, TrackerRole, TrackerSample};
 
@@ -65,6 +65,11 @@ fn write_tpose_log(path: &Path, body: &Skeleton, secs: f64, without: &[TrackerRo
     log.finish().unwrap();
 }
 
+/// The trunk shape `calibrate` gives a body by default (the shipped `models/trunk_shape.json`).
+fn shipped_trunk() -> TrunkShape {
+    TrunkShape::load(&root().join("models/trunk_shape.json")).unwrap()
+}
+
 /// Length of the bone from `joint`'s parent to `joint`.
 fn bone_m(skeleton: &Skeleton, joint: &str) -> f32 {
     skeleton.offsets_in_parent()[skeleton.index_of(joint).unwrap()].length()
@@ -74,7 +79,8 @@ fn bone_m(skeleton: &Skeleton, joint: &str) -> f32 {
 fn a_tpose_gives_the_bodys_size_and_the_file_loads() {
     let tmp = tempfile::tempdir().unwrap();
     let log = tmp.path().join("tpose.csv");
-    let body = scaled_character(BODY_SCALE);
+    // A body with the trunk shape calibration assumes (a T-pose shows only its size).
+    let body = shipped_trunk().apply(&scaled_character(BODY_SCALE));
     write_tpose_log(&log, &body, 3.0, &[]);
     let me = tmp.path().join("me.json");
     let out = tracksuit(&[
@@ -92,7 +98,12 @@ fn a_tpose_gives_the_bodys_size_and_the_file_loads() {
         "{stdout}"
     );
     assert!(stdout.contains("height"), "{stdout}");
+    assert!(
+        stdout.contains("placed by the body models' trunk shape"),
+        "{stdout}"
+    );
     let calibration = Calibration::load(&me).unwrap();
+    assert_eq!(calibration.trunk, Some(shipped_trunk()));
     let base = character::skeleton();
     let fitted = calibration.skeleton(&base);
     for joint in ["left_lower_leg", "left_foot", "left_lower_arm", "head"] {
@@ -364,9 +375,10 @@ fn worst_bone(a: &Skeleton, b: &Skeleton) -> (f32, String) {
         })
 }
 
-/// The embedded sample walk is the character's own body with the trackers on its joints: the
-/// fit from its motion must come close to the character, say what it found, and warn that 8 s
-/// is a short capture. A T-pose second in front of the same walk is used with the motion.
+/// The embedded sample walk is the character's own body with the trackers on its joints, its
+/// trunk included, so it is calibrated with `--no-trunk-shape` (the character's hips, shoulders
+/// and spine): the fit from its motion must come close to the character, say what it found,
+/// and warn that 8 s is a short capture. A T-pose second in front of the same walk is used with the motion.
 #[test]
 fn the_sample_walk_calibrates_from_its_motion_alone_or_after_a_tpose() {
     if runtime_missing() {
@@ -374,9 +386,16 @@ fn the_sample_walk_calibrates_from_its_motion_alone_or_after_a_tpose() {
     }
     let tmp = tempfile::tempdir().unwrap();
     let me = tmp.path().join("walk.json");
-    let out = tracksuit(&["calibrate", path_str(&sample_log()), "-o", path_str(&me)]);
+    let out = tracksuit(&[
+        "calibrate",
+        path_str(&sample_log()),
+        "--no-trunk-shape",
+        "-o",
+        path_str(&me),
+    ]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     let stdout = text(&out.stdout);
+    assert!(!stdout.contains("trunk shape"), "{stdout}");
     for says in [
         "from the motion of its first 8.0 s",
         "height",
@@ -419,6 +438,7 @@ fn the_sample_walk_calibrates_from_its_motion_alone_or_after_a_tpose() {
     let out = tracksuit(&[
         "calibrate",
         path_str(&combined),
+        "--no-trunk-shape",
         "--tpose",
         "0.2..1.2",
         "-o",

@@ -608,12 +608,46 @@ fn doctor_checks_the_default_model_and_calls_the_paper_baseline_optional() {
             .to_string()
     };
     assert!(line("body_int8.onnx").contains("ok:"), "{stdout}");
+    assert!(line("trunk_shape.json").contains("ok:"), "{stdout}");
     let paper = line("body_paper.onnx");
     assert!(
         paper.contains("optional, not installed") || paper.contains("ok:"),
         "{stdout}"
     );
     assert!(!stdout.contains("missing"), "{stdout}");
+}
+
+/// A trunk shape file that is missing or not one stops `convert` before any model loads, names
+/// the file and says how to go on without it.
+#[test]
+fn a_bad_trunk_shape_is_a_clear_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let bad = tmp.path().join("trunk\u{1b}.json");
+    std::fs::write(
+        &bad,
+        "{\"format\": \"tracksuit trunk shape\", \"version\": 1}",
+    )
+    .unwrap();
+    let missing = tmp.path().join("none.json");
+    for file in [&bad, &missing] {
+        let out_file = tmp.path().join("walk.glb");
+        let out = tracksuit(&[
+            "convert",
+            path_str(&sample_log()),
+            "-o",
+            path_str(&out_file),
+            "--trunk-shape",
+            path_str(file),
+        ]);
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{stderr}");
+        assert!(stderr.contains("--no-trunk-shape"), "{stderr}");
+        assert!(
+            !stderr.chars().any(|c| c.is_control() && c != '\n'),
+            "{stderr}"
+        );
+        assert!(!out_file.exists());
+    }
 }
 
 /// Largest distance between the rest bones of two skeletons of the same joints, metres.

@@ -94,7 +94,7 @@ impl AutoCalibration {
         match fitted {
             Ok(fit) => {
                 converter.set_calibration(fit.calibration)?;
-                let height_m = fit.calibration.proportions(&base).height_m(&base);
+                let height_m = fit.calibration.height_m(&base);
                 Ok(CalibrationEstimate::Fitted {
                     fit: Box::new(fit),
                     height_m,

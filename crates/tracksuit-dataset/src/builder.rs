@@ -6,6 +6,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use tracksuit_features::{BODY_MEASUREMENTS, FRAME_FEATURES, ROOT_POSE_LEN, WINDOW_FRAMES};
+use tracksuit_math::{Skeleton, TrunkShape, character};
 use tracksuit_mocap::{bvh_files, load_clip};
 
 use crate::body::{BodyClipArrays, body_clip_arrays};
@@ -118,6 +119,7 @@ pub fn build_dataset(
     summary.body_windows = write_body(out_dir, &body_ok, options)?;
     summary.hand_samples = write_hands(out_dir, &hands_ok)?;
     write_skeleton(out_dir)?;
+    write_trunk_shape(out_dir, &body_ok)?;
     summary.seconds = started.elapsed().as_secs_f64();
     write_manifest(
         out_dir,
@@ -188,6 +190,35 @@ fn load_hands(path: &Path, options: &DatasetOptions) -> Loaded<HandClipArrays> {
     }
     let arrays = hand_clip_arrays(&clip).map_err(|e| fail(e.to_string()))?;
     Ok((record(path, clip.len()), arrays))
+}
+
+/// Writes `trunk_shape.json`: the mean hip, shoulder and trunk bones of the distinct source
+/// skeletons of the body clips (not their resized copies), per metre of height
+/// ([`TrunkShape::mean_of`]), which `training/` ships beside the body model. None without
+/// body clips.
+fn write_trunk_shape(
+    out: &Path,
+    clips: &[(ClipRecord, Vec<BodyClipArrays>)],
+) -> Result<(), DatasetError> {
+    let character = character::skeleton();
+    let skeletons: Vec<Skeleton> = clips
+        .iter()
+        .filter_map(|(_, copies)| copies.first())
+        .filter_map(|copy| character.with_offsets(copy.offsets.clone()).ok())
+        .collect();
+    if skeletons.is_empty() {
+        return Ok(());
+    }
+    let path = out.join("trunk_shape.json");
+    let write_error = |error: String| DatasetError::Write {
+        path: path.clone(),
+        error,
+    };
+    let (shape, distinct) =
+        TrunkShape::mean_of(&skeletons).map_err(|e| write_error(e.to_string()))?;
+    shape
+        .save(&path, distinct)
+        .map_err(|e| write_error(e.to_string()))
 }
 
 /// Window starts of a clip copy of `frames` frames.

@@ -2,6 +2,7 @@
 //! [`BodyShape`]: segment lengths, or a uniform scale in old files), estimated from a T-pose
 //! capture or from motion (`motion_fit`) and saved to / loaded from a JSON file.
 
+use std::collections::BTreeMap;
 use std::fmt;
 use std::io::Read;
 use std::marker::PhantomData;
@@ -19,11 +20,11 @@ use tracksuit_trackers::{TrackerFrame, TrackerOffset, TrackerPose, TrackerRole};
 
 use tracksuit_math::character::tracked_rest_positions;
 
-use tracksuit_math::{BodyProportions, Segment};
+use tracksuit_math::{BodyProportions, Segment, TrunkShape};
 
-/// Format version of calibration files written (version 2: segment lengths; version 1, a
-/// uniform `scale`, still reads).
-pub const CALIBRATION_VERSION: u32 = 2;
+/// Format version of calibration files written (version 3: segment lengths and the trunk's
+/// shape; version 2, segment lengths only, and version 1, a uniform `scale`, still read).
+pub const CALIBRATION_VERSION: u32 = 3;
 
 /// The `format` value of calibration files.
 const CALIBRATION_FORMAT: &str = "tracksuit calibration";
@@ -76,6 +77,9 @@ pub struct CalibrationOptions {
     pub height_m: Option<f32>,
     /// The head tracker's (headset's) offset from the head joint, if known.
     pub head_offset: Option<TrackerOffset>,
+    /// The trunk shape to give the base first (the body models' [`TrunkShape`]); it becomes
+    /// the calibration's [`Calibration::trunk`].
+    pub trunk: Option<TrunkShape>,
 }
 
 /// The user's body relative to the base skeleton the engine is given.
@@ -95,6 +99,10 @@ pub enum BodyShape {
 pub struct Calibration {
     /// The user's body.
     pub body: BodyShape,
+    /// Where the user's hips, shoulders and trunk joints sit, applied to the base before the
+    /// body (the body models' [`TrunkShape`], what the trackers cannot measure); `None`: the
+    /// base's own.
+    pub trunk: Option<TrunkShape>,
     /// `tracker = joint * offset`, per role in [`TrackerRole::ALL`] order.
     pub offsets: [TrackerOffset; TrackerRole::COUNT],
 }
@@ -117,9 +125,18 @@ impl Calibration {
         out
     }
 
-    /// `base` with the user's body: as it is, uniformly scaled, or with the measured
-    /// segment lengths along its own bone directions ([`BodyProportions::apply`]).
+    /// `base` with the user's trunk shape (if any), then the user's body: as it is, uniformly
+    /// scaled, or with the measured segment lengths along its bone directions
+    /// ([`BodyProportions::apply`]).
     pub fn skeleton(&self, base: &Skeleton) -> Skeleton {
+        let shaped;
+        let base = match &self.trunk {
+            Some(trunk) => {
+                shaped = trunk.apply(base);
+                &shaped
+            }
+            None => base,
+        };
         match &self.body {
             BodyShape::AsBase => base.clone(),
             BodyShape::Scaled(scale) => {
@@ -143,6 +160,13 @@ impl Calibration {
         }
     }
 
+    /// The standing height of the user's body on `base` (the top of the head above the
+    /// soles), metres.
+    pub fn height_m(&self, base: &Skeleton) -> f32 {
+        let skeleton = self.skeleton(base);
+        BodyProportions::of_skeleton(&skeleton).height_m(&skeleton)
+    }
+
     /// Estimates the calibration from frames of the user standing in the character's T-pose
     /// (arms out, palms down, facing any direction).
     ///
@@ -163,6 +187,8 @@ impl Calibration {
         base: &Skeleton,
         options: &CalibrationOptions,
     ) -> Result<Self, CalibrationError> {
+        let shaped = options.trunk.map(|trunk| trunk.apply(base));
+        let base = shaped.as_ref().unwrap_or(base);
         let trackers = average_poses(frames)?;
         let rest =
             tracked_rest_positions(base).map_err(|e| CalibrationError::Skeleton(e.to_string()))?;
@@ -191,7 +217,11 @@ impl Calibration {
             )
         });
         let body = BodyShape::Measured(BodyProportions::of_skeleton(base).scaled(scale));
-        let mut calibration = Self { body, offsets };
+        let mut calibration = Self {
+            body,
+            trunk: options.trunk,
+            offsets,
+        };
         if let Some(head) = options.head_offset {
             calibration.offsets[TrackerRole::Head.index()] = head;
         }
@@ -219,6 +249,7 @@ impl Calibration {
             version: CALIBRATION_VERSION,
             scale,
             segments_m,
+            trunk_bones_per_m_height: self.trunk.as_ref().map(TrunkShape::named_bones),
             offsets,
         };
         // Plain structs of numbers and strings always serialise.
@@ -292,6 +323,13 @@ struct CalibrationJson {
         deserialize_with = "segments_object"
     )]
     segments_m: Option<SegmentsJson>,
+    /// The trunk's bones per metre of height ([`TrunkShape::named_bones`]), version 3.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "trunk_object"
+    )]
+    trunk_bones_per_m_height: Option<BTreeMap<String, [f32; 3]>>,
     #[serde(deserialize_with = "offsets_object")]
     offsets: OffsetsJson,
 }
@@ -348,6 +386,17 @@ fn segments_object<'de, D: Deserializer<'de>>(
     object_only(
         deserializer,
         "an object of segment lengths in metres (pelvis_to_hip_m, thigh_m, ...)",
+    )
+    .map(Some)
+}
+
+/// `trunk_bones_per_m_height`: an object keyed by bone name, never an array.
+fn trunk_object<'de, D: Deserializer<'de>>(
+    deserializer: D,
+) -> Result<Option<BTreeMap<String, [f32; 3]>>, D::Error> {
+    object_only(
+        deserializer,
+        "an object of trunk bones per metre of height (spine, chest, ...)",
     )
     .map(Some)
 }
@@ -472,11 +521,20 @@ impl CalibrationJson {
             ));
         }
         let body = self.body()?;
+        let trunk = match (&self.trunk_bones_per_m_height, self.version) {
+            (None, _) => None,
+            (Some(bones), 3) => Some(TrunkShape::from_named_bones(bones)?),
+            (Some(_), _) => return Err("trunk_bones_per_m_height needs version 3".into()),
+        };
         let mut offsets = [TrackerOffset::IDENTITY; TrackerRole::COUNT];
         for role in TrackerRole::ALL {
             offsets[role.index()] = offset_from_json(role, self.offsets.get(role))?;
         }
-        Ok(Calibration { body, offsets })
+        Ok(Calibration {
+            body,
+            trunk,
+            offsets,
+        })
     }
 
     /// The body the file describes: version 1 a required `scale`; version 2 `segments_m`, a
@@ -486,19 +544,19 @@ impl CalibrationJson {
             (1, Some(scale), None) => BodyShape::Scaled(scale),
             (1, None, _) => return Err("missing field `scale` (version 1)".into()),
             (1, Some(_), Some(_)) => return Err("segments_m needs version 2".into()),
-            (2, None, None) => BodyShape::AsBase,
-            (2, Some(scale), None) => BodyShape::Scaled(scale),
-            (2, None, Some(segments)) => {
+            (2 | 3, None, None) => BodyShape::AsBase,
+            (2 | 3, Some(scale), None) => BodyShape::Scaled(scale),
+            (2 | 3, None, Some(segments)) => {
                 let proportions = segments.proportions();
                 proportions.check()?;
                 BodyShape::Measured(proportions)
             }
-            (2, Some(_), Some(_)) => {
+            (2 | 3, Some(_), Some(_)) => {
                 return Err("give either scale or segments_m, not both".into());
             }
             (version, ..) => {
                 return Err(format!(
-                    "version {version} is not understood (this reader reads versions 1 and {CALIBRATION_VERSION})"
+                    "version {version} is not understood (this reader reads versions 1 to {CALIBRATION_VERSION})"
                 ));
             }
         };

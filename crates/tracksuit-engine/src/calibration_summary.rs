@@ -17,8 +17,13 @@ impl Calibration {
         };
         let mut lines = vec![format!(
             "height: {:.1} cm ({how})",
-            proportions.height_m(base) * 100.0
+            self.height_m(base) * 100.0
         )];
+        if self.trunk.is_some() {
+            lines.push(
+                "  hips, shoulders and spine joints placed by the body models' trunk shape".into(),
+            );
+        }
         for segment in Segment::ALL {
             lines.push(format!(
                 "  {:<15} {:6.1} cm",

@@ -34,7 +34,7 @@ use tracksuit_trackers::{TrackerFrame, TrackerOffset, TrackerPose, TrackerRole};
 
 use crate::calibration_lsq::NormalEquations;
 use crate::{BodyShape, Calibration, CalibrationError};
-use tracksuit_math::{BodyProportions, Segment, SegmentMap};
+use tracksuit_math::{BodyProportions, Segment, SegmentMap, TrunkShape};
 
 /// Motion frames posed per contiguous stretch when the capture is subsampled.
 const STRETCH_FRAMES: usize = 300;
@@ -115,6 +115,10 @@ pub struct FitOptions {
     /// Fitted position offsets shorter than this, metres, are set to zero (see
     /// [`MIN_OFFSET_M`], the default; 0 keeps every fitted offset, e.g. with exact poses).
     pub min_offset_m: f32,
+    /// The trunk shape the lengths are fitted on and the calibration keeps (the body models'
+    /// [`TrunkShape`]: hip, shoulder and trunk joints the trackers do not show); `None`: the
+    /// base's own. It replaces the prior's.
+    pub trunk: Option<TrunkShape>,
 }
 
 impl Default for FitOptions {
@@ -127,6 +131,7 @@ impl Default for FitOptions {
             prior: None,
             rotation_offsets: false,
             min_offset_m: MIN_OFFSET_M,
+            trunk: None,
         }
     }
 }
@@ -237,10 +242,13 @@ pub fn fit_calibration_with(
     frames: &[TrackerFrame],
     options: &FitOptions,
 ) -> Result<CalibrationFit, CalibrationError> {
+    let prior = prior_calibration(base, frames, options)?;
+    // Every length is fitted along the shaped base's bones, which the poser also poses.
+    let shaped = options.trunk.map(|trunk| trunk.apply(base));
+    let base = shaped.as_ref().unwrap_or(base);
     let chains = Chains::of(base)?;
     let stretches = stretches(frames, options.max_frames.max(1));
     let mut warnings = missing_trackers(frames);
-    let prior = prior_calibration(base, frames, options)?;
     let prior_terms = Prior::of(&prior, base);
     let mut current = prior;
     let mut rounds = 0;
@@ -430,23 +438,30 @@ fn pose_stretches<'a>(
     Ok(out)
 }
 
-/// The calibration to start from and regularise toward.
+/// The calibration to start from and regularise toward, its lengths measured (on `base`,
+/// before any trunk shape) and its trunk [`FitOptions::trunk`].
 fn prior_calibration(
     base: &Skeleton,
     frames: &[TrackerFrame],
     options: &FitOptions,
 ) -> Result<Calibration, CalibrationError> {
-    if let Some(prior) = options.prior {
-        return Ok(prior);
-    }
-    let base_lengths = BodyProportions::of_skeleton(base);
-    let scale = match options.height_m {
-        Some(height) => height / base_lengths.height_m(base),
-        None => head_height_scale(base, frames, options.floor_y_m.unwrap_or(0.0))?,
+    let body = match options.prior {
+        Some(prior) => BodyShape::Measured(prior.proportions(base)),
+        None => {
+            let base_lengths = BodyProportions::of_skeleton(base);
+            let scale = match options.height_m {
+                Some(height) => height / base_lengths.height_m(base),
+                None => head_height_scale(base, frames, options.floor_y_m.unwrap_or(0.0))?,
+            };
+            BodyShape::Measured(base_lengths.scaled(scale.clamp(0.5, 1.5)))
+        }
     };
     Ok(Calibration {
-        body: BodyShape::Measured(base_lengths.scaled(scale.clamp(0.5, 1.5))),
-        ..Calibration::default()
+        body,
+        trunk: options.trunk,
+        offsets: options
+            .prior
+            .map_or(Calibration::default().offsets, |p| p.offsets),
     })
 }
 
@@ -580,6 +595,7 @@ fn solve(
     Ok(Solved {
         calibration: Calibration {
             body: BodyShape::Measured(lengths),
+            trunk: current.trunk,
             offsets,
         },
         residual_rms_cm,

@@ -89,6 +89,7 @@ fn recovers_random_offsets_within_1cm_and_3deg_with_a_known_headset() {
             &mut rng,
         );
         let options = CalibrationOptions {
+            trunk: None,
             height_m: None,
             head_offset: Some(headset),
         };
@@ -165,6 +166,7 @@ fn save_load_round_trip_and_bad_files() {
     let mut proportions = BodyProportions::of_skeleton(&base).scaled(1.07);
     proportions.set(Segment::Shin, 0.47);
     let c = Calibration {
+        trunk: None,
         body: BodyShape::Measured(proportions),
         offsets: std::array::from_fn(|_| TrackerOffset::random(0.02, 0.1, &mut rng)),
     };

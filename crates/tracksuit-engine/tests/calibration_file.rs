@@ -46,7 +46,7 @@ fn the_saved_format_still_reads_and_round_trips() {
         text.contains("\"format\": \"tracksuit calibration\""),
         "{text}"
     );
-    assert!(text.contains("\"version\": 2"), "{text}");
+    assert!(text.contains("\"version\": 3"), "{text}");
     assert_eq!(Calibration::from_json_str(&text, "new.json").unwrap(), c);
 
     let dir = tempfile::tempdir().unwrap();
@@ -75,8 +75,8 @@ fn unknown_and_missing_fields_are_refused() {
     assert!(error_of(&without_head).contains("missing field `head`"));
     assert!(error_of("{\"version\": 1, \"scale\": 1.0}").contains("missing field `offsets`"));
     assert!(
-        error_of(&SAVED_V1.replace("\"version\": 1", "\"version\": 3"))
-            .contains("version 3 is not understood")
+        error_of(&SAVED_V1.replace("\"version\": 1", "\"version\": 4"))
+            .contains("version 4 is not understood")
     );
     assert!(
         error_of(&SAVED_V1.replace("tracksuit calibration", "other")).contains("format is 'other'")
@@ -259,15 +259,65 @@ fn version_2_segments_read_and_implausible_lengths_are_refused() {
     }
     let without_shin = text.replace("\"shin_m\": 0.4,", "");
     assert!(error_of(&without_shin).contains("missing field `shin_m`"));
-    let both = text.replace("\"version\": 2,", "\"version\": 2, \"scale\": 1.0,");
+    let both = text.replace("\"version\": 3,", "\"version\": 3, \"scale\": 1.0,");
     assert!(error_of(&both).contains("not both"));
-    let v1_segments = text.replace("\"version\": 2,", "\"version\": 1, \"scale\": 1.0,");
+    let v1_segments = text.replace("\"version\": 3,", "\"version\": 1, \"scale\": 1.0,");
     assert!(error_of(&v1_segments).contains("needs version 2"));
     let as_array = text
         .replace("\"segments_m\": {", "\"segments_m\": [{")
         .replace("\n  },\n  \"offsets\"", "\n  }],\n  \"offsets\"");
     assert!(
         error_of(&as_array).contains("segment lengths"),
+        "{}",
+        error_of(&as_array)
+    );
+}
+
+/// Version 3 keeps the trunk shape the body was calibrated with (the body models'
+/// `models/trunk_shape.json`), so a saved body poses as it was fitted; version 2 files, which
+/// have none, still read, and a trunk in one is refused.
+#[test]
+fn version_3_keeps_the_trunk_shape_and_its_bones_are_checked() {
+    use tracksuit_engine::{BodyProportions, Segment};
+    use tracksuit_math::TrunkShape;
+    let base = tracksuit_math::character::skeleton();
+    let mut mocap = base.offsets_in_parent().to_vec();
+    mocap[base.index_of("spine").unwrap()].y += 0.06;
+    let trunk = TrunkShape::of_skeleton(&base.with_offsets(mocap).unwrap()).unwrap();
+    let mut proportions = BodyProportions::of_skeleton(&base);
+    proportions.set(Segment::Thigh, 0.47);
+    let c = Calibration {
+        body: BodyShape::Measured(proportions),
+        trunk: Some(trunk),
+        ..Calibration::default()
+    };
+    let text = c.to_json_string();
+    assert!(text.contains("\"trunk_bones_per_m_height\""), "{text}");
+    assert_eq!(Calibration::from_json_str(&text, "v3.json").unwrap(), c);
+    let skeleton = c.skeleton(&base);
+    let spine =
+        |s: &tracksuit_math::Skeleton| s.offsets_in_parent()[s.index_of("spine").unwrap()].y;
+    assert!(
+        spine(&skeleton) > spine(&base) + 0.04,
+        "the trunk shape was not applied"
+    );
+    let thigh = BodyProportions::of_skeleton(&skeleton).get(Segment::Thigh);
+    assert!((thigh - 0.47).abs() < 1e-5, "thigh {thigh}");
+
+    let v2 = text.replace("\"version\": 3,", "\"version\": 2,");
+    assert!(error_of(&v2).contains("trunk_bones_per_m_height needs version 3"));
+    let unknown = text.replace("\"spine\":", "\"tail\":");
+    assert!(
+        error_of(&unknown).contains("tail is not a trunk bone"),
+        "{}",
+        error_of(&unknown)
+    );
+    let as_array = text.replace(
+        "\"trunk_bones_per_m_height\": {",
+        "\"trunk_bones_per_m_height\": [{",
+    );
+    assert!(
+        error_of(&as_array).contains("trunk bones"),
         "{}",
         error_of(&as_array)
     );

@@ -11,6 +11,7 @@ use tracksuit_engine::{
     BodyPoser, BodyProportions, Calibration, CalibrationError, FitOptions, RunningCalibration,
     Segment, fit_calibration_with,
 };
+use tracksuit_math::TrunkShape;
 use tracksuit_math::rotation::geodesic_angle;
 use tracksuit_math::{Skeleton, forward_kinematics};
 use tracksuit_mocap::virtual_trackers::{VirtualTrackerOptions, tracker_frames};
@@ -115,6 +116,71 @@ fn ground_truth_rotations_give_back_the_lengths_and_offsets_of_a_new_body() {
         fit.residual_rms_cm < 1.0,
         "residual {}",
         fit.residual_rms_cm
+    );
+}
+
+/// A body whose hips and spine joint sit higher than the character's (as motion capture puts
+/// them), which no tracker shows: told its trunk shape (as the engine is told the body
+/// models' `models/trunk_shape.json`), the fit still recovers its lengths, keeps the shape, and
+/// its calibrated skeleton has every body joint where the body has it; on the character's
+/// trunk the hidden joints are centimetres off.
+#[test]
+fn a_trunk_shape_puts_the_joints_the_trackers_miss_where_the_body_has_them() {
+    let walk = reproportioned_sample();
+    let mut offsets = walk.skeleton.offsets_in_parent().to_vec();
+    for (name, dy) in [
+        ("left_upper_leg", 0.025),
+        ("right_upper_leg", 0.025),
+        ("spine", 0.07),
+        ("chest", -0.07),
+    ] {
+        offsets[walk.skeleton.index_of(name).unwrap()].y += dy;
+    }
+    let body = walk.skeleton.with_offsets(offsets).unwrap();
+    let trunk = TrunkShape::of_skeleton(&body).unwrap();
+    let clip = common::bodies::with_skeleton(&walk, body);
+    let (frames, _) = common::bodies::noisy_trackers(&clip, 17);
+    let base = tracksuit_math::character::skeleton();
+    let fit_with = |trunk: Option<TrunkShape>| {
+        let options = FitOptions {
+            trunk,
+            // Exact poses: every fitted offset is kept.
+            min_offset_m: 0.0,
+            ..FitOptions::default()
+        };
+        fit_calibration_with(&mut GroundTruth { clip: &clip }, &base, &frames, &options)
+            .unwrap()
+            .calibration
+    };
+    let rest_error_cm = |found: &Calibration| {
+        let ours = found.skeleton(&base).rest_positions_world();
+        let theirs = clip.skeleton.rest_positions_world();
+        let names = tracksuit_math::character::BODY_JOINTS;
+        names
+            .iter()
+            .map(|n| {
+                let (j, k) = (
+                    base.index_of(n).unwrap(),
+                    clip.skeleton.index_of(n).unwrap(),
+                );
+                ((ours[j] - ours[0]) - (theirs[k] - theirs[0])).length() * 100.0
+            })
+            .sum::<f32>()
+            / names.len() as f32
+    };
+    let shaped = fit_with(Some(trunk));
+    let plain = fit_with(None);
+    let (shaped_cm, plain_cm) = (rest_error_cm(&shaped), rest_error_cm(&plain));
+    let segment_cm = mean_segment_error_cm(&shaped, &base, &clip.skeleton);
+    eprintln!(
+        "mean body joint error at rest: {shaped_cm:.2} cm told the trunk, {plain_cm:.2} cm without; segments {segment_cm:.2} cm"
+    );
+    assert_eq!(shaped.trunk, Some(trunk));
+    assert!(segment_cm < 1.0, "segments off by {segment_cm:.2} cm");
+    assert!(shaped_cm < 1.0, "joints off by {shaped_cm:.2} cm");
+    assert!(
+        plain_cm > 2.0 * shaped_cm,
+        "the trunk made little difference: {plain_cm:.2} cm"
     );
 }
 
@@ -258,6 +324,7 @@ fn a_tpose_prior_and_the_motion_together() {
         &tracksuit_engine::CalibrationOptions {
             height_m: None,
             head_offset: Some(head),
+            trunk: None,
         },
     )
     .unwrap();

@@ -38,12 +38,11 @@
 //!   would give if it measured that split.
 //! - `*_tracker_root`: the same, with the root at the calibrated pelvis tracker instead of the
 //!   network's root output.
-//! - With `CALIB_SHAPE_PRIOR=DIR:DIR` (training folders): `fit_prior_shape` and
-//!   `true_len_prior_shape` pose the fit's (or the true) lengths on the character with its hip,
-//!   shoulder and trunk bones replaced by the mean of the distinct skeletons among every 10th
-//!   clip of those folders, each scaled to the character's height (a shape prior learnt from
-//!   training bodies; computed at run time, nothing is written). The fit itself still runs on
-//!   the character.
+//! - With `CALIB_TRUNK_SHAPE=FILE` (a trunk shape file, e.g. `models/trunk_shape.json`, the
+//!   mean hip, shoulder and trunk bones of the training bodies): `fit_trunk_shape`, the fit run
+//!   with that shape (`FitOptions::trunk`, what `tracksuit eval`'s `calibrated` and `convert`
+//!   do), and `true_len_trunk_shape`, the true lengths on it with zero offsets. Every other
+//!   condition runs without it.
 //!
 //! Also printed: the fit's mean absolute segment error against the true lengths, and its
 //! mean position offset error. Nothing is written; the motion data stays where it is.
@@ -58,7 +57,7 @@ use tracksuit_engine::{
 };
 use tracksuit_eval::{ClipStream, TrackerCondition, clip_seed, run_engine};
 use tracksuit_infer::{BODY_MEASUREMENTS, BodyModel, ModelOptions};
-use tracksuit_math::{Skeleton, character};
+use tracksuit_math::{Skeleton, TrunkShape, character};
 use tracksuit_mocap::{bvh_files, load_clip};
 use tracksuit_trackers::{TrackerOffset, TrackerRole};
 
@@ -146,8 +145,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         bone_angle_deg: vec![0.0; character::skeleton().len()],
     };
     let character = character::skeleton();
-    let prior = match std::env::var("CALIB_SHAPE_PRIOR") {
-        Ok(dirs) => Some(shape_prior(&dirs, &character)?),
+    let trunk = match std::env::var("CALIB_TRUNK_SHAPE") {
+        Ok(file) => Some(TrunkShape::load(Path::new(&file))?),
         Err(_) => None,
     };
     for &index in &chosen {
@@ -183,6 +182,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             floor_y_m: Some(0.0),
             ..FitOptions::default()
         };
+        let fit_trunk = trunk.map(|trunk| {
+            let options = FitOptions {
+                trunk: Some(trunk),
+                ..FitOptions::default()
+            };
+            fit_calibration(&mut engine, &frames, &options)
+                .map_or(Calibration::default(), |f| f.calibration)
+        });
         // Not run in a quick pass (its condition is left out there).
         let fit_floor = if quick {
             Calibration::default()
@@ -211,7 +218,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             / TrackerRole::COUNT as f64;
         totals.offset_err_cm.push(offset_err * 100.0);
         let zero = [TrackerOffset::IDENTITY; TrackerRole::COUNT];
-        let with = |body: BodyShape, offsets| Calibration { body, offsets };
+        let with = |body: BodyShape, offsets| Calibration {
+            body,
+            trunk: None,
+            offsets,
+        };
         let measured = BodyShape::Measured;
         let mut fit_true_ankle = fit_lengths;
         fit_true_ankle.set(
@@ -293,12 +304,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if quick {
             conditions.retain(|(name, _, _)| QUICK.contains(name));
         }
-        if let Some(prior) = &prior {
-            conditions.push(("fit_prior_shape", prior.clone(), fit));
+        if let (Some(trunk), Some(fit_trunk)) = (trunk, fit_trunk) {
+            conditions.push(("fit_trunk_shape", character.clone(), fit_trunk));
             conditions.push((
-                "true_len_prior_shape",
-                prior.clone(),
-                with(measured(truth_lengths), zero),
+                "true_len_trunk_shape",
+                character.clone(),
+                Calibration {
+                    trunk: Some(trunk),
+                    ..with(measured(truth_lengths), zero)
+                },
             ));
         }
         let mut results = Vec::new();
@@ -396,47 +410,6 @@ fn with_trunk_split_of(
         }
     }
     skeleton.with_offsets(offsets).unwrap_or(skeleton)
-}
-
-/// The character with its hip, shoulder and trunk bones ([`trunk_bones`]) the mean of the
-/// distinct skeletons among every 10th clip of `dirs` (`:`-separated folders), each scaled to
-/// the character's height first: a shape prior learnt from training bodies.
-fn shape_prior(dirs: &str, character: &Skeleton) -> Result<Skeleton, Box<dyn std::error::Error>> {
-    let height = |s: &Skeleton| BodyProportions::of_skeleton(s).height_m(s);
-    let trunk = trunk_bones();
-    let mut keys: Vec<Vec<i64>> = Vec::new();
-    let mut sums = vec![glam::Vec3::ZERO; trunk.len()];
-    for dir in dirs.split(':') {
-        for path in bvh_folder(Path::new(dir))?.iter().step_by(10) {
-            let s = load_clip(path)?.skeleton;
-            let bones: Option<Vec<glam::Vec3>> = trunk
-                .iter()
-                .map(|n| s.index_of(n).map(|j| s.offsets_in_parent()[j]))
-                .collect();
-            let Some(bones) = bones else { continue };
-            let key: Vec<i64> = bones
-                .iter()
-                .flat_map(|b| b.to_array())
-                .map(|v| (v * 1000.0).round() as i64)
-                .collect();
-            if keys.contains(&key) {
-                continue;
-            }
-            keys.push(key);
-            let scale = height(character) / height(&s);
-            for (sum, bone) in sums.iter_mut().zip(&bones) {
-                *sum += *bone * scale;
-            }
-        }
-    }
-    println!("shape prior: {} distinct skeletons", keys.len());
-    let mut offsets = character.offsets_in_parent().to_vec();
-    for (name, sum) in trunk.iter().zip(&sums) {
-        if let Some(j) = character.index_of(name) {
-            offsets[j] = *sum / keys.len().max(1) as f32;
-        }
-    }
-    Ok(character.with_offsets(offsets)?)
 }
 
 /// The character with `lengths`, its `bones` (offsets in the parent) taken from `clip`.

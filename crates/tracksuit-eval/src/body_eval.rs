@@ -11,7 +11,7 @@ use tracksuit_engine::{
 };
 use tracksuit_features::WINDOW_FRAMES;
 use tracksuit_infer::BodyModel;
-use tracksuit_math::{Pose, Skeleton, character};
+use tracksuit_math::{Pose, Skeleton, TrunkShape, character};
 use tracksuit_mocap::{Clip, load_clip};
 use tracksuit_trackers::TrackerRole;
 
@@ -50,6 +50,9 @@ pub struct BodyEvalOptions {
     /// Where to write each clip's `calibrated` calibration (a file `convert --calibration`
     /// reads), if anywhere.
     pub calibrations_dir: Option<PathBuf>,
+    /// The trunk shape the `calibrated` body gets (`models/trunk_shape.json`, as `convert`
+    /// calibrates), if any.
+    pub trunk: Option<TrunkShape>,
 }
 
 /// Metrics of one method at one delay, means over every evaluated frame.
@@ -322,8 +325,11 @@ impl Evaluation<'_> {
         let base = character::skeleton();
         match source {
             CalibrationSource::TPose => {
-                let calibration =
-                    Calibration::from_tpose(&stream.tpose, &base, &CalibrationOptions::default())?;
+                let options = CalibrationOptions {
+                    trunk: self.options.trunk,
+                    ..CalibrationOptions::default()
+                };
+                let calibration = Calibration::from_tpose(&stream.tpose, &base, &options)?;
                 Ok((base, calibration, None))
             }
             CalibrationSource::Motion => {
@@ -348,7 +354,11 @@ impl Evaluation<'_> {
         };
         let models = self.take_models()?;
         let mut engine = Engine::with_calibration(models, base, Calibration::default(), config)?;
-        let fit = fit_calibration(&mut engine, &frames, &FitOptions::default());
+        let options = FitOptions {
+            trunk: self.options.trunk,
+            ..FitOptions::default()
+        };
+        let fit = fit_calibration(&mut engine, &frames, &options);
         self.models = engine.into_models();
         Ok(match fit {
             Ok(fit) => {

@@ -311,7 +311,7 @@ impl BodyProportions {
 
 /// Height of the lowest foot joint (`*_toes`, on the sole) at rest with `offsets`; 0 when the
 /// skeleton has no toes.
-fn lowest_foot_y(skeleton: &Skeleton, offsets: &[Vec3]) -> f32 {
+pub(crate) fn lowest_foot_y(skeleton: &Skeleton, offsets: &[Vec3]) -> f32 {
     let mut world: Vec<Vec3> = Vec::with_capacity(offsets.len());
     for (j, offset) in offsets.iter().enumerate() {
         let parent = skeleton.parents()[j].map_or(Vec3::ZERO, |p| world[p]);

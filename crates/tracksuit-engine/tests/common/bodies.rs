@@ -4,6 +4,7 @@
 use rand::SeedableRng;
 use rand::rngs::StdRng;
 use tracksuit_engine::{BodyProportions, Segment};
+use tracksuit_math::Skeleton;
 use tracksuit_mocap::Clip;
 use tracksuit_mocap::virtual_trackers::{VirtualTrackerOptions, tracker_frames};
 use tracksuit_trackers::{TrackerFrame, TrackerNoise, TrackerOffset};
@@ -15,7 +16,12 @@ pub fn with_segments_scaled(clip: &Clip, factors: &[(Segment, f32)]) -> Clip {
     for &(segment, factor) in factors {
         body.set(segment, body.get(segment) * factor);
     }
-    let skeleton = body.apply(&clip.skeleton);
+    with_skeleton(clip, body.apply(&clip.skeleton))
+}
+
+/// `clip`'s joint rotations on `skeleton` (the character's joints), the root raised (or
+/// lowered) with the root's rest height.
+pub fn with_skeleton(clip: &Clip, skeleton: Skeleton) -> Clip {
     let lift = skeleton.offsets_in_parent()[0].y - clip.skeleton.offsets_in_parent()[0].y;
     let poses = clip
         .poses
