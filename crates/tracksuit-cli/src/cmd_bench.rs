@@ -7,9 +7,9 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 
 use crate::arg_bounds::{self, capped_threads};
-use crate::model_path::resolve;
 use crate::output::shown;
 use tracksuit_engine::{Engine, EngineConfig, Models, StageTimes};
+use tracksuit_infer::resolve_model_path as resolve;
 use tracksuit_infer::{BodyModel, HandModel, ModelOptions};
 use tracksuit_math::character;
 use tracksuit_trackers::{ReadMode, TrackerLogReader, TrackerSample, resample};

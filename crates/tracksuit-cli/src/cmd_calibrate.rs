@@ -19,9 +19,9 @@ use tracksuit_trackers::{ReadMode, TrackerFrame, TrackerRole};
 
 use crate::arg_bounds::{self, capped_threads, cores};
 use crate::interrupt;
-use crate::model_path::resolve;
 use crate::output::{prepare_output, seconds, shown};
 use crate::trunk_shape_args::TrunkShapeArgs;
+use tracksuit_infer::resolve_model_path as resolve;
 use tracksuit_math::TrunkShape;
 
 /// Fewest frames of a T-pose (a third of a second at 30 fps).

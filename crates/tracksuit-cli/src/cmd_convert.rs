@@ -20,10 +20,10 @@ use tracksuit_trackers::ReadMode;
 
 use crate::arg_bounds::{self, capped_threads, cores};
 use crate::convert_summary::{Outcome, Skipped, Summary, Task};
-use crate::model_path::resolve;
 use crate::output::shown;
 use crate::trunk_shape_args::TrunkShapeArgs;
 use crate::{error_message, interrupt};
+use tracksuit_infer::resolve_model_path as resolve;
 
 /// Arguments of `tracksuit convert`.
 #[derive(clap::Args)]

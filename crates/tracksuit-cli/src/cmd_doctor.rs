@@ -9,8 +9,8 @@ use anyhow::Result;
 use tracksuit_infer::{ModelOptions, OnnxModel, Runtime, describe, runtime_search_paths};
 use tracksuit_math::TrunkShape;
 
-use crate::model_path::resolve;
 use crate::output::shown;
+use tracksuit_infer::resolve_model_path as resolve;
 
 /// Arguments of `tracksuit doctor`.
 #[derive(clap::Args)]

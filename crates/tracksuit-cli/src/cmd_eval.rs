@@ -22,10 +22,10 @@ use tracksuit_infer::{BodyModel, ModelOptions};
 use tracksuit_mocap::bvh_files;
 
 use crate::arg_bounds::{self, capped_threads};
-use crate::model_path::resolve;
 use crate::output::shown;
 use crate::report_svg::{Series, line_chart};
 use crate::trunk_shape_args::TrunkShapeArgs;
+use tracksuit_infer::resolve_model_path as resolve;
 
 /// Arguments of `tracksuit eval`.
 #[derive(clap::Args)]

@@ -6,9 +6,9 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 
-use crate::model_path::resolve;
 use crate::output::shown;
 use tracksuit_eval::{evaluate_hands, mean_finger_pose};
+use tracksuit_infer::resolve_model_path as resolve;
 use tracksuit_infer::{HandModel, ModelOptions};
 use tracksuit_mocap::bvh_files;
 

@@ -14,9 +14,9 @@ mod cmd_info;
 mod cmd_retarget;
 mod cmd_run_model;
 mod cmd_trackers;
+mod cmd_view;
 mod convert_summary;
 mod interrupt;
-mod model_path;
 mod noise_args;
 mod output;
 mod report_svg;
@@ -60,6 +60,8 @@ enum Command {
     EvalHands(cmd_eval_hands::Args),
     /// Score one animation against another on the character's body joints (MPJPE, rotations, time shift).
     Compare(cmd_compare::Args),
+    /// Open the desktop viewer: the character reconstructed live from simulated trackers, the delay slider.
+    View(cmd_view::Args),
 }
 
 /// Lets a closed pipe (`tracksuit ... | head`) end the process quietly, as other command-line
@@ -97,6 +99,7 @@ fn main() -> ExitCode {
         Command::Eval(args) => cmd_eval::run(args),
         Command::EvalHands(args) => cmd_eval_hands::run(args),
         Command::Compare(args) => cmd_compare::run(args),
+        Command::View(args) => cmd_view::run(args),
     };
     match result {
         Ok(code) => code,

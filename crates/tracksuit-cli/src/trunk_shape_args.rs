@@ -6,7 +6,6 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use tracksuit_math::TrunkShape;
 
-use crate::model_path;
 use crate::output::shown;
 
 /// The trunk shape a calibration gives the body (`tracksuit_math::TrunkShape`).
@@ -27,7 +26,7 @@ impl TrunkShapeArgs {
         if self.no_trunk_shape {
             return Ok(None);
         }
-        let path = model_path::resolve(&self.trunk_shape);
+        let path = tracksuit_infer::resolve_model_path(&self.trunk_shape);
         TrunkShape::load(&path).map(Some).with_context(|| {
             format!(
                 "reading the trunk shape {} (--no-trunk-shape calibrates without it)",

@@ -1,11 +1,12 @@
 //! Where the default model files are: `models/...` relative to the current folder, else in the
-//! workspace this binary was built from, so `tracksuit convert` works from any folder.
+//! workspace this binary was built from, so `tracksuit convert` and the viewer work from any
+//! folder.
 
 use std::path::{Path, PathBuf};
 
 /// `path` when it exists or is absolute; else the same relative path in the build workspace
 /// when it exists there; else `path` unchanged (loading it then names it in the error).
-pub fn resolve(path: &Path) -> PathBuf {
+pub fn resolve_model_path(path: &Path) -> PathBuf {
     if path.exists() || path.is_absolute() {
         return path.to_path_buf();
     }

@@ -1,0 +1,252 @@
+//! [`EngineWorker`]: the engine on its own thread, fed by the simulator at 90 Hz on a wall
+//! clock, so a slow or minimised window never delays tracker processing. The window sends
+//! [`Command`]s and reads the newest [`Snapshot`]; neither side waits on the other.
+
+use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use tracksuit_engine::{Engine, EngineConfig, EngineFrame};
+use tracksuit_math::JointTransform;
+use tracksuit_mocap::virtual_trackers::frames_to_samples;
+use tracksuit_trackers::{TrackerPose, TrackerRole};
+
+use crate::playback::Playback;
+use crate::simulator::{Simulator, SimulatorSettings};
+
+/// Tracker readings a second, as SteamVR's trackers send them.
+pub const TRACKER_RATE_HZ: f64 = 90.0;
+
+/// Frame times kept for the latency plot.
+const HISTORY_FRAMES: usize = 300;
+
+/// What the window asks of the engine thread.
+#[derive(Debug, Clone)]
+pub enum Command {
+    /// Play or pause the clip.
+    SetPlaying(bool),
+    /// Playback speed (1: real time).
+    SetSpeed(f32),
+    /// Jump to a time in the clip, seconds.
+    Seek(f32),
+    /// Loop the clip at its end (else hold its last frame).
+    SetLooping(bool),
+    /// Step the paused clip by this many model frames.
+    Step(i32),
+    /// The engine's settings (delay, IK, hands, filter), live.
+    SetConfig(EngineConfig),
+    /// The simulated trackers' noise and offsets.
+    SetSimulator(SimulatorSettings),
+    /// Drop a tracker's readings for this many seconds.
+    DropTracker(TrackerRole, f64),
+    /// End the thread.
+    Quit,
+}
+
+/// The newest state of the engine thread, for drawing.
+#[derive(Debug, Clone)]
+pub struct Snapshot {
+    /// The engine's newest frame.
+    pub frame: EngineFrame,
+    /// The clip's true joints at the frame's shown time (the simulator's ghost).
+    pub truth: Option<Vec<JointTransform>>,
+    /// The newest simulated readings (the tracker devices), per role; `None` while dropped.
+    pub readings: [Option<TrackerPose>; TrackerRole::COUNT],
+    /// Where the clip is, seconds, and its length.
+    pub clip_secs: f32,
+    /// The clip's length, seconds.
+    pub clip_duration_secs: f32,
+    /// Whether the clip plays.
+    pub playing: bool,
+    /// Engine frames a wall-clock second, over the last second.
+    pub engine_fps: f32,
+    /// The engine's whole-frame times, microseconds, oldest first (at most 300).
+    pub frame_us_history: Vec<f32>,
+    /// Why the engine stopped, if it did.
+    pub error: Option<String>,
+}
+
+/// The engine thread and its two channels.
+pub struct EngineWorker {
+    commands: Sender<Command>,
+    latest: Arc<Mutex<Option<Snapshot>>>,
+    thread: Option<JoinHandle<()>>,
+}
+
+impl EngineWorker {
+    /// Starts the thread; `on_snapshot` is called after each new snapshot (e.g. to wake the
+    /// window).
+    pub fn start(
+        engine: Engine,
+        simulator: Simulator,
+        on_snapshot: impl Fn() + Send + 'static,
+    ) -> Self {
+        let (commands, receiver) = channel();
+        let latest = Arc::new(Mutex::new(None));
+        let shared = Arc::clone(&latest);
+        let thread = std::thread::Builder::new()
+            .name("tracksuit-engine".into())
+            .spawn(move || Loop::new(engine, simulator, receiver, shared).run(&on_snapshot))
+            .ok();
+        Self {
+            commands,
+            latest,
+            thread,
+        }
+    }
+
+    /// Sends a command (ignored once the thread has ended).
+    pub fn send(&self, command: Command) {
+        let _ = self.commands.send(command);
+    }
+
+    /// The newest snapshot, if any frame was made yet.
+    pub fn latest(&self) -> Option<Snapshot> {
+        self.latest.lock().ok().and_then(|s| s.clone())
+    }
+}
+
+impl Drop for EngineWorker {
+    fn drop(&mut self) {
+        self.send(Command::Quit);
+        if let Some(thread) = self.thread.take() {
+            let _ = thread.join();
+        }
+    }
+}
+
+/// The thread's state.
+struct Loop {
+    engine: Engine,
+    simulator: Simulator,
+    commands: Receiver<Command>,
+    latest: Arc<Mutex<Option<Snapshot>>>,
+    playback: Playback,
+    started: Instant,
+    frame_us_history: Vec<f32>,
+    frame_times: Vec<f64>,
+}
+
+impl Loop {
+    fn new(
+        engine: Engine,
+        simulator: Simulator,
+        commands: Receiver<Command>,
+        latest: Arc<Mutex<Option<Snapshot>>>,
+    ) -> Self {
+        let playback = Playback::new(simulator.duration_secs());
+        Self {
+            engine,
+            simulator,
+            commands,
+            latest,
+            playback,
+            started: Instant::now(),
+            frame_us_history: Vec::with_capacity(HISTORY_FRAMES),
+            frame_times: Vec::new(),
+        }
+    }
+
+    fn run(mut self, on_snapshot: &dyn Fn()) {
+        let period = Duration::from_secs_f64(1.0 / TRACKER_RATE_HZ);
+        let mut next = Instant::now();
+        loop {
+            if !self.handle_commands() {
+                return;
+            }
+            let now_secs = self.started.elapsed().as_secs_f64();
+            let clip_secs = self.playback.clip_secs_at(now_secs);
+            let frame = self.simulator.frame(now_secs, clip_secs);
+            let readings = frame.poses;
+            for sample in frames_to_samples(std::slice::from_ref(&frame)) {
+                self.engine.push(&sample);
+            }
+            loop {
+                match self.engine.poll_until(now_secs) {
+                    Ok(Some(out)) => self.publish(out, readings, now_secs),
+                    Ok(None) => break,
+                    Err(e) => {
+                        self.fail(e.to_string());
+                        return;
+                    }
+                }
+                on_snapshot();
+            }
+            next += period;
+            let now = Instant::now();
+            if next > now {
+                std::thread::sleep(next - now);
+            } else {
+                next = now;
+            }
+        }
+    }
+
+    /// Applies every waiting command; false once told to quit (or the window is gone).
+    fn handle_commands(&mut self) -> bool {
+        loop {
+            let command = match self.commands.try_recv() {
+                Ok(c) => c,
+                Err(TryRecvError::Empty) => return true,
+                Err(TryRecvError::Disconnected) => return false,
+            };
+            let now_secs = self.started.elapsed().as_secs_f64();
+            match command {
+                Command::SetPlaying(on) => self.playback.set_playing(on, now_secs),
+                Command::SetSpeed(speed) => self.playback.set_speed(speed, now_secs),
+                Command::SetLooping(on) => self.playback.set_looping(on, now_secs),
+                Command::Seek(secs) => self.playback.seek(secs, now_secs),
+                Command::Step(frames) => self.playback.step(frames, now_secs),
+                Command::SetConfig(config) => {
+                    if let Err(e) = self.engine.set_config(config) {
+                        tracing::warn!("engine settings refused: {e}");
+                    }
+                }
+                Command::SetSimulator(settings) => self.simulator.set_settings(settings),
+                Command::DropTracker(role, secs) => {
+                    self.simulator.drop_tracker(role, now_secs, secs)
+                }
+                Command::Quit => return false,
+            }
+        }
+    }
+
+    fn publish(
+        &mut self,
+        frame: EngineFrame,
+        readings: [Option<TrackerPose>; TrackerRole::COUNT],
+        now_secs: f64,
+    ) {
+        if self.frame_us_history.len() == HISTORY_FRAMES {
+            self.frame_us_history.remove(0);
+        }
+        self.frame_us_history.push(frame.times.frame_us);
+        self.frame_times.push(now_secs);
+        self.frame_times.retain(|t| now_secs - t <= 1.0);
+        let shown_clip_secs = self.playback.clip_secs_at(frame.shown_time_secs);
+        let snapshot = Snapshot {
+            truth: self.simulator.joints_at(shown_clip_secs),
+            readings,
+            clip_secs: self.playback.clip_secs_at(now_secs),
+            clip_duration_secs: self.simulator.duration_secs(),
+            playing: self.playback.playing(),
+            engine_fps: self.frame_times.len() as f32,
+            frame_us_history: self.frame_us_history.clone(),
+            error: None,
+            frame,
+        };
+        if let Ok(mut latest) = self.latest.lock() {
+            *latest = Some(snapshot);
+        }
+    }
+
+    fn fail(&mut self, why: String) {
+        tracing::error!("the engine stopped: {why}");
+        if let Ok(mut latest) = self.latest.lock()
+            && let Some(snapshot) = latest.as_mut()
+        {
+            snapshot.error = Some(why);
+        }
+    }
+}

@@ -1,0 +1,30 @@
+//! The tracksuit desktop viewer (`tracksuit view`): the live character reconstructed from six
+//! trackers, the trackers themselves, and the controls the method is about (the delay slider,
+//! IK, hands, the tracker filter), over a source of tracker readings: the simulator, in which
+//! any motion clip (the embedded sample by default) drives virtual trackers with the noise,
+//! offsets and dropouts the user sets, beside the clip's true pose as a ghost.
+//!
+//! The library holds the app's state and logic ([`ViewerState`], [`Playback`], [`OrbitCamera`],
+//! [`Simulator`], the engine thread [`EngineWorker`]) and its drawing ([`ViewerApp`], the
+//! wgpu scene of [`renderer`]); the `tracksuit-viewer` binary is a thin `main` over it, and
+//! `tracksuit view` starts that binary, so the headless CLI builds with no egui or wgpu.
+
+pub mod app;
+pub mod camera;
+pub mod engine_worker;
+pub mod playback;
+pub mod renderer;
+pub mod scene_builder;
+pub mod screenshot;
+pub mod setup;
+pub mod simulator;
+pub mod viewer_state;
+
+pub use app::ViewerApp;
+pub use camera::OrbitCamera;
+pub use engine_worker::{Command, EngineWorker, Snapshot};
+pub use playback::Playback;
+pub use screenshot::ScreenshotPlan;
+pub use setup::{ViewerSetup, prepare};
+pub use simulator::{Simulator, SimulatorSettings};
+pub use viewer_state::ViewerState;

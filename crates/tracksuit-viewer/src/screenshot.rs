@@ -1,0 +1,126 @@
+//! [`ScreenshotPlan`]: `--screenshot PATH --frames N` draws N frames, saves the window as a
+//! PNG and beside it a JSON file of where the tracked joints and the tracker devices landed in
+//! the image (physical pixels), so a test can check the picture against the pose.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use glam::Vec3;
+use serde::Serialize;
+use tracksuit_trackers::TrackerRole;
+
+use crate::camera::OrbitCamera;
+use crate::engine_worker::Snapshot;
+
+/// What to capture, and what the last drawn frame showed.
+#[derive(Debug, Clone)]
+pub struct ScreenshotPlan {
+    /// The PNG to write (the JSON goes beside it, `.json`).
+    pub path: PathBuf,
+    /// Frames drawn (with the engine running) before the capture.
+    pub frames: u64,
+    /// Draw without the character (a reference frame for the test).
+    pub hide_body: bool,
+    requested: bool,
+    points: Points,
+}
+
+/// Where things landed in the image, physical pixels from the top left.
+#[derive(Debug, Clone, Default, Serialize)]
+struct Points {
+    /// The joints under the trackers, by role name.
+    joints: BTreeMap<String, [f32; 2]>,
+    /// The tracker devices, by role name.
+    trackers: BTreeMap<String, [f32; 2]>,
+    /// The viewport: left, top, right, bottom.
+    viewport: [f32; 4],
+}
+
+/// The sidecar file.
+#[derive(Serialize)]
+struct Sidecar<'a> {
+    width: usize,
+    height: usize,
+    hide_body: bool,
+    #[serde(flatten)]
+    points: &'a Points,
+}
+
+impl ScreenshotPlan {
+    /// A capture to `path` after `frames` frames.
+    pub fn new(path: PathBuf, frames: u64, hide_body: bool) -> Self {
+        Self {
+            path,
+            frames,
+            hide_body,
+            requested: false,
+            points: Points::default(),
+        }
+    }
+
+    /// True once, when `frames_drawn` reaches the plan's frames.
+    pub fn due(&mut self, frames_drawn: u64) -> bool {
+        let due = !self.requested && frames_drawn >= self.frames;
+        self.requested |= due;
+        due
+    }
+
+    /// Records where this frame's joints (`tracked`: each role's joint in the snapshot's
+    /// skeleton) and trackers land in the viewport `rect` (points) at `pixels_per_point`.
+    pub fn note_viewport(
+        &mut self,
+        rect: egui::Rect,
+        pixels_per_point: f32,
+        camera: &OrbitCamera,
+        snapshot: &Snapshot,
+        tracked: Option<[usize; TrackerRole::COUNT]>,
+    ) {
+        let to_pixels = |p: Vec3| {
+            camera
+                .project(p, rect.width(), rect.height())
+                .map(|(x, y)| {
+                    [
+                        (rect.left() + x) * pixels_per_point,
+                        (rect.top() + y) * pixels_per_point,
+                    ]
+                })
+        };
+        let mut points = Points {
+            viewport: [rect.left(), rect.top(), rect.right(), rect.bottom()]
+                .map(|v| v * pixels_per_point),
+            ..Points::default()
+        };
+        for role in TrackerRole::ALL {
+            let at = tracked
+                .and_then(|t| snapshot.frame.joints_world.get(t[role.index()]))
+                .and_then(|j| to_pixels(j.pos_world));
+            if let Some(at) = at {
+                points.joints.insert(role.name().to_owned(), at);
+            }
+            if let Some(at) = snapshot.readings[role.index()].and_then(|r| to_pixels(r.pos_world)) {
+                points.trackers.insert(role.name().to_owned(), at);
+            }
+        }
+        self.points = points;
+    }
+}
+
+/// Writes the image as PNG and the sidecar JSON.
+pub fn save_screenshot(plan: &ScreenshotPlan, image: &egui::ColorImage) -> anyhow::Result<()> {
+    let [width, height] = image.size;
+    let rgba: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
+    let png = image::RgbaImage::from_raw(width as u32, height as u32, rgba)
+        .ok_or_else(|| anyhow::anyhow!("the screenshot's pixels do not fill {width} x {height}"))?;
+    png.save(&plan.path)?;
+    let sidecar = Sidecar {
+        width,
+        height,
+        hide_body: plan.hide_body,
+        points: &plan.points,
+    };
+    std::fs::write(
+        plan.path.with_extension("json"),
+        serde_json::to_string_pretty(&sidecar)?,
+    )?;
+    Ok(())
+}

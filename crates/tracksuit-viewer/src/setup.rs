@@ -1,0 +1,103 @@
+//! [`prepare`]: the viewer's engine, simulator and mannequin for a source (the embedded sample
+//! walk, or a BVH clip), with the shipped models, or IK alone when they cannot load.
+
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use tracksuit_engine::{Calibration, Engine, EngineConfig, Models};
+use tracksuit_export::{SkinnedMesh, mannequin};
+use tracksuit_infer::{BodyModel, HandModel, ModelOptions, resolve_model_path};
+use tracksuit_math::{Pose, Skeleton, character};
+use tracksuit_mocap::{Clip, clip_from_bvh, load_clip};
+
+use crate::simulator::{Simulator, SimulatorSettings};
+
+/// The project's own sample walk, built into the binary.
+const SAMPLE_BVH: &str = include_str!("../../../assets/samples/procedural_walk.bvh");
+
+/// The default body model (the engine's int8 fast path) and hand model.
+const BODY_MODEL: &str = "models/body_int8.onnx";
+const HAND_MODEL: &str = "models/hand.onnx";
+
+/// What the window needs besides the engine thread.
+pub struct ViewerSetup {
+    /// The engine's settings at start.
+    pub config: EngineConfig,
+    /// The skeleton the engine poses.
+    pub skeleton: Skeleton,
+    /// Its mannequin (the glTF export's mesh).
+    pub mesh: SkinnedMesh,
+    /// The source, for the panel.
+    pub source_name: String,
+    /// Something the user should know (e.g. the body model did not load).
+    pub notice: Option<String>,
+}
+
+/// The setup, the engine and the simulator for `source` (`None`: the embedded sample).
+pub fn prepare(
+    source: Option<&Path>,
+    config: EngineConfig,
+) -> Result<(ViewerSetup, Engine, Simulator)> {
+    let (clip, source_name) = load_source(source)?;
+    let base = character::skeleton();
+    let (engine, notice) = engine(&base, config.clone())?;
+    let skeleton = engine.skeleton().clone();
+    let simulator = Simulator::new(clip, SimulatorSettings::default())
+        .context("the clip lacks a joint a tracker sits on")?;
+    let setup = ViewerSetup {
+        config,
+        mesh: mannequin(&skeleton),
+        skeleton,
+        source_name,
+        notice,
+    };
+    Ok((setup, engine, simulator))
+}
+
+fn load_source(source: Option<&Path>) -> Result<(Clip, String)> {
+    let Some(path) = source else {
+        let bvh = tracksuit_bvh::parse_str(SAMPLE_BVH, "the embedded sample")?;
+        return Ok((
+            clip_from_bvh(&bvh, "the embedded sample")?,
+            "the embedded sample walk".into(),
+        ));
+    };
+    let shown = tracksuit_fs::escape::escaped(&path.display().to_string());
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
+    {
+        Some("bvh") => Ok((load_clip(path).with_context(|| shown.clone())?, shown)),
+        Some("csv") => bail!(
+            "{shown}: replaying a tracker log in the viewer is not built yet; `tracksuit view` takes a BVH clip (or nothing: the embedded sample)"
+        ),
+        _ => bail!("{shown}: not a .bvh motion clip"),
+    }
+}
+
+/// The shipped models' engine, or the IK-only engine (rest pose as the neutral pose) with a
+/// notice when they cannot load.
+fn engine(base: &Skeleton, config: EngineConfig) -> Result<(Engine, Option<String>)> {
+    let options = ModelOptions { intra_threads: 1 };
+    let loaded =
+        BodyModel::load(&resolve_model_path(Path::new(BODY_MODEL)), &options).map(|body| {
+            let hand = HandModel::load(&resolve_model_path(Path::new(HAND_MODEL)), &options).ok();
+            Models { body, hand }
+        });
+    match loaded {
+        Ok(models) => Ok((
+            Engine::with_calibration(models, base, Calibration::default(), config)?,
+            None,
+        )),
+        Err(e) => {
+            let neutral = Pose::rest(base.len(), base.offsets_in_parent()[0]);
+            let engine = Engine::ik_only(neutral, base, Calibration::default(), config)?;
+            Ok((
+                engine,
+                Some(format!("IK only: the body model did not load ({e})")),
+            ))
+        }
+    }
+}
