@@ -14,8 +14,11 @@ use crate::camera::OrbitCamera;
 use crate::engine_worker::{Command, EngineWorker, Snapshot};
 use crate::renderer::SceneGpu;
 use crate::scene_builder::SceneBuilder;
-use crate::screenshot::{ScreenshotPlan, save_screenshot};
+use crate::screenshot::{FrameTimes, ScreenshotPlan, save_screenshot};
 use crate::viewer_state::{DROP_SECS, ViewerState};
+
+/// The viewport's background (the window's clear colour).
+const VIEWPORT_BACKGROUND: Color32 = Color32::from_rgb(38, 40, 46);
 
 /// Render frame times kept for the renderer's rate.
 const RENDER_HISTORY: usize = 120;
@@ -30,6 +33,9 @@ pub struct ViewerApp {
     screenshot: Option<ScreenshotPlan>,
     frames_drawn: u64,
     render_times: Vec<Instant>,
+    /// Time between drawn frames since the engine's first frame, milliseconds (kept for a
+    /// screenshot run's report only).
+    frame_intervals_ms: Vec<f32>,
     framed: bool,
 }
 
@@ -65,6 +71,7 @@ impl ViewerApp {
             screenshot,
             frames_drawn: 0,
             render_times: Vec::with_capacity(RENDER_HISTORY),
+            frame_intervals_ms: Vec::new(),
             framed: false,
         }
     }
@@ -271,6 +278,7 @@ impl ViewerApp {
             return;
         };
         if plan.due(self.frames_drawn) {
+            plan.set_frame_times(FrameTimes::of(&self.frame_intervals_ms));
             let plan = plan.clone();
             let close = ctx.clone();
             ctx.request_screenshot(move |image: Arc<egui::ColorImage>| {
@@ -284,6 +292,10 @@ impl ViewerApp {
 }
 
 impl eframe::App for ViewerApp {
+    fn clear_color(&self, _visuals: &egui::Visuals) -> [f32; 4] {
+        VIEWPORT_BACKGROUND.to_normalized_gamma_f32()
+    }
+
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
         let snapshot = self.worker.latest();
@@ -306,17 +318,28 @@ impl eframe::App for ViewerApp {
                 egui::ScrollArea::vertical().show(ui, |ui| self.controls(ui, snapshot.as_ref()));
             });
         egui::Panel::bottom("status").show(ui, |ui| self.status(ui, snapshot.as_ref()));
+        // No fill: the window's clear colour is the viewport's background (one full-screen pass
+        // less on a software renderer).
         egui::CentralPanel::default()
-            .frame(egui::Frame::NONE.fill(Color32::from_rgb(38, 40, 46)))
+            .frame(egui::Frame::NONE)
             .show(ui, |ui| self.viewport(ui, snapshot.as_ref()));
         if snapshot.is_some() {
             self.frames_drawn += 1;
         }
         self.maybe_screenshot(&ctx);
+        let now = Instant::now();
+        if let (Some(last), true, true) = (
+            self.render_times.last(),
+            self.screenshot.is_some(),
+            self.frames_drawn > 1,
+        ) {
+            self.frame_intervals_ms
+                .push(now.duration_since(*last).as_secs_f32() * 1000.0);
+        }
         if self.render_times.len() == RENDER_HISTORY {
             self.render_times.remove(0);
         }
-        self.render_times.push(Instant::now());
+        self.render_times.push(now);
         ctx.request_repaint();
     }
 }

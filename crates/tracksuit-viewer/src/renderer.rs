@@ -12,7 +12,7 @@ use tracksuit_export::SkinnedMesh;
 /// The depth buffer eframe is asked for (`NativeOptions::depth_buffer = 24`).
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth24Plus;
 
-/// Most joints a skin holds.
+/// Most joints a skin holds (the size of the shader's uniform array; the character has 64).
 pub const MAX_JOINTS: usize = 128;
 
 /// The shaders' uniforms (`Globals` in `scene.wgsl`).
@@ -120,7 +120,7 @@ impl BodyBinding {
         let skin = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("tracksuit skin"),
             size: (MAX_JOINTS * 64) as u64,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -339,7 +339,7 @@ fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
             entry(
                 1,
                 wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Storage { read_only: true },
+                    ty: wgpu::BufferBindingType::Uniform,
                     has_dynamic_offset: false,
                     min_binding_size: None,
                 },
@@ -385,7 +385,7 @@ impl PipelineSpec {
             fragment: "fs_floor",
             buffers: Vec::new(),
             topology: wgpu::PrimitiveTopology::TriangleList,
-            blend: true,
+            blend: false,
             depth_write: true,
         }
     }

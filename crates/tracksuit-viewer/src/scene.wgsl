@@ -12,8 +12,9 @@ struct Globals {
 };
 
 @group(0) @binding(0) var<uniform> globals: Globals;
-// world_from_rest per joint: the posed joint times the inverse of its rest transform
-@group(0) @binding(1) var<storage, read> skin: array<mat4x4<f32>>;
+// world_from_rest per joint: the posed joint times the inverse of its rest transform (a
+// uniform array, not a storage buffer: GL and older GPUs have none in the vertex stage)
+@group(0) @binding(1) var<uniform> skin: array<mat4x4<f32>, 128>;
 
 struct SkinnedIn {
     @location(0) position: vec3<f32>,
@@ -66,6 +67,9 @@ fn vs_floor(@builtin(vertex_index) i: u32) -> FloorOut {
     return out;
 }
 
+// the window's clear colour (app.rs VIEWPORT_BACKGROUND, 38, 40, 46)
+const BACKGROUND: vec3<f32> = vec3<f32>(0.149, 0.157, 0.180);
+
 fn grid_line(coord: vec2<f32>, spacing: f32) -> f32 {
     let g = abs(fract(coord / spacing - 0.5) - 0.5) / fwidth(coord / spacing);
     return 1.0 - min(min(g.x, g.y), 1.0);
@@ -80,9 +84,10 @@ fn fs_floor(in: FloorOut) -> @location(0) vec4<f32> {
     let d = length(in.world_xz - globals.shadow.xy) / max(globals.shadow.z, 1e-3);
     let shadow = globals.shadow.w * exp(-d * d * 2.0);
     color = color * (1.0 - shadow);
-    // fade out towards the horizon
+    // fade into the background towards the horizon (opaque: no blending, cheaper on a
+    // software renderer)
     let fade = clamp(1.0 - length(in.world_xz) / 20.0, 0.0, 1.0);
-    return vec4<f32>(color, fade);
+    return vec4<f32>(mix(BACKGROUND, color, fade), 1.0);
 }
 
 struct FlatIn {

@@ -23,6 +23,44 @@ pub struct ScreenshotPlan {
     pub hide_body: bool,
     requested: bool,
     points: Points,
+    frame_ms: FrameTimes,
+}
+
+/// Percentiles of the time between drawn frames, milliseconds.
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct FrameTimes {
+    /// Frames measured.
+    pub frames: usize,
+    /// Median.
+    pub p50: f32,
+    /// 90th percentile.
+    pub p90: f32,
+    /// 99th percentile.
+    pub p99: f32,
+}
+
+impl FrameTimes {
+    /// The percentiles of `intervals_ms` (NaN-free; empty gives zeros).
+    pub fn of(intervals_ms: &[f32]) -> Self {
+        let mut sorted: Vec<f32> = intervals_ms
+            .iter()
+            .copied()
+            .filter(|v| v.is_finite())
+            .collect();
+        sorted.sort_by(f32::total_cmp);
+        let at = |q: f32| {
+            sorted
+                .get(((sorted.len() as f32 - 1.0) * q).round().max(0.0) as usize)
+                .copied()
+                .unwrap_or(0.0)
+        };
+        Self {
+            frames: sorted.len(),
+            p50: at(0.5),
+            p90: at(0.9),
+            p99: at(0.99),
+        }
+    }
 }
 
 /// Where things landed in the image, physical pixels from the top left.
@@ -42,6 +80,7 @@ struct Sidecar<'a> {
     width: usize,
     height: usize,
     hide_body: bool,
+    frame_ms: FrameTimes,
     #[serde(flatten)]
     points: &'a Points,
 }
@@ -55,7 +94,13 @@ impl ScreenshotPlan {
             hide_body,
             requested: false,
             points: Points::default(),
+            frame_ms: FrameTimes::default(),
         }
+    }
+
+    /// Keeps the frame times measured up to the capture.
+    pub fn set_frame_times(&mut self, frame_ms: FrameTimes) {
+        self.frame_ms = frame_ms;
     }
 
     /// True once, when `frames_drawn` reaches the plan's frames.
@@ -116,11 +161,30 @@ pub fn save_screenshot(plan: &ScreenshotPlan, image: &egui::ColorImage) -> anyho
         width,
         height,
         hide_body: plan.hide_body,
+        frame_ms: plan.frame_ms,
         points: &plan.points,
     };
+    let t = plan.frame_ms;
+    println!(
+        "frame time over {} frames ({width} x {height}): p50 {:.1} ms, p90 {:.1} ms, p99 {:.1} ms",
+        t.frames, t.p50, t.p90, t.p99
+    );
     std::fs::write(
         plan.path.with_extension("json"),
         serde_json::to_string_pretty(&sidecar)?,
     )?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn percentiles_of_frame_times() {
+        let times: Vec<f32> = (1..=100).map(|k| k as f32).collect();
+        let t = FrameTimes::of(&times);
+        assert_eq!((t.frames, t.p50, t.p90, t.p99), (100, 51.0, 90.0, 99.0));
+        assert_eq!(FrameTimes::of(&[f32::NAN]).frames, 0);
+    }
 }
