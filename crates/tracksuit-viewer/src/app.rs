@@ -58,9 +58,9 @@ impl ViewerApp {
                 .insert(scene);
         }
         let mut state = ViewerState::new(setup.config);
-        if let Some(show_body) = screenshot.as_ref().map(|s| !s.hide_body) {
-            state.show_body = show_body;
-            state.show_truth = false;
+        if let Some(plan) = &screenshot {
+            state.show_body = !plan.hide_body;
+            state.show_truth = !plan.hide_ghost;
         }
         Self {
             worker,
@@ -269,6 +269,7 @@ impl ViewerApp {
                 &self.state.camera,
                 s,
                 self.builder.tracked(),
+                self.builder.head_centre(s),
             );
         }
     }

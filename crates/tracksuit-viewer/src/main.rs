@@ -13,14 +13,14 @@ struct Args {
     screenshot: Option<ScreenshotPlan>,
 }
 
-const USAGE: &str =
-    "usage: tracksuit-viewer [MOTION.bvh] [--screenshot PNG [--frames N] [--hide-body]]";
+const USAGE: &str = "usage: tracksuit-viewer [MOTION.bvh] [--screenshot PNG [--frames N] [--hide-body] [--no-ghost]]";
 
 fn parse_args() -> Result<Args, String> {
     let mut source = None;
     let mut screenshot: Option<PathBuf> = None;
     let mut frames = 60u64;
     let mut hide_body = false;
+    let mut hide_ghost = false;
     let mut args = std::env::args_os().skip(1);
     while let Some(arg) = args.next() {
         match arg.to_str() {
@@ -34,6 +34,7 @@ fn parse_args() -> Result<Args, String> {
                     .ok_or("--frames takes a number of frames, 1 to 100000")?;
             }
             Some("--hide-body") => hide_body = true,
+            Some("--no-ghost") => hide_ghost = true,
             Some("-h" | "--help") => return Err(USAGE.into()),
             Some(flag) if flag.starts_with('-') => {
                 return Err(format!(
@@ -47,7 +48,7 @@ fn parse_args() -> Result<Args, String> {
     }
     Ok(Args {
         source,
-        screenshot: screenshot.map(|path| ScreenshotPlan::new(path, frames, hide_body)),
+        screenshot: screenshot.map(|path| ScreenshotPlan::new(path, frames, hide_body, hide_ghost)),
     })
 }
 

@@ -356,6 +356,8 @@ struct PipelineSpec {
     topology: wgpu::PrimitiveTopology,
     blend: bool,
     depth_write: bool,
+    /// An overlay: drawn over everything (no depth test), its back faces culled.
+    overlay: bool,
 }
 
 const SKINNED_ATTRIBUTES: [wgpu::VertexAttribute; 4] =
@@ -376,6 +378,7 @@ impl PipelineSpec {
             topology: wgpu::PrimitiveTopology::TriangleList,
             blend: !opaque,
             depth_write: opaque,
+            overlay: !opaque,
         }
     }
 
@@ -387,6 +390,7 @@ impl PipelineSpec {
             topology: wgpu::PrimitiveTopology::TriangleList,
             blend: false,
             depth_write: true,
+            overlay: false,
         }
     }
 
@@ -402,6 +406,7 @@ impl PipelineSpec {
             topology,
             blend: true,
             depth_write: true,
+            overlay: false,
         }
     }
 }
@@ -434,13 +439,18 @@ fn pipeline(
         }),
         primitive: wgpu::PrimitiveState {
             topology: spec.topology,
-            cull_mode: None,
+            // The mannequin winds its front faces counter-clockwise, as glTF asks.
+            cull_mode: spec.overlay.then_some(wgpu::Face::Back),
             ..wgpu::PrimitiveState::default()
         },
         depth_stencil: Some(wgpu::DepthStencilState {
             format: DEPTH_FORMAT,
             depth_write_enabled: Some(spec.depth_write),
-            depth_compare: Some(wgpu::CompareFunction::LessEqual),
+            depth_compare: Some(if spec.overlay {
+                wgpu::CompareFunction::Always
+            } else {
+                wgpu::CompareFunction::LessEqual
+            }),
             stencil: wgpu::StencilState::default(),
             bias: wgpu::DepthBiasState::default(),
         }),

@@ -25,12 +25,14 @@ const LINK_MIN_M: f32 = 0.02;
 const BODY_COLOR: [f32; 4] = [0.62, 0.42, 0.26, 1.0];
 
 /// The ghost's colour (linear RGBA, translucent).
-const GHOST_COLOR: [f32; 4] = [0.25, 0.55, 0.95, 0.35];
+const GHOST_COLOR: [f32; 4] = [0.3, 0.6, 1.0, 0.3];
 
 /// Builds frames for one skeleton (the engine's calibrated one).
 pub struct SceneBuilder {
     rest_world: Vec<Vec3>,
     tracked: Option<[usize; TrackerRole::COUNT]>,
+    /// The head joint (at the neck's top) and the head's end.
+    head: Option<(usize, usize)>,
     mesh_version: u64,
 }
 
@@ -40,6 +42,7 @@ impl SceneBuilder {
         Self {
             rest_world: skeleton.rest_positions_world(),
             tracked: tracked_joint_indices(skeleton).ok(),
+            head: skeleton.index_of("head").zip(skeleton.index_of("head_end")),
             mesh_version,
         }
     }
@@ -47,6 +50,13 @@ impl SceneBuilder {
     /// Each role's joint in the skeleton, if it has them all.
     pub fn tracked(&self) -> Option<[usize; TrackerRole::COUNT]> {
         self.tracked
+    }
+
+    /// The middle of the head (between its joint at the neck's top and its end) in `snapshot`.
+    pub fn head_centre(&self, snapshot: &Snapshot) -> Option<Vec3> {
+        let (head, end) = self.head?;
+        let joints = &snapshot.frame.joints_world;
+        Some((joints.get(head)?.pos_world + joints.get(end)?.pos_world) / 2.0)
     }
 
     /// The frame to draw in a viewport of `aspect` (width over height).

@@ -21,6 +21,8 @@ pub struct ScreenshotPlan {
     pub frames: u64,
     /// Draw without the character (a reference frame for the test).
     pub hide_body: bool,
+    /// Draw without the ghost of the true pose.
+    pub hide_ghost: bool,
     requested: bool,
     points: Points,
     frame_ms: FrameTimes,
@@ -87,11 +89,12 @@ struct Sidecar<'a> {
 
 impl ScreenshotPlan {
     /// A capture to `path` after `frames` frames.
-    pub fn new(path: PathBuf, frames: u64, hide_body: bool) -> Self {
+    pub fn new(path: PathBuf, frames: u64, hide_body: bool, hide_ghost: bool) -> Self {
         Self {
             path,
             frames,
             hide_body,
+            hide_ghost,
             requested: false,
             points: Points::default(),
             frame_ms: FrameTimes::default(),
@@ -111,7 +114,7 @@ impl ScreenshotPlan {
     }
 
     /// Records where this frame's joints (`tracked`: each role's joint in the snapshot's
-    /// skeleton) and trackers land in the viewport `rect` (points) at `pixels_per_point`.
+    /// skeleton; and the middle of the head, `head_centre`) and trackers land in the viewport `rect` (points) at `pixels_per_point`.
     pub fn note_viewport(
         &mut self,
         rect: egui::Rect,
@@ -119,6 +122,7 @@ impl ScreenshotPlan {
         camera: &OrbitCamera,
         snapshot: &Snapshot,
         tracked: Option<[usize; TrackerRole::COUNT]>,
+        head_centre: Option<Vec3>,
     ) {
         let to_pixels = |p: Vec3| {
             camera
@@ -145,6 +149,9 @@ impl ScreenshotPlan {
             if let Some(at) = snapshot.readings[role.index()].and_then(|r| to_pixels(r.pos_world)) {
                 points.trackers.insert(role.name().to_owned(), at);
             }
+        }
+        if let Some(at) = head_centre.and_then(to_pixels) {
+            points.joints.insert("head_centre".to_owned(), at);
         }
         self.points = points;
     }

@@ -19,7 +19,7 @@ fn shoot(png: &Path, hide_body: bool) -> Option<(image::RgbaImage, Value)> {
         .arg(env!("CARGO_BIN_EXE_tracksuit-viewer"))
         .arg("--screenshot")
         .arg(png)
-        .args(["--frames", "20"])
+        .args(["--frames", "20", "--no-ghost"])
         .env("XDG_RUNTIME_DIR", runtime_dir.path())
         .current_dir(tracksuit_testkit::repo_root());
     if hide_body {
@@ -65,14 +65,18 @@ fn share(picture: &image::RgbaImage, at: &Value, r: i64, test: impl Fn([u8; 4]) 
     hits as f64 / all.max(1) as f64
 }
 
-/// The mannequin's shaded brown: red over green over blue.
+/// The mannequin's shaded brown: red over green over blue, never the devices' amber (blue
+/// near 0, or red near full) or red (green no higher than blue).
 fn body_like([r, g, b, _]: [u8; 4]) -> bool {
-    i32::from(r) > i32::from(g) + 20 && i32::from(g) > i32::from(b) + 8
+    let [r, g, b] = [r, g, b].map(i32::from);
+    r > g + 20 && g > b + 8 && b >= 20 && r <= 235
 }
 
-/// A tracker device's green (any shade of it).
+/// A tracker device: a saturated colour (green live, amber held, red lost), where the floor,
+/// the sky and the background are grey.
 fn device_like([r, g, b, _]: [u8; 4]) -> bool {
-    i32::from(g) > i32::from(r) + 30 && i32::from(g) > i32::from(b) + 30
+    let [r, g, b] = [r, g, b].map(i32::from);
+    r.max(g).max(b) - r.min(g).min(b) > 60
 }
 
 #[test]
@@ -98,18 +102,21 @@ fn the_character_and_its_trackers_are_drawn_where_the_pose_says() {
         "left_ankle",
         "right_ankle",
     ] {
-        let at = &shown["joints"][role];
-        assert!(at.is_array(), "{role} not projected: {shown}");
-        // The device may sit in front of its joint, so the mannequin shows around it.
-        let drawn = share(&with_body, at, 7, body_like);
+        // The head's joint sits at the top of the neck, under its tracker: test its middle.
+        let joint = if role == "head" { "head_centre" } else { role };
+        let at = &shown["joints"][joint];
+        assert!(at.is_array(), "{joint} not projected: {shown}");
+        // The device (about 20 pixels across) may sit in front of its joint, so the mannequin
+        // shows around it.
+        let drawn = share(&with_body, at, 14, body_like);
         assert!(
             drawn > 0.1,
-            "{role} at {at}: {drawn:.2} of the pixels show the mannequin"
+            "{joint} at {at}: {drawn:.2} of the pixels show the mannequin"
         );
-        let left = share(&without, at, 7, body_like);
+        let left = share(&without, at, 14, body_like);
         assert!(
             left < 0.02,
-            "{role} at {at} with the character hidden: {left:.2} look like it"
+            "{joint} at {at} with the character hidden: {left:.2} look like it"
         );
         let device = share(&without, &hidden["trackers"][role], 4, device_like);
         assert!(
