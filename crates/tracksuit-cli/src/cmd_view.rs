@@ -1,4 +1,4 @@
-//! `tracksuit view [MOTION.bvh]`: starts the desktop viewer, the `tracksuit-viewer` binary
+//! `tracksuit view [MOTION.bvh | LOG.csv]`: starts the desktop viewer, the `tracksuit-viewer` binary
 //! built beside this one (`cargo build --release -p tracksuit-viewer`; `./tracksuit view`
 //! builds it), so this CLI itself needs no egui, wgpu or display.
 
@@ -12,7 +12,8 @@ use crate::output::shown;
 /// Arguments of `tracksuit view`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// A BVH motion clip to simulate trackers from (default: the embedded sample walk).
+    /// A BVH motion clip to simulate trackers from, or a tracker log to replay (default: the
+    /// embedded sample walk, simulated).
     motion: Option<PathBuf>,
     /// Save a screenshot of the window after --frames frames and close (PNG, with a JSON of
     /// where the tracked joints landed beside it).

@@ -29,6 +29,7 @@ pub struct ViewerApp {
     state: ViewerState,
     builder: SceneBuilder,
     source_name: String,
+    simulated: bool,
     notice: Option<String>,
     screenshot: Option<ScreenshotPlan>,
     frames_drawn: u64,
@@ -67,6 +68,7 @@ impl ViewerApp {
             state,
             builder: SceneBuilder::new(&setup.skeleton, 1),
             source_name: setup.source_name,
+            simulated: setup.simulated,
             notice: setup.notice,
             screenshot,
             frames_drawn: 0,
@@ -114,7 +116,7 @@ impl ViewerApp {
 
     fn controls(&mut self, ui: &mut egui::Ui, snapshot: Option<&Snapshot>) {
         ui.heading("tracksuit");
-        ui.label(format!("source: simulator, {}", self.source_name));
+        ui.label(&self.source_name);
         if let Some(notice) = &self.notice {
             ui.colored_label(Color32::from_rgb(240, 170, 60), notice);
         }
@@ -146,7 +148,9 @@ impl ViewerApp {
         ui.separator();
         self.simulator(ui, snapshot);
         ui.separator();
-        ui.checkbox(&mut self.state.show_truth, "true pose (ghost)");
+        if self.simulated {
+            ui.checkbox(&mut self.state.show_truth, "true pose (ghost)");
+        }
         ui.checkbox(&mut self.state.show_trackers, "trackers");
         ui.checkbox(&mut self.state.show_body, "character");
         ui.checkbox(&mut self.state.follow, "camera follows");
@@ -183,6 +187,13 @@ impl ViewerApp {
     }
 
     fn simulator(&mut self, ui: &mut egui::Ui, snapshot: Option<&Snapshot>) {
+        if self.simulated {
+            self.simulator_sliders(ui);
+        }
+        self.drop_buttons(ui, snapshot);
+    }
+
+    fn simulator_sliders(&mut self, ui: &mut egui::Ui) {
         ui.label("simulated trackers");
         let before = self.state.simulator;
         let sim = &mut self.state.simulator;
@@ -193,6 +204,9 @@ impl ViewerApp {
         if self.state.simulator != before {
             self.send(Command::SetSimulator(self.state.simulator));
         }
+    }
+
+    fn drop_buttons(&mut self, ui: &mut egui::Ui, snapshot: Option<&Snapshot>) {
         ui.label(format!("drop a tracker for {DROP_SECS} s:"));
         ui.horizontal_wrapped(|ui| {
             for role in TrackerRole::ALL {

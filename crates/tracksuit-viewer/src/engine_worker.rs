@@ -1,4 +1,4 @@
-//! [`EngineWorker`]: the engine on its own thread, fed by the simulator at 90 Hz on a wall
+//! [`EngineWorker`]: the engine on its own thread, fed by a tracker source at 90 Hz on a wall
 //! clock, so a slow or minimised window never delays tracker processing. The window sends
 //! [`Command`]s and reads the newest [`Snapshot`]; neither side waits on the other.
 
@@ -13,7 +13,8 @@ use tracksuit_mocap::virtual_trackers::frames_to_samples;
 use tracksuit_trackers::{TrackerPose, TrackerRole};
 
 use crate::playback::Playback;
-use crate::simulator::{Simulator, SimulatorSettings};
+use crate::simulator::SimulatorSettings;
+use crate::tracker_source::TrackerSource;
 
 /// Tracker readings a second, as SteamVR's trackers send them.
 pub const TRACKER_RATE_HZ: f64 = 90.0;
@@ -49,7 +50,8 @@ pub enum Command {
 pub struct Snapshot {
     /// The engine's newest frame.
     pub frame: EngineFrame,
-    /// The clip's true joints at the frame's shown time (the simulator's ghost).
+    /// The true joints at the frame's shown time (the simulator's ghost), where the source
+    /// knows them.
     pub truth: Option<Vec<JointTransform>>,
     /// The newest simulated readings (the tracker devices), per role; `None` while dropped.
     pub readings: [Option<TrackerPose>; TrackerRole::COUNT],
@@ -79,7 +81,7 @@ impl EngineWorker {
     /// window).
     pub fn start(
         engine: Engine,
-        simulator: Simulator,
+        source: Box<dyn TrackerSource>,
         on_snapshot: impl Fn() + Send + 'static,
     ) -> Self {
         let (commands, receiver) = channel();
@@ -87,7 +89,7 @@ impl EngineWorker {
         let shared = Arc::clone(&latest);
         let thread = std::thread::Builder::new()
             .name("tracksuit-engine".into())
-            .spawn(move || Loop::new(engine, simulator, receiver, shared).run(&on_snapshot))
+            .spawn(move || Loop::new(engine, source, receiver, shared).run(&on_snapshot))
             .ok();
         Self {
             commands,
@@ -119,7 +121,7 @@ impl Drop for EngineWorker {
 /// The thread's state.
 struct Loop {
     engine: Engine,
-    simulator: Simulator,
+    source: Box<dyn TrackerSource>,
     commands: Receiver<Command>,
     latest: Arc<Mutex<Option<Snapshot>>>,
     playback: Playback,
@@ -131,14 +133,14 @@ struct Loop {
 impl Loop {
     fn new(
         engine: Engine,
-        simulator: Simulator,
+        source: Box<dyn TrackerSource>,
         commands: Receiver<Command>,
         latest: Arc<Mutex<Option<Snapshot>>>,
     ) -> Self {
-        let playback = Playback::new(simulator.duration_secs());
+        let playback = Playback::new(source.duration_secs());
         Self {
             engine,
-            simulator,
+            source,
             commands,
             latest,
             playback,
@@ -157,7 +159,7 @@ impl Loop {
             }
             let now_secs = self.started.elapsed().as_secs_f64();
             let clip_secs = self.playback.clip_secs_at(now_secs);
-            let frame = self.simulator.frame(now_secs, clip_secs);
+            let frame = self.source.frame(now_secs, clip_secs);
             let readings = frame.poses;
             for sample in frames_to_samples(std::slice::from_ref(&frame)) {
                 self.engine.push(&sample);
@@ -203,9 +205,9 @@ impl Loop {
                         tracing::warn!("engine settings refused: {e}");
                     }
                 }
-                Command::SetSimulator(settings) => self.simulator.set_settings(settings),
+                Command::SetSimulator(settings) => self.source.set_simulator(settings),
                 Command::DropTracker(role, secs) => {
-                    self.simulator.drop_tracker(role, now_secs, secs)
+                    self.source.dropouts().drop_for(role, now_secs, secs)
                 }
                 Command::Quit => return false,
             }
@@ -226,10 +228,10 @@ impl Loop {
         self.frame_times.retain(|t| now_secs - t <= 1.0);
         let shown_clip_secs = self.playback.clip_secs_at(frame.shown_time_secs);
         let snapshot = Snapshot {
-            truth: self.simulator.joints_at(shown_clip_secs),
+            truth: self.source.truth_at(shown_clip_secs),
             readings,
             clip_secs: self.playback.clip_secs_at(now_secs),
-            clip_duration_secs: self.simulator.duration_secs(),
+            clip_duration_secs: self.source.duration_secs(),
             playing: self.playback.playing(),
             engine_fps: self.frame_times.len() as f32,
             frame_us_history: self.frame_us_history.clone(),

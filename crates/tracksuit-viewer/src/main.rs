@@ -1,6 +1,6 @@
-//! `tracksuit-viewer [MOTION.bvh] [--screenshot PNG --frames N [--hide-body]]`: the viewer
-//! (`tracksuit view` starts it). Without a file it opens on the simulator with the embedded
-//! sample walk.
+//! `tracksuit-viewer [MOTION.bvh | LOG.csv] [--screenshot PNG [--frames N] [--hide-body]
+//! [--no-ghost]]`: the viewer (`tracksuit view` starts it). Without a file it opens on the
+//! simulator with the embedded sample walk.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -13,7 +13,7 @@ struct Args {
     screenshot: Option<ScreenshotPlan>,
 }
 
-const USAGE: &str = "usage: tracksuit-viewer [MOTION.bvh] [--screenshot PNG [--frames N] [--hide-body] [--no-ghost]]";
+const USAGE: &str = "usage: tracksuit-viewer [MOTION.bvh | LOG.csv] [--screenshot PNG [--frames N] [--hide-body] [--no-ghost]]";
 
 fn parse_args() -> Result<Args, String> {
     let mut source = None;
@@ -74,7 +74,7 @@ fn main() -> ExitCode {
 }
 
 fn run(args: Args) -> anyhow::Result<()> {
-    let (setup, engine, simulator) = prepare(
+    let (setup, engine, source) = prepare(
         args.source.as_deref(),
         tracksuit_viewer::app::viewer_config(),
     )?;
@@ -90,7 +90,7 @@ fn run(args: Args) -> anyhow::Result<()> {
         options,
         Box::new(move |cc| {
             let ctx = cc.egui_ctx.clone();
-            let worker = EngineWorker::start(engine, simulator, move || ctx.request_repaint());
+            let worker = EngineWorker::start(engine, source, move || ctx.request_repaint());
             Ok(Box::new(ViewerApp::new(cc, worker, setup, args.screenshot)))
         }),
     )

@@ -1,5 +1,6 @@
-//! [`prepare`]: the viewer's engine, simulator and mannequin for a source (the embedded sample
-//! walk, or a BVH clip), with the shipped models, or IK alone when they cannot load.
+//! [`prepare`]: the viewer's engine, tracker source and mannequin for what the user opened (the
+//! embedded sample walk, a BVH clip, a tracker log), with the shipped models, or IK alone when
+//! they cannot load.
 
 use std::path::Path;
 
@@ -10,7 +11,9 @@ use tracksuit_infer::{BodyModel, HandModel, ModelOptions, resolve_model_path};
 use tracksuit_math::{Pose, Skeleton, character};
 use tracksuit_mocap::{Clip, clip_from_bvh, load_clip};
 
+use crate::replay::Replay;
 use crate::simulator::{Simulator, SimulatorSettings};
+use crate::tracker_source::TrackerSource;
 
 /// The project's own sample walk, built into the binary.
 const SAMPLE_BVH: &str = include_str!("../../../assets/samples/procedural_walk.bvh");
@@ -29,38 +32,39 @@ pub struct ViewerSetup {
     pub mesh: SkinnedMesh,
     /// The source, for the panel.
     pub source_name: String,
+    /// Whether the source simulates its trackers (its noise and offset sliders apply, and it
+    /// knows the true pose).
+    pub simulated: bool,
     /// Something the user should know (e.g. the body model did not load).
     pub notice: Option<String>,
 }
 
-/// The setup, the engine and the simulator for `source` (`None`: the embedded sample).
+/// The setup, the engine and the tracker source for `source`: a BVH clip simulated, a tracker
+/// log (`.csv`) replayed, or `None`: the embedded sample walk simulated.
 pub fn prepare(
     source: Option<&Path>,
     config: EngineConfig,
-) -> Result<(ViewerSetup, Engine, Simulator)> {
-    let (clip, source_name) = load_source(source)?;
+) -> Result<(ViewerSetup, Engine, Box<dyn TrackerSource>)> {
+    let source = load_source(source)?;
     let base = character::skeleton();
     let (engine, notice) = engine(&base, config.clone())?;
     let skeleton = engine.skeleton().clone();
-    let simulator = Simulator::new(clip, SimulatorSettings::default())
-        .context("the clip lacks a joint a tracker sits on")?;
     let setup = ViewerSetup {
         config,
         mesh: mannequin(&skeleton),
         skeleton,
-        source_name,
+        source_name: source.name().to_owned(),
+        simulated: source.simulates(),
         notice,
     };
-    Ok((setup, engine, simulator))
+    Ok((setup, engine, source))
 }
 
-fn load_source(source: Option<&Path>) -> Result<(Clip, String)> {
+fn load_source(source: Option<&Path>) -> Result<Box<dyn TrackerSource>> {
     let Some(path) = source else {
         let bvh = tracksuit_bvh::parse_str(SAMPLE_BVH, "the embedded sample")?;
-        return Ok((
-            clip_from_bvh(&bvh, "the embedded sample")?,
-            "the embedded sample walk".into(),
-        ));
+        let clip = clip_from_bvh(&bvh, "the embedded sample")?;
+        return simulated(clip, "the embedded sample walk");
     };
     let shown = tracksuit_fs::escape::escaped(&path.display().to_string());
     match path
@@ -69,12 +73,16 @@ fn load_source(source: Option<&Path>) -> Result<(Clip, String)> {
         .map(str::to_ascii_lowercase)
         .as_deref()
     {
-        Some("bvh") => Ok((load_clip(path).with_context(|| shown.clone())?, shown)),
-        Some("csv") => bail!(
-            "{shown}: replaying a tracker log in the viewer is not built yet; `tracksuit view` takes a BVH clip (or nothing: the embedded sample)"
-        ),
-        _ => bail!("{shown}: not a .bvh motion clip"),
+        Some("bvh") => simulated(load_clip(path).with_context(|| shown.clone())?, &shown),
+        Some("csv") => Ok(Box::new(Replay::load(path)?)),
+        _ => bail!("{shown}: neither a .bvh motion clip nor a .csv tracker log"),
     }
+}
+
+fn simulated(clip: Clip, name: &str) -> Result<Box<dyn TrackerSource>> {
+    let simulator = Simulator::new(clip, name, SimulatorSettings::default())
+        .context("the clip lacks a joint a tracker sits on")?;
+    Ok(Box::new(simulator))
 }
 
 /// The shipped models' engine, or the IK-only engine (rest pose as the neutral pose) with a

@@ -8,6 +8,8 @@ use tracksuit_mocap::Clip;
 use tracksuit_mocap::virtual_trackers::{tracked_joint_indices, trackers_at_joints};
 use tracksuit_trackers::{TrackerFrame, TrackerNoise, TrackerOffset, TrackerRole};
 
+use crate::tracker_source::{Dropouts, TrackerSource};
+
 /// What the user set on the simulator's trackers.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimulatorSettings {
@@ -35,37 +37,35 @@ impl Default for SimulatorSettings {
 
 /// A clip's virtual trackers at any time.
 pub struct Simulator {
+    name: String,
     clip: Clip,
     tracked: [usize; TrackerRole::COUNT],
     settings: SimulatorSettings,
     offsets: [TrackerOffset; TrackerRole::COUNT],
-    /// Per role: the stream time until which the tracker is dropped.
-    dropped_until_secs: [f64; TrackerRole::COUNT],
+    dropouts: Dropouts,
     rng: StdRng,
 }
 
 impl Simulator {
-    /// A simulator of `clip` (on the character's joints); an error names a missing tracked joint.
+    /// A simulator of `clip` (on the character's joints) called `clip_name`; an error names a
+    /// missing tracked joint.
     pub fn new(
         clip: Clip,
+        clip_name: &str,
         settings: SimulatorSettings,
     ) -> Result<Self, tracksuit_math::MissingJoint> {
         let tracked = tracked_joint_indices(&clip.skeleton)?;
         let mut simulator = Self {
+            name: format!("simulator: {clip_name}"),
             clip,
             tracked,
             settings,
             offsets: [TrackerOffset::IDENTITY; TrackerRole::COUNT],
-            dropped_until_secs: [f64::NEG_INFINITY; TrackerRole::COUNT],
+            dropouts: Dropouts::default(),
             rng: StdRng::seed_from_u64(0),
         };
         simulator.set_settings(settings);
         Ok(simulator)
-    }
-
-    /// The clip's length, seconds.
-    pub fn duration_secs(&self) -> f32 {
-        self.clip.duration_secs()
     }
 
     /// The clip.
@@ -91,16 +91,6 @@ impl Simulator {
         }
     }
 
-    /// Drops `role`'s readings from stream time `now_secs` for `secs` seconds.
-    pub fn drop_tracker(&mut self, role: TrackerRole, now_secs: f64, secs: f64) {
-        self.dropped_until_secs[role.index()] = now_secs + secs.max(0.0);
-    }
-
-    /// Whether `role` is dropped at stream time `now_secs`.
-    pub fn is_dropped(&self, role: TrackerRole, now_secs: f64) -> bool {
-        now_secs < self.dropped_until_secs[role.index()]
-    }
-
     /// The clip's true pose at `clip_secs` (clamped into the clip).
     pub fn pose_at(&self, clip_secs: f32) -> Option<Pose> {
         self.clip.sample(clip_secs)
@@ -113,10 +103,20 @@ impl Simulator {
             &self.pose_at(clip_secs)?,
         ))
     }
+}
+
+impl TrackerSource for Simulator {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn duration_secs(&self) -> f32 {
+        self.clip.duration_secs()
+    }
 
     /// The trackers' readings at stream time `stream_secs`, showing the clip at `clip_secs`:
     /// offsets and noise applied, dropped trackers left out.
-    pub fn frame(&mut self, stream_secs: f64, clip_secs: f32) -> TrackerFrame {
+    fn frame(&mut self, stream_secs: f64, clip_secs: f32) -> TrackerFrame {
         let mut frame = TrackerFrame::empty(stream_secs);
         let Some(world) = self.joints_at(clip_secs) else {
             return frame;
@@ -125,17 +125,28 @@ impl Simulator {
             self.settings.noise_mm * 1e-3,
             self.settings.noise_deg.to_radians(),
         );
-        for (role, pose) in TrackerRole::ALL
-            .into_iter()
-            .zip(trackers_at_joints(&world, &self.tracked))
-        {
-            if self.is_dropped(role, stream_secs) {
-                continue;
-            }
+        let poses = trackers_at_joints(&world, &self.tracked);
+        for (role, pose) in TrackerRole::ALL.into_iter().zip(poses) {
             let worn = self.offsets[role.index()].apply(pose);
             frame.set_pose(role, Some(noise.apply(worn, &mut self.rng)));
         }
-        frame
+        self.dropouts.apply(frame)
+    }
+
+    fn truth_at(&self, clip_secs: f32) -> Option<Vec<JointTransform>> {
+        self.joints_at(clip_secs)
+    }
+
+    fn simulates(&self) -> bool {
+        true
+    }
+
+    fn set_simulator(&mut self, settings: SimulatorSettings) {
+        self.set_settings(settings);
+    }
+
+    fn dropouts(&mut self) -> &mut Dropouts {
+        &mut self.dropouts
     }
 }
 
@@ -165,7 +176,7 @@ mod tests {
             offset_mm: 0.0,
             offset_deg: 0.0,
         };
-        let mut sim = Simulator::new(still_clip(), exact).unwrap();
+        let mut sim = Simulator::new(still_clip(), "a still clip", exact).unwrap();
         let frame = sim.frame(0.0, 0.5);
         let world = sim.joints_at(0.5).unwrap();
         let tracked = tracked_joint_indices(&sim.clip().skeleton).unwrap();
@@ -173,14 +184,15 @@ mod tests {
             let pose = frame.pose(role).unwrap();
             assert!((pose.pos_world - world[tracked[role.index()]].pos_world).length() < 1e-6);
         }
-        sim.drop_tracker(TrackerRole::LeftWrist, 1.0, 0.5);
+        sim.dropouts().drop_for(TrackerRole::LeftWrist, 1.0, 0.5);
         assert!(sim.frame(1.2, 0.5).pose(TrackerRole::LeftWrist).is_none());
         assert!(sim.frame(1.6, 0.5).pose(TrackerRole::LeftWrist).is_some());
     }
 
     #[test]
     fn noise_and_offsets_move_the_readings_by_about_their_spread() {
-        let mut sim = Simulator::new(still_clip(), SimulatorSettings::default()).unwrap();
+        let mut sim =
+            Simulator::new(still_clip(), "a still clip", SimulatorSettings::default()).unwrap();
         let world = sim.joints_at(0.0).unwrap();
         let head = tracked_joint_indices(&sim.clip().skeleton).unwrap()[TrackerRole::Head.index()];
         let apart: f32 = (0..200)
