@@ -11,11 +11,12 @@ use tracksuit_engine::{EngineConfig, TrackerStatus};
 use tracksuit_trackers::TrackerRole;
 
 use crate::camera::OrbitCamera;
-use crate::engine_worker::{Command, EngineWorker, Snapshot};
+use crate::engine_worker::{CALIBRATION_WINDOW_SECS, Command, EngineWorker, Snapshot};
 use crate::renderer::SceneGpu;
 use crate::scene_builder::SceneBuilder;
 use crate::screenshot::{FrameTimes, ScreenshotPlan, save_screenshot};
 use crate::viewer_state::{DROP_SECS, ViewerState};
+use tracksuit_export::mannequin;
 
 /// The viewport's background (the window's clear colour).
 const VIEWPORT_BACKGROUND: Color32 = Color32::from_rgb(38, 40, 46);
@@ -38,6 +39,8 @@ pub struct ViewerApp {
     /// screenshot run's report only).
     frame_intervals_ms: Vec<f32>,
     framed: bool,
+    /// The body version whose mannequin is on the GPU.
+    body_version: u64,
 }
 
 impl ViewerApp {
@@ -75,6 +78,7 @@ impl ViewerApp {
             render_times: Vec::with_capacity(RENDER_HISTORY),
             frame_intervals_ms: Vec::new(),
             framed: false,
+            body_version: 1,
         }
     }
 
@@ -146,6 +150,8 @@ impl ViewerApp {
             self.send(Command::SetConfig(self.state.config.clone()));
         }
         ui.separator();
+        self.calibration(ui, snapshot);
+        ui.separator();
         self.simulator(ui, snapshot);
         ui.separator();
         if self.simulated {
@@ -155,6 +161,33 @@ impl ViewerApp {
         ui.checkbox(&mut self.state.show_body, "character");
         ui.checkbox(&mut self.state.follow, "camera follows");
         ui.label("H: keyboard help");
+    }
+
+    fn calibration(&mut self, ui: &mut egui::Ui, snapshot: Option<&Snapshot>) {
+        ui.label("the user's body");
+        ui.horizontal(|ui| {
+            if ui
+                .button("calibrate from motion")
+                .on_hover_text(format!(
+                    "fit the segment lengths and tracker offsets to the last {CALIBRATION_WINDOW_SECS:.0} s of motion"
+                ))
+                .clicked()
+            {
+                self.send(Command::CalibrateFromMotion);
+            }
+            if ui.button("character").clicked() {
+                self.send(Command::ResetCalibration);
+            }
+        });
+        if let Some(s) = snapshot {
+            ui.label(format!(
+                "{:.0} s of motion in the window",
+                s.calibration_window_secs
+            ));
+            for line in s.body.lines.iter() {
+                ui.label(egui::RichText::new(line.trim_start()).small());
+            }
+        }
     }
 
     fn playback(&mut self, ui: &mut egui::Ui, snapshot: Option<&Snapshot>) {
@@ -306,14 +339,42 @@ impl ViewerApp {
     }
 }
 
+impl ViewerApp {
+    /// Uploads the mannequin of the snapshot's body when it changed (a calibration).
+    fn follow_body(&mut self, frame: &eframe::Frame, snapshot: &Snapshot) {
+        if snapshot.body.version == self.body_version {
+            return;
+        }
+        self.body_version = snapshot.body.version;
+        let skeleton = &snapshot.body.skeleton;
+        if let Some(render_state) = frame.wgpu_render_state()
+            && let Some(scene) = render_state
+                .renderer
+                .write()
+                .callback_resources
+                .get_mut::<SceneGpu>()
+        {
+            scene.set_mesh(
+                &render_state.device,
+                &mannequin(skeleton),
+                self.body_version,
+            );
+        }
+        self.builder = SceneBuilder::new(skeleton, self.body_version);
+    }
+}
+
 impl eframe::App for ViewerApp {
     fn clear_color(&self, _visuals: &egui::Visuals) -> [f32; 4] {
         VIEWPORT_BACKGROUND.to_normalized_gamma_f32()
     }
 
-    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
         let snapshot = self.worker.latest();
+        if let Some(s) = &snapshot {
+            self.follow_body(frame, s);
+        }
         if !self.framed
             && let Some(s) = &snapshot
         {

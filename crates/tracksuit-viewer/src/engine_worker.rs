@@ -7,8 +7,10 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use tracksuit_engine::{Engine, EngineConfig, EngineFrame};
-use tracksuit_math::JointTransform;
+use tracksuit_engine::{
+    Calibration, Engine, EngineConfig, EngineFrame, FitOptions, RunningCalibration,
+};
+use tracksuit_math::{JointTransform, Skeleton};
 use tracksuit_mocap::virtual_trackers::frames_to_samples;
 use tracksuit_trackers::{TrackerPose, TrackerRole};
 
@@ -21,6 +23,24 @@ pub const TRACKER_RATE_HZ: f64 = 90.0;
 
 /// Frame times kept for the latency plot.
 const HISTORY_FRAMES: usize = 300;
+
+/// Seconds of recent motion a calibration from the viewer fits.
+pub const CALIBRATION_WINDOW_SECS: f32 = 20.0;
+
+/// Fewest seconds of motion a calibration from the viewer needs.
+pub const CALIBRATION_MIN_SECS: f32 = 5.0;
+
+/// The engine's skeleton as it stands, and what the last calibration found.
+#[derive(Debug, Clone)]
+pub struct BodyState {
+    /// The skeleton the engine poses (its mannequin is what the window draws).
+    pub skeleton: Arc<Skeleton>,
+    /// Changes whenever the skeleton does.
+    pub version: u64,
+    /// The calibration's summary (height, segments, offsets, residual, warnings), or why the
+    /// last one failed; empty before any.
+    pub lines: Arc<Vec<String>>,
+}
 
 /// What the window asks of the engine thread.
 #[derive(Debug, Clone)]
@@ -41,6 +61,10 @@ pub enum Command {
     SetSimulator(SimulatorSettings),
     /// Drop a tracker's readings for this many seconds.
     DropTracker(TrackerRole, f64),
+    /// Calibrate the body from the recent motion (the last [`CALIBRATION_WINDOW_SECS`]).
+    CalibrateFromMotion,
+    /// Back to the character's own body, trackers on its joints.
+    ResetCalibration,
     /// End the thread.
     Quit,
 }
@@ -67,6 +91,10 @@ pub struct Snapshot {
     pub frame_us_history: Vec<f32>,
     /// Why the engine stopped, if it did.
     pub error: Option<String>,
+    /// The body the engine poses.
+    pub body: BodyState,
+    /// Seconds of motion the calibration window holds.
+    pub calibration_window_secs: f32,
 }
 
 /// The engine thread and its two channels.
@@ -79,9 +107,12 @@ pub struct EngineWorker {
 impl EngineWorker {
     /// Starts the thread; `on_snapshot` is called after each new snapshot (e.g. to wake the
     /// window).
+    /// The engine calibrates with `fit_options` when asked (e.g. the body models' trunk
+    /// shape).
     pub fn start(
         engine: Engine,
         source: Box<dyn TrackerSource>,
+        fit_options: FitOptions,
         on_snapshot: impl Fn() + Send + 'static,
     ) -> Self {
         let (commands, receiver) = channel();
@@ -89,7 +120,9 @@ impl EngineWorker {
         let shared = Arc::clone(&latest);
         let thread = std::thread::Builder::new()
             .name("tracksuit-engine".into())
-            .spawn(move || Loop::new(engine, source, receiver, shared).run(&on_snapshot))
+            .spawn(move || {
+                Loop::new(engine, source, fit_options, receiver, shared).run(&on_snapshot)
+            })
             .ok();
         Self {
             commands,
@@ -128,17 +161,34 @@ struct Loop {
     started: Instant,
     frame_us_history: Vec<f32>,
     frame_times: Vec<f64>,
+    calibration: RunningCalibration,
+    body: BodyState,
+    ticks: u64,
 }
 
 impl Loop {
     fn new(
         engine: Engine,
         source: Box<dyn TrackerSource>,
+        fit_options: FitOptions,
         commands: Receiver<Command>,
         latest: Arc<Mutex<Option<Snapshot>>>,
     ) -> Self {
         let playback = Playback::new(source.duration_secs());
+        let body = BodyState {
+            skeleton: Arc::new(engine.skeleton().clone()),
+            version: 1,
+            lines: Arc::new(Vec::new()),
+        };
         Self {
+            calibration: RunningCalibration::new(
+                CALIBRATION_WINDOW_SECS,
+                CALIBRATION_WINDOW_SECS,
+                CALIBRATION_MIN_SECS,
+                fit_options,
+            ),
+            body,
+            ticks: 0,
             engine,
             source,
             commands,
@@ -161,6 +211,11 @@ impl Loop {
             let clip_secs = self.playback.clip_secs_at(now_secs);
             let frame = self.source.frame(now_secs, clip_secs);
             let readings = frame.poses;
+            // Every third reading frame is a 30 fps frame for the calibration window.
+            if self.ticks.is_multiple_of(3) {
+                self.calibration.observe(frame);
+            }
+            self.ticks += 1;
             for sample in frames_to_samples(std::slice::from_ref(&frame)) {
                 self.engine.push(&sample);
             }
@@ -209,9 +264,43 @@ impl Loop {
                 Command::DropTracker(role, secs) => {
                     self.source.dropouts().drop_for(role, now_secs, secs)
                 }
+                Command::CalibrateFromMotion => self.calibrate(),
+                Command::ResetCalibration => {
+                    let reset = self.engine.set_calibration(Calibration::default());
+                    self.body_changed(match reset {
+                        Ok(()) => vec!["the character's own body, trackers on its joints".into()],
+                        Err(e) => vec![format!("could not reset: {e}")],
+                    });
+                }
                 Command::Quit => return false,
             }
         }
+    }
+
+    /// Fits the body to the window's motion and poses it from now on (the engine restarts).
+    fn calibrate(&mut self) {
+        let have_secs = self.calibration.len() as f32 / 30.0;
+        if have_secs < CALIBRATION_MIN_SECS {
+            self.body_changed(vec![format!(
+                "calibration needs {CALIBRATION_MIN_SECS} s of motion, {have_secs:.1} s so far"
+            )]);
+            return;
+        }
+        let base = self.engine.base_skeleton().clone();
+        let lines = match self.calibration.refit(&mut self.engine) {
+            Ok(fit) => fit.summary_lines(&base),
+            Err(e) => vec![format!("calibration failed: {e}")],
+        };
+        self.body_changed(lines);
+    }
+
+    /// A new body (or a message about it) for the window.
+    fn body_changed(&mut self, lines: Vec<String>) {
+        self.body = BodyState {
+            skeleton: Arc::new(self.engine.skeleton().clone()),
+            version: self.body.version + 1,
+            lines: Arc::new(lines),
+        };
     }
 
     fn publish(
@@ -236,6 +325,8 @@ impl Loop {
             engine_fps: self.frame_times.len() as f32,
             frame_us_history: self.frame_us_history.clone(),
             error: None,
+            body: self.body.clone(),
+            calibration_window_secs: self.calibration.len() as f32 / 30.0,
             frame,
         };
         if let Ok(mut latest) = self.latest.lock() {

@@ -90,7 +90,9 @@ fn run(args: Args) -> anyhow::Result<()> {
         options,
         Box::new(move |cc| {
             let ctx = cc.egui_ctx.clone();
-            let worker = EngineWorker::start(engine, source, move || ctx.request_repaint());
+            let worker = EngineWorker::start(engine, source, setup.fit.clone(), move || {
+                ctx.request_repaint()
+            });
             Ok(Box::new(ViewerApp::new(cc, worker, setup, args.screenshot)))
         }),
     )

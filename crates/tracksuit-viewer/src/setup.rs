@@ -5,10 +5,10 @@
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
-use tracksuit_engine::{Calibration, Engine, EngineConfig, Models};
+use tracksuit_engine::{Calibration, Engine, EngineConfig, FitOptions, Models};
 use tracksuit_export::{SkinnedMesh, mannequin};
 use tracksuit_infer::{BodyModel, HandModel, ModelOptions, resolve_model_path};
-use tracksuit_math::{Pose, Skeleton, character};
+use tracksuit_math::{Pose, Skeleton, TrunkShape, character};
 use tracksuit_mocap::{Clip, clip_from_bvh, load_clip};
 
 use crate::replay::Replay;
@@ -21,6 +21,9 @@ const SAMPLE_BVH: &str = include_str!("../../../assets/samples/procedural_walk.b
 /// The default body model (the engine's int8 fast path) and hand model.
 const BODY_MODEL: &str = "models/body_int8.onnx";
 const HAND_MODEL: &str = "models/hand.onnx";
+
+/// The trunk shape a calibration gives the body (`docs/engine.md`, "Trunk shape").
+const TRUNK_SHAPE: &str = "models/trunk_shape.json";
 
 /// What the window needs besides the engine thread.
 pub struct ViewerSetup {
@@ -37,6 +40,8 @@ pub struct ViewerSetup {
     pub simulated: bool,
     /// Something the user should know (e.g. the body model did not load).
     pub notice: Option<String>,
+    /// How "calibrate from motion" fits (the body models' trunk shape, as `convert` does).
+    pub fit: FitOptions,
 }
 
 /// The setup, the engine and the tracker source for `source`: a BVH clip simulated, a tracker
@@ -56,6 +61,10 @@ pub fn prepare(
         source_name: source.name().to_owned(),
         simulated: source.simulates(),
         notice,
+        fit: FitOptions {
+            trunk: TrunkShape::load(&resolve_model_path(Path::new(TRUNK_SHAPE))).ok(),
+            ..FitOptions::default()
+        },
     };
     Ok((setup, engine, source))
 }
