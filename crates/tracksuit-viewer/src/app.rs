@@ -155,7 +155,16 @@ impl ViewerApp {
         self.simulator(ui, snapshot);
         ui.separator();
         if self.simulated {
-            ui.checkbox(&mut self.state.show_truth, "true pose (ghost)");
+            ui.checkbox(&mut self.state.show_truth, "true pose (blue ghost)");
+        }
+        if ui
+            .checkbox(
+                &mut self.state.show_ik_only,
+                "IK only beside the network (magenta ghost)",
+            )
+            .changed()
+        {
+            self.send(Command::SetIkOnlyBeside(self.state.show_ik_only));
         }
         ui.checkbox(&mut self.state.show_trackers, "trackers");
         ui.checkbox(&mut self.state.show_body, "character");

@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use tracksuit_engine::{
     Calibration, Engine, EngineConfig, EngineFrame, FitOptions, RunningCalibration,
 };
-use tracksuit_math::{JointTransform, Skeleton};
+use tracksuit_math::{JointTransform, Pose, Skeleton};
 use tracksuit_mocap::virtual_trackers::frames_to_samples;
 use tracksuit_trackers::{TrackerPose, TrackerRole};
 
@@ -65,6 +65,8 @@ pub enum Command {
     CalibrateFromMotion,
     /// Back to the character's own body, trackers on its joints.
     ResetCalibration,
+    /// Run the IK-only engine beside the network on the same readings (for its ghost), or stop.
+    SetIkOnlyBeside(bool),
     /// End the thread.
     Quit,
 }
@@ -77,6 +79,8 @@ pub struct Snapshot {
     /// The true joints at the frame's shown time (the simulator's ghost), where the source
     /// knows them.
     pub truth: Option<Vec<JointTransform>>,
+    /// The IK-only engine's joints on the same readings, while it runs beside the network.
+    pub ik_only: Option<Vec<JointTransform>>,
     /// The newest simulated readings (the tracker devices), per role; `None` while dropped.
     pub readings: [Option<TrackerPose>; TrackerRole::COUNT],
     /// Where the clip is, seconds, and its length.
@@ -164,6 +168,9 @@ struct Loop {
     calibration: RunningCalibration,
     body: BodyState,
     ticks: u64,
+    /// The IK-only baseline on the same readings, while asked for.
+    ik_only: Option<Engine>,
+    ik_only_joints: Option<Vec<JointTransform>>,
 }
 
 impl Loop {
@@ -189,6 +196,8 @@ impl Loop {
             ),
             body,
             ticks: 0,
+            ik_only: None,
+            ik_only_joints: None,
             engine,
             source,
             commands,
@@ -218,7 +227,11 @@ impl Loop {
             self.ticks += 1;
             for sample in frames_to_samples(std::slice::from_ref(&frame)) {
                 self.engine.push(&sample);
+                if let Some(ik) = &mut self.ik_only {
+                    ik.push(&sample);
+                }
             }
+            self.poll_ik_only(now_secs);
             loop {
                 match self.engine.poll_until(now_secs) {
                     Ok(Some(out)) => self.publish(out, readings, now_secs),
@@ -264,7 +277,12 @@ impl Loop {
                 Command::DropTracker(role, secs) => {
                     self.source.dropouts().drop_for(role, now_secs, secs)
                 }
-                Command::CalibrateFromMotion => self.calibrate(),
+                Command::CalibrateFromMotion => {
+                    self.calibrate();
+                    let beside = self.ik_only.is_some();
+                    self.set_ik_only_beside(beside);
+                }
+                Command::SetIkOnlyBeside(on) => self.set_ik_only_beside(on),
                 Command::ResetCalibration => {
                     let reset = self.engine.set_calibration(Calibration::default());
                     self.body_changed(match reset {
@@ -274,6 +292,32 @@ impl Loop {
                 }
                 Command::Quit => return false,
             }
+        }
+    }
+
+    /// Starts or stops the IK-only engine beside the network (same body, same settings; the
+    /// rest pose as its neutral pose).
+    fn set_ik_only_beside(&mut self, on: bool) {
+        self.ik_only_joints = None;
+        self.ik_only = if on {
+            let base = self.engine.base_skeleton().clone();
+            let neutral = Pose::rest(base.len(), base.offsets_in_parent()[0]);
+            let config = self.engine.config().clone();
+            Engine::ik_only(neutral, &base, *self.engine.calibration(), config)
+                .map_err(|e| tracing::warn!("no IK-only engine: {e}"))
+                .ok()
+        } else {
+            None
+        };
+    }
+
+    /// The IK-only engine's newest joints.
+    fn poll_ik_only(&mut self, now_secs: f64) {
+        let Some(ik) = &mut self.ik_only else {
+            return;
+        };
+        while let Ok(Some(frame)) = ik.poll_until(now_secs) {
+            self.ik_only_joints = Some(frame.joints_world);
         }
     }
 
@@ -318,6 +362,7 @@ impl Loop {
         let shown_clip_secs = self.playback.clip_secs_at(frame.shown_time_secs);
         let snapshot = Snapshot {
             truth: self.source.truth_at(shown_clip_secs),
+            ik_only: self.ik_only_joints.clone(),
             readings,
             clip_secs: self.playback.clip_secs_at(now_secs),
             clip_duration_secs: self.source.duration_secs(),

@@ -12,6 +12,9 @@ use tracksuit_export::SkinnedMesh;
 /// The depth buffer eframe is asked for (`NativeOptions::depth_buffer = 24`).
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth24Plus;
 
+/// Most ghosts drawn over the character.
+pub const MAX_GHOSTS: usize = 2;
+
 /// Most joints a skin holds (the size of the shader's uniform array; the character has 64).
 pub const MAX_JOINTS: usize = 128;
 
@@ -56,8 +59,9 @@ pub struct SceneDraw {
     pub globals: Globals,
     /// `world_from_rest` of every joint of the reconstructed body.
     pub skin: Vec<Mat4>,
-    /// The ghost (the true pose, or another method) and its colour, if shown.
-    pub ghost: Option<(Vec<Mat4>, [f32; 4])>,
+    /// The ghosts (the true pose, the IK-only engine), each with its colour; at most
+    /// [`MAX_GHOSTS`].
+    pub ghosts: Vec<(Vec<Mat4>, [f32; 4])>,
     /// Flat triangles (the tracker devices), three vertices each.
     pub triangles: Vec<FlatVertex>,
     /// Lines (axes, tracker-to-joint links), two vertices each.
@@ -171,11 +175,11 @@ pub struct SceneGpu {
     triangles_pipeline: wgpu::RenderPipeline,
     lines_pipeline: wgpu::RenderPipeline,
     body: BodyBinding,
-    ghost_body: BodyBinding,
+    ghost_bodies: [BodyBinding; MAX_GHOSTS],
     mesh: Option<MeshBuffers>,
     triangles: Dynamic,
     lines: Dynamic,
-    show_ghost: bool,
+    ghosts_shown: usize,
     show_body: bool,
 }
 
@@ -201,11 +205,11 @@ impl SceneGpu {
             triangles_pipeline: make(PipelineSpec::flat(wgpu::PrimitiveTopology::TriangleList)),
             lines_pipeline: make(PipelineSpec::flat(wgpu::PrimitiveTopology::LineList)),
             body: BodyBinding::new(device, &layout),
-            ghost_body: BodyBinding::new(device, &layout),
+            ghost_bodies: std::array::from_fn(|_| BodyBinding::new(device, &layout)),
             mesh: None,
             triangles: Dynamic::new(device, "tracksuit triangles", 4096),
             lines: Dynamic::new(device, "tracksuit lines", 1024),
-            show_ghost: false,
+            ghosts_shown: 0,
             show_body: true,
         }
     }
@@ -243,13 +247,13 @@ impl SceneGpu {
     pub fn prepare(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, draw: &SceneDraw) {
         self.body.write(queue, &draw.globals, &draw.skin);
         self.show_body = draw.show_body;
-        self.show_ghost = draw.ghost.is_some();
-        if let Some((skin, color)) = &draw.ghost {
+        self.ghosts_shown = draw.ghosts.len().min(MAX_GHOSTS);
+        for ((skin, color), binding) in draw.ghosts.iter().zip(&self.ghost_bodies) {
             let globals = Globals {
                 body_color: *color,
                 ..draw.globals
             };
-            self.ghost_body.write(queue, &globals, skin);
+            binding.write(queue, &globals, skin);
         }
         self.triangles.write(device, queue, &draw.triangles);
         self.lines.write(device, queue, &draw.lines);
@@ -276,12 +280,14 @@ impl SceneGpu {
             pass.set_vertex_buffer(0, self.lines.buffer.slice(..));
             pass.draw(0..self.lines.len, 0..1);
         }
-        if let (Some(mesh), true) = (&self.mesh, self.show_ghost) {
-            pass.set_bind_group(0, &self.ghost_body.bind_group, &[]);
-            pass.set_pipeline(&self.ghost);
-            pass.set_vertex_buffer(0, mesh.vertices.slice(..));
-            pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..mesh.index_count, 0, 0..1);
+        if let Some(mesh) = &self.mesh {
+            for binding in &self.ghost_bodies[..self.ghosts_shown] {
+                pass.set_bind_group(0, &binding.bind_group, &[]);
+                pass.set_pipeline(&self.ghost);
+                pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+                pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..mesh.index_count, 0, 0..1);
+            }
         }
     }
 }

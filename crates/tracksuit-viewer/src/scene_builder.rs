@@ -24,8 +24,11 @@ const LINK_MIN_M: f32 = 0.02;
 /// The mannequin's colour (linear RGBA).
 const BODY_COLOR: [f32; 4] = [0.62, 0.42, 0.26, 1.0];
 
-/// The ghost's colour (linear RGBA, translucent).
+/// The true pose's ghost (RGBA, translucent blue).
 const GHOST_COLOR: [f32; 4] = [0.3, 0.6, 1.0, 0.3];
+
+/// The IK-only engine's ghost (RGBA, translucent magenta).
+const IK_ONLY_COLOR: [f32; 4] = [0.95, 0.3, 0.8, 0.3];
 
 /// Builds frames for one skeleton (the engine's calibrated one).
 pub struct SceneBuilder {
@@ -69,11 +72,12 @@ impl SceneBuilder {
             body_color: BODY_COLOR,
             shadow: [pelvis.x, pelvis.z, 0.45, 0.5],
         };
-        let ghost = snapshot
-            .truth
-            .as_ref()
-            .filter(|_| state.show_truth)
-            .map(|truth| (skin_matrices(&self.rest_world, truth), GHOST_COLOR));
+        let truth = snapshot.truth.as_ref().filter(|_| state.show_truth);
+        let ik_only = snapshot.ik_only.as_ref().filter(|_| state.show_ik_only);
+        let ghosts = [(truth, GHOST_COLOR), (ik_only, IK_ONLY_COLOR)]
+            .into_iter()
+            .filter_map(|(joints, color)| Some((skin_matrices(&self.rest_world, joints?), color)))
+            .collect();
         let (mut triangles, mut lines) = (Vec::new(), Vec::new());
         if state.show_trackers {
             self.add_trackers(snapshot, &mut triangles, &mut lines);
@@ -81,7 +85,7 @@ impl SceneBuilder {
         SceneDraw {
             globals,
             skin: skin_matrices(&self.rest_world, joints),
-            ghost,
+            ghosts,
             triangles,
             lines,
             show_body: state.show_body,

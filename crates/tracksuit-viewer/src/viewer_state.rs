@@ -26,6 +26,8 @@ pub struct ViewerState {
     pub looping: bool,
     /// Draw the clip's true pose as a ghost.
     pub show_truth: bool,
+    /// Run the IK-only engine beside the network and draw it as a second ghost.
+    pub show_ik_only: bool,
     /// Draw the tracker devices and their axes.
     pub show_trackers: bool,
     /// Draw the reconstructed body (off: the floor and the trackers only).
@@ -48,6 +50,7 @@ impl ViewerState {
             speed: 1.0,
             looping: true,
             show_truth: true,
+            show_ik_only: false,
             show_trackers: true,
             show_body: true,
             show_help: false,

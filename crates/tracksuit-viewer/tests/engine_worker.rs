@@ -1,6 +1,7 @@
 //! The engine thread on the simulator, driven only through its commands, as the window drives
-//! it: the delay slider reaches the engine, a dropped tracker is held then lost, pausing stops
-//! the clip, and "calibrate from motion" gives a new body. The IK-only engine (no ONNX Runtime
+//! it: the delay slider reaches the engine, a dropped tracker is held then lost, the IK-only
+//! engine runs beside it on request, pausing stops the clip, and "calibrate from motion" gives
+//! a new body. The IK-only engine (no ONNX Runtime
 //! needed); waits on the wall clock, with generous timeouts.
 
 use std::time::{Duration, Instant};
@@ -60,6 +61,17 @@ fn the_window_drives_the_engine_through_commands() {
         s.readings[TrackerRole::LeftWrist.index()].is_none()
             && s.frame.trackers[TrackerRole::LeftWrist.index()] != TrackerStatus::Ok
     });
+
+    worker.send(Command::SetIkOnlyBeside(true));
+    let beside = wait_for(&worker, "the IK-only engine's joints", |s| {
+        s.ik_only.is_some()
+    });
+    assert_eq!(
+        beside.ik_only.as_ref().map(Vec::len),
+        Some(beside.frame.joints_world.len())
+    );
+    worker.send(Command::SetIkOnlyBeside(false));
+    wait_for(&worker, "the IK-only engine gone", |s| s.ik_only.is_none());
 
     worker.send(Command::SetPlaying(false));
     let paused = wait_for(&worker, "the pause", |s| !s.playing);
