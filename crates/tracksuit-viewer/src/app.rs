@@ -15,6 +15,7 @@ use crate::engine_worker::{CALIBRATION_WINDOW_SECS, Command, EngineWorker, Snaps
 use crate::renderer::SceneGpu;
 use crate::scene_builder::SceneBuilder;
 use crate::screenshot::{FrameTimes, ScreenshotPlan, save_screenshot};
+use crate::setup::BodyModelChoice;
 use crate::viewer_state::{DROP_SECS, ViewerState};
 use tracksuit_export::mannequin;
 
@@ -140,6 +141,15 @@ impl ViewerApp {
             "{:.0} ms behind the trackers",
             self.state.delay_ms()
         ));
+        ui.horizontal(|ui| {
+            ui.label("body model");
+            let before = self.state.body_model;
+            ui.radio_value(&mut self.state.body_model, BodyModelChoice::Int8, "int8");
+            ui.radio_value(&mut self.state.body_model, BodyModelChoice::Fp32, "fp32");
+            if self.state.body_model != before {
+                self.send(Command::SetBodyModel(self.state.body_model));
+            }
+        });
         ui.separator();
         let before = self.state.config.clone();
         ui.checkbox(&mut self.state.config.foot_ik, "foot IK");
@@ -287,7 +297,7 @@ impl ViewerApp {
                 );
             }
         });
-        sparkline(ui, &s.frame_us_history);
+        latency_plot(ui, &s.stage_history);
         if let Some(error) = &s.error {
             ui.colored_label(Color32::RED, format!("the engine stopped: {error}"));
         }
@@ -472,37 +482,34 @@ fn rate(times: &[Instant]) -> f32 {
     }
 }
 
-/// The engine's frame times as a small line (microseconds, scaled to the largest).
-fn sparkline(ui: &mut egui::Ui, values_us: &[f32]) {
-    let (rect, _) = ui.allocate_exact_size(
-        Vec2::new(ui.available_width().min(600.0), 40.0),
-        Sense::hover(),
-    );
-    let painter = ui.painter_at(rect);
-    painter.rect_filled(rect, 2.0, Color32::from_gray(30));
-    let max = values_us.iter().copied().fold(1.0f32, f32::max);
-    let n = values_us.len().max(2) as f32 - 1.0;
-    let points: Vec<egui::Pos2> = values_us
-        .iter()
-        .enumerate()
-        .map(|(k, v)| {
-            egui::pos2(
-                rect.left() + rect.width() * k as f32 / n,
-                rect.bottom() - rect.height() * (v / max).clamp(0.0, 1.0),
-            )
-        })
-        .collect();
-    painter.add(egui::Shape::line(
-        points,
-        egui::Stroke::new(1.5, Color32::LIGHT_GREEN),
-    ));
-    painter.text(
-        rect.left_top(),
-        egui::Align2::LEFT_TOP,
-        format!("engine frame time, max {max:.0} us"),
-        egui::FontId::proportional(11.0),
-        Color32::GRAY,
-    );
+/// The engine's stage times over the last frames (microseconds), one line per stage.
+fn latency_plot(ui: &mut egui::Ui, history: &[tracksuit_engine::StageTimes]) {
+    use egui_plot::{Legend, Line, Plot, PlotPoints};
+    type Stage = fn(&tracksuit_engine::StageTimes) -> f32;
+    let stages: [(&str, Stage); 4] = [
+        ("frame", |t| t.frame_us),
+        ("body model", |t| t.body_us),
+        ("IK", |t| t.ik_us),
+        ("hands", |t| t.hands_us),
+    ];
+    Plot::new("latency")
+        .height(110.0)
+        .legend(Legend::default())
+        .allow_scroll(false)
+        .allow_zoom(false)
+        .allow_drag(false)
+        .y_axis_label("us")
+        .include_y(0.0)
+        .show(ui, |plot| {
+            for (name, stage) in stages {
+                let points: PlotPoints = history
+                    .iter()
+                    .enumerate()
+                    .map(|(k, t)| [k as f64, f64::from(stage(t))])
+                    .collect();
+                plot.line(Line::new(name, points));
+            }
+        });
 }
 
 fn help_overlay(ui: &mut egui::Ui, rect: egui::Rect) {

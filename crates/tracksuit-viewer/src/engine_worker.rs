@@ -8,13 +8,14 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use tracksuit_engine::{
-    Calibration, Engine, EngineConfig, EngineFrame, FitOptions, RunningCalibration,
+    Calibration, Engine, EngineConfig, EngineFrame, FitOptions, RunningCalibration, StageTimes,
 };
 use tracksuit_math::{JointTransform, Pose, Skeleton};
 use tracksuit_mocap::virtual_trackers::frames_to_samples;
 use tracksuit_trackers::{TrackerPose, TrackerRole};
 
 use crate::playback::Playback;
+use crate::setup::{BodyModelChoice, load_models};
 use crate::simulator::SimulatorSettings;
 use crate::tracker_source::TrackerSource;
 
@@ -67,6 +68,8 @@ pub enum Command {
     ResetCalibration,
     /// Run the IK-only engine beside the network on the same readings (for its ghost), or stop.
     SetIkOnlyBeside(bool),
+    /// Run the network engine on this body model (the calibration and settings kept).
+    SetBodyModel(BodyModelChoice),
     /// End the thread.
     Quit,
 }
@@ -91,8 +94,8 @@ pub struct Snapshot {
     pub playing: bool,
     /// Engine frames a wall-clock second, over the last second.
     pub engine_fps: f32,
-    /// The engine's whole-frame times, microseconds, oldest first (at most 300).
-    pub frame_us_history: Vec<f32>,
+    /// The engine's stage times of the last 300 frames, oldest first.
+    pub stage_history: Vec<StageTimes>,
     /// Why the engine stopped, if it did.
     pub error: Option<String>,
     /// The body the engine poses.
@@ -163,7 +166,7 @@ struct Loop {
     latest: Arc<Mutex<Option<Snapshot>>>,
     playback: Playback,
     started: Instant,
-    frame_us_history: Vec<f32>,
+    stage_history: Vec<StageTimes>,
     frame_times: Vec<f64>,
     calibration: RunningCalibration,
     body: BodyState,
@@ -204,7 +207,7 @@ impl Loop {
             latest,
             playback,
             started: Instant::now(),
-            frame_us_history: Vec::with_capacity(HISTORY_FRAMES),
+            stage_history: Vec::with_capacity(HISTORY_FRAMES),
             frame_times: Vec::new(),
         }
     }
@@ -283,6 +286,7 @@ impl Loop {
                     self.set_ik_only_beside(beside);
                 }
                 Command::SetIkOnlyBeside(on) => self.set_ik_only_beside(on),
+                Command::SetBodyModel(choice) => self.set_body_model(choice),
                 Command::ResetCalibration => {
                     let reset = self.engine.set_calibration(Calibration::default());
                     self.body_changed(match reset {
@@ -309,6 +313,25 @@ impl Loop {
         } else {
             None
         };
+    }
+
+    /// A new network engine on `choice`'s body model, on the same base, calibration and
+    /// settings (the old one stays when the model does not load).
+    fn set_body_model(&mut self, choice: BodyModelChoice) {
+        let base = self.engine.base_skeleton().clone();
+        let built = load_models(choice).and_then(|models| {
+            let engine = Engine::with_calibration(
+                models,
+                &base,
+                *self.engine.calibration(),
+                self.engine.config().clone(),
+            )?;
+            Ok(engine)
+        });
+        match built {
+            Ok(engine) => self.engine = engine,
+            Err(e) => self.body_changed(vec![format!("{} did not load: {e:#}", choice.path())]),
+        }
     }
 
     /// The IK-only engine's newest joints.
@@ -353,10 +376,10 @@ impl Loop {
         readings: [Option<TrackerPose>; TrackerRole::COUNT],
         now_secs: f64,
     ) {
-        if self.frame_us_history.len() == HISTORY_FRAMES {
-            self.frame_us_history.remove(0);
+        if self.stage_history.len() == HISTORY_FRAMES {
+            self.stage_history.remove(0);
         }
-        self.frame_us_history.push(frame.times.frame_us);
+        self.stage_history.push(frame.times);
         self.frame_times.push(now_secs);
         self.frame_times.retain(|t| now_secs - t <= 1.0);
         let shown_clip_secs = self.playback.clip_secs_at(frame.shown_time_secs);
@@ -368,7 +391,7 @@ impl Loop {
             clip_duration_secs: self.source.duration_secs(),
             playing: self.playback.playing(),
             engine_fps: self.frame_times.len() as f32,
-            frame_us_history: self.frame_us_history.clone(),
+            stage_history: self.stage_history.clone(),
             error: None,
             body: self.body.clone(),
             calibration_window_secs: self.calibration.len() as f32 / 30.0,

@@ -18,8 +18,9 @@ use crate::tracker_source::TrackerSource;
 /// The project's own sample walk, built into the binary.
 const SAMPLE_BVH: &str = include_str!("../../../assets/samples/procedural_walk.bvh");
 
-/// The default body model (the engine's int8 fast path) and hand model.
+/// The default body model (the engine's int8 fast path), its fp32 original and the hand model.
 const BODY_MODEL: &str = "models/body_int8.onnx";
+const BODY_MODEL_FP32: &str = "models/body.onnx";
 const HAND_MODEL: &str = "models/hand.onnx";
 
 /// The trunk shape a calibration gives the body (`docs/engine.md`, "Trunk shape").
@@ -94,16 +95,37 @@ fn simulated(clip: Clip, name: &str) -> Result<Box<dyn TrackerSource>> {
     Ok(Box::new(simulator))
 }
 
+/// Which body model the network engine runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BodyModelChoice {
+    /// `models/body_int8.onnx`, the engine's default fast path.
+    Int8,
+    /// `models/body.onnx`, the same network in fp32.
+    Fp32,
+}
+
+impl BodyModelChoice {
+    /// The model file, relative to the workspace (resolved as the CLI resolves it).
+    pub fn path(self) -> &'static str {
+        match self {
+            Self::Int8 => BODY_MODEL,
+            Self::Fp32 => BODY_MODEL_FP32,
+        }
+    }
+}
+
+/// The body model of `choice` and the hand model (left out when it cannot load).
+pub fn load_models(choice: BodyModelChoice) -> Result<Models> {
+    let options = ModelOptions { intra_threads: 1 };
+    let body = BodyModel::load(&resolve_model_path(Path::new(choice.path())), &options)?;
+    let hand = HandModel::load(&resolve_model_path(Path::new(HAND_MODEL)), &options).ok();
+    Ok(Models { body, hand })
+}
+
 /// The shipped models' engine, or the IK-only engine (rest pose as the neutral pose) with a
 /// notice when they cannot load.
 fn engine(base: &Skeleton, config: EngineConfig) -> Result<(Engine, Option<String>)> {
-    let options = ModelOptions { intra_threads: 1 };
-    let loaded =
-        BodyModel::load(&resolve_model_path(Path::new(BODY_MODEL)), &options).map(|body| {
-            let hand = HandModel::load(&resolve_model_path(Path::new(HAND_MODEL)), &options).ok();
-            Models { body, hand }
-        });
-    match loaded {
+    match load_models(BodyModelChoice::Int8) {
         Ok(models) => Ok((
             Engine::with_calibration(models, base, Calibration::default(), config)?,
             None,
@@ -113,7 +135,7 @@ fn engine(base: &Skeleton, config: EngineConfig) -> Result<(Engine, Option<Strin
             let engine = Engine::ik_only(neutral, base, Calibration::default(), config)?;
             Ok((
                 engine,
-                Some(format!("IK only: the body model did not load ({e})")),
+                Some(format!("IK only: the body model did not load ({e:#})")),
             ))
         }
     }

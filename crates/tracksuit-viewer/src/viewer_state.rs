@@ -6,6 +6,7 @@ use tracksuit_engine::EngineConfig;
 
 use crate::camera::OrbitCamera;
 use crate::engine_worker::Command;
+use crate::setup::BodyModelChoice;
 use crate::simulator::SimulatorSettings;
 
 /// Seconds a tracker's "drop" button silences it.
@@ -28,6 +29,8 @@ pub struct ViewerState {
     pub show_truth: bool,
     /// Run the IK-only engine beside the network and draw it as a second ghost.
     pub show_ik_only: bool,
+    /// The network's body model.
+    pub body_model: BodyModelChoice,
     /// Draw the tracker devices and their axes.
     pub show_trackers: bool,
     /// Draw the reconstructed body (off: the floor and the trackers only).
@@ -51,6 +54,7 @@ impl ViewerState {
             looping: true,
             show_truth: true,
             show_ik_only: false,
+            body_model: BodyModelChoice::Int8,
             show_trackers: true,
             show_body: true,
             show_help: false,
