@@ -42,6 +42,9 @@ pub struct ViewerApp {
     framed: bool,
     /// The body version whose mannequin is on the GPU.
     body_version: u64,
+    /// The snapshot a screenshot run holds still while it captures (the frame captured and
+    /// the positions written beside it are then of the same pose).
+    frozen: Option<Snapshot>,
 }
 
 impl ViewerApp {
@@ -80,7 +83,13 @@ impl ViewerApp {
             frame_intervals_ms: Vec::new(),
             framed: false,
             body_version: 1,
+            frozen: None,
         }
+    }
+
+    /// What the user set (e.g. to open with the latency plot shown).
+    pub fn state_mut(&mut self) -> &mut ViewerState {
+        &mut self.state
     }
 
     fn send(&self, command: Command) {
@@ -297,7 +306,11 @@ impl ViewerApp {
                 );
             }
         });
-        latency_plot(ui, &s.stage_history);
+        ui.checkbox(&mut self.state.show_latency_plot, "latency plot")
+            .on_hover_text("the stage times of the last 300 engine frames (costs about 10 ms a frame on a software renderer)");
+        if self.state.show_latency_plot {
+            latency_plot(ui, &s.stage_history);
+        }
         if let Some(error) = &s.error {
             ui.colored_label(Color32::RED, format!("the engine stopped: {error}"));
         }
@@ -340,10 +353,18 @@ impl ViewerApp {
         }
     }
 
-    fn maybe_screenshot(&mut self, ctx: &egui::Context) {
+    /// In a screenshot run: once the frames are drawn, holds the snapshot still for a frame,
+    /// then asks for the capture.
+    fn maybe_screenshot(&mut self, ctx: &egui::Context, snapshot: Option<&Snapshot>) {
         let Some(plan) = &mut self.screenshot else {
             return;
         };
+        if self.frozen.is_none() {
+            if self.frames_drawn >= plan.frames {
+                self.frozen = snapshot.cloned();
+            }
+            return;
+        }
         if plan.due(self.frames_drawn) {
             plan.set_frame_times(FrameTimes::of(&self.frame_intervals_ms));
             let plan = plan.clone();
@@ -390,7 +411,10 @@ impl eframe::App for ViewerApp {
 
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
-        let snapshot = self.worker.latest();
+        let snapshot = match &self.frozen {
+            Some(held) => Some(held.clone()),
+            None => self.worker.latest(),
+        };
         if let Some(s) = &snapshot {
             self.follow_body(frame, s);
         }
@@ -401,6 +425,7 @@ impl eframe::App for ViewerApp {
             self.framed = true;
         }
         if self.state.follow
+            && self.frozen.is_none()
             && let Some(pelvis) = snapshot.as_ref().and_then(|s| s.frame.joints_world.first())
         {
             self.state.camera.follow(pelvis.pos_world, 0.1);
@@ -421,7 +446,7 @@ impl eframe::App for ViewerApp {
         if snapshot.is_some() {
             self.frames_drawn += 1;
         }
-        self.maybe_screenshot(&ctx);
+        self.maybe_screenshot(&ctx, snapshot.as_ref());
         let now = Instant::now();
         if let (Some(last), true, true) = (
             self.render_times.last(),
@@ -494,12 +519,13 @@ fn latency_plot(ui: &mut egui::Ui, history: &[tracksuit_engine::StageTimes]) {
     ];
     Plot::new("latency")
         .height(110.0)
-        .legend(Legend::default())
+        .legend(Legend::default().position(egui_plot::Corner::LeftTop))
         .allow_scroll(false)
         .allow_zoom(false)
         .allow_drag(false)
         .y_axis_label("us")
         .include_y(0.0)
+        .show_background(false)
         .show(ui, |plot| {
             for (name, stage) in stages {
                 let points: PlotPoints = history

@@ -11,9 +11,11 @@ use tracksuit_viewer::{EngineWorker, ScreenshotPlan, ViewerApp, prepare};
 struct Args {
     source: Option<PathBuf>,
     screenshot: Option<ScreenshotPlan>,
+    /// Open with the latency plot shown.
+    latency_plot: bool,
 }
 
-const USAGE: &str = "usage: tracksuit-viewer [MOTION.bvh | LOG.csv] [--screenshot PNG [--frames N] [--hide-body] [--no-ghost]]";
+const USAGE: &str = "usage: tracksuit-viewer [MOTION.bvh | LOG.csv] [--screenshot PNG [--frames N] [--hide-body] [--no-ghost]] [--latency-plot]";
 
 fn parse_args() -> Result<Args, String> {
     let mut source = None;
@@ -21,6 +23,7 @@ fn parse_args() -> Result<Args, String> {
     let mut frames = 60u64;
     let mut hide_body = false;
     let mut hide_ghost = false;
+    let mut latency_plot = false;
     let mut args = std::env::args_os().skip(1);
     while let Some(arg) = args.next() {
         match arg.to_str() {
@@ -35,6 +38,7 @@ fn parse_args() -> Result<Args, String> {
             }
             Some("--hide-body") => hide_body = true,
             Some("--no-ghost") => hide_ghost = true,
+            Some("--latency-plot") => latency_plot = true,
             Some("-h" | "--help") => return Err(USAGE.into()),
             Some(flag) if flag.starts_with('-') => {
                 return Err(format!(
@@ -49,6 +53,7 @@ fn parse_args() -> Result<Args, String> {
     Ok(Args {
         source,
         screenshot: screenshot.map(|path| ScreenshotPlan::new(path, frames, hide_body, hide_ghost)),
+        latency_plot,
     })
 }
 
@@ -93,7 +98,9 @@ fn run(args: Args) -> anyhow::Result<()> {
             let worker = EngineWorker::start(engine, source, setup.fit.clone(), move || {
                 ctx.request_repaint()
             });
-            Ok(Box::new(ViewerApp::new(cc, worker, setup, args.screenshot)))
+            let mut app = ViewerApp::new(cc, worker, setup, args.screenshot);
+            app.state_mut().show_latency_plot = args.latency_plot;
+            Ok(Box::new(app))
         }),
     )
     .map_err(|e| anyhow::anyhow!("the window could not open: {e}"))

@@ -31,6 +31,8 @@ pub struct ViewerState {
     pub show_ik_only: bool,
     /// The network's body model.
     pub body_model: BodyModelChoice,
+    /// The per-stage latency plot under the viewport.
+    pub show_latency_plot: bool,
     /// Draw the tracker devices and their axes.
     pub show_trackers: bool,
     /// Draw the reconstructed body (off: the floor and the trackers only).
@@ -55,6 +57,7 @@ impl ViewerState {
             show_truth: true,
             show_ik_only: false,
             body_model: BodyModelChoice::Int8,
+            show_latency_plot: false,
             show_trackers: true,
             show_body: true,
             show_help: false,
