@@ -651,6 +651,11 @@ impl Engine {
             joints_world,
             trackers: status,
             targets,
+            feet_planted: if self.config.foot_ik && self.config.foot_lock {
+                self.foot_lock.planted()
+            } else {
+                [false; 2]
+            },
             stats: self.stats(),
             times,
         })

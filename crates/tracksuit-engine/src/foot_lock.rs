@@ -53,6 +53,11 @@ impl FootLock {
         self.feet = Default::default();
     }
 
+    /// Whether each foot (left, right) is planted: held where it touched down.
+    pub fn planted(&self) -> [bool; 2] {
+        self.feet.each_ref().map(|f| f.locked.is_some())
+    }
+
     /// `targets` with each ankle held while planted; call once per frame, in order.
     pub fn apply(
         &mut self,
@@ -149,6 +154,11 @@ mod tests {
             let out =
                 lock.apply(&frame(start + jitter), dt)[TrackerRole::LeftAnkle.index()].pos_world;
             assert!(horizontal(out - first) < 1e-6, "held at frame {k}");
+            assert_eq!(
+                lock.planted(),
+                [true, false],
+                "the still left foot planted, the raised right not"
+            );
         }
         let mut previous = first;
         for k in 1..=10 {
@@ -165,6 +175,7 @@ mod tests {
             (previous - live).length() < 1e-5,
             "back on the tracker after the release"
         );
+        assert!(!lock.planted()[0], "the lifted foot is not planted");
     }
 
     #[test]

@@ -83,6 +83,9 @@ pub struct EngineFrame {
     /// The six joint targets at the shown time, in [`TrackerRole::ALL`] order: what the
     /// network's input and the IK aimed at (each with its status at that time).
     pub targets: [TrackerTarget; TrackerRole::COUNT],
+    /// Whether each foot (left, right) is planted this frame: the foot lock holds it where it
+    /// touched down (always false with the foot lock or foot IK off).
+    pub feet_planted: [bool; 2],
     /// Repair counts so far.
     pub stats: EngineStats,
     /// Time spent in each stage.

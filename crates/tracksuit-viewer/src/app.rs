@@ -300,11 +300,19 @@ impl ViewerApp {
         ui.horizontal(|ui| {
             for role in TrackerRole::ALL {
                 let status = s.frame.trackers[role.index()];
-                ui.colored_label(
-                    status_color32(status),
-                    format!("{} {}", role.name(), status_name(status)),
-                );
+                let age = s.reading_age_secs[role.index()];
+                let text = match status {
+                    TrackerStatus::Ok => format!("{} {}", role.name(), status_name(status)),
+                    _ if age.is_finite() => {
+                        format!("{} {} {age:.1} s", role.name(), status_name(status))
+                    }
+                    _ => format!("{} {}, never seen", role.name(), status_name(status)),
+                };
+                ui.colored_label(status_color32(status), text);
             }
+            let foot = |planted: bool| if planted { "planted" } else { "free" };
+            let [left, right] = s.frame.feet_planted;
+            ui.label(format!("feet: left {}, right {}", foot(left), foot(right)));
         });
         ui.checkbox(&mut self.state.show_latency_plot, "latency plot")
             .on_hover_text("the stage times of the last 300 engine frames (costs about 10 ms a frame on a software renderer)");

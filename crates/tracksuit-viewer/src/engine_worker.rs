@@ -86,6 +86,8 @@ pub struct Snapshot {
     pub ik_only: Option<Vec<JointTransform>>,
     /// The newest simulated readings (the tracker devices), per role; `None` while dropped.
     pub readings: [Option<TrackerPose>; TrackerRole::COUNT],
+    /// Seconds since each tracker's last reading (0 while it reads; infinite if never).
+    pub reading_age_secs: [f32; TrackerRole::COUNT],
     /// Where the clip is, seconds, and its length.
     pub clip_secs: f32,
     /// The clip's length, seconds.
@@ -174,6 +176,8 @@ struct Loop {
     /// The IK-only baseline on the same readings, while asked for.
     ik_only: Option<Engine>,
     ik_only_joints: Option<Vec<JointTransform>>,
+    /// Stream time of each tracker's last reading.
+    last_reading_secs: [f64; TrackerRole::COUNT],
 }
 
 impl Loop {
@@ -201,6 +205,7 @@ impl Loop {
             ticks: 0,
             ik_only: None,
             ik_only_joints: None,
+            last_reading_secs: [f64::NEG_INFINITY; TrackerRole::COUNT],
             engine,
             source,
             commands,
@@ -223,6 +228,11 @@ impl Loop {
             let clip_secs = self.playback.clip_secs_at(now_secs);
             let frame = self.source.frame(now_secs, clip_secs);
             let readings = frame.poses;
+            for (last, reading) in self.last_reading_secs.iter_mut().zip(&readings) {
+                if reading.is_some() {
+                    *last = now_secs;
+                }
+            }
             // Every third reading frame is a 30 fps frame for the calibration window.
             if self.ticks.is_multiple_of(3) {
                 self.calibration.observe(frame);
@@ -386,6 +396,7 @@ impl Loop {
         let snapshot = Snapshot {
             truth: self.source.truth_at(shown_clip_secs),
             ik_only: self.ik_only_joints.clone(),
+            reading_age_secs: self.last_reading_secs.map(|t| (now_secs - t) as f32),
             readings,
             clip_secs: self.playback.clip_secs_at(now_secs),
             clip_duration_secs: self.source.duration_secs(),

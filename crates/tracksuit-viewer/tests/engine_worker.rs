@@ -57,10 +57,13 @@ fn the_window_drives_the_engine_through_commands() {
     wait_for(&worker, "the delay at 1", |s| s.frame.delay <= 1.01);
 
     worker.send(Command::DropTracker(TrackerRole::LeftWrist, 3.0));
-    wait_for(&worker, "the dropped wrist held or lost", |s| {
+    let dropped = wait_for(&worker, "the dropped wrist held or lost", |s| {
         s.readings[TrackerRole::LeftWrist.index()].is_none()
             && s.frame.trackers[TrackerRole::LeftWrist.index()] != TrackerStatus::Ok
     });
+    let age = dropped.reading_age_secs[TrackerRole::LeftWrist.index()];
+    assert!(age > 0.0 && age < 3.5, "the dropped wrist's age: {age} s");
+    assert_eq!(dropped.reading_age_secs[TrackerRole::Head.index()], 0.0);
 
     worker.send(Command::SetIkOnlyBeside(true));
     let beside = wait_for(&worker, "the IK-only engine's joints", |s| {
