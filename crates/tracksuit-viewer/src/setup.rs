@@ -83,7 +83,7 @@ fn load_source(source: Option<&Path>) -> Result<Box<dyn TrackerSource>> {
         .map(str::to_ascii_lowercase)
         .as_deref()
     {
-        Some("bvh") => simulated(load_clip(path).with_context(|| shown.clone())?, &shown),
+        Some("bvh") => simulated(load_clip(path)?, &shown),
         Some("csv") => Ok(Box::new(Replay::load(path)?)),
         _ => bail!("{shown}: neither a .bvh motion clip nor a .csv tracker log"),
     }
