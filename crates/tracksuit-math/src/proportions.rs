@@ -282,7 +282,7 @@ impl BodyProportions {
         } else {
             1.0
         };
-        let mut offsets: Vec<Vec3> = base
+        let offsets: Vec<Vec3> = base
             .offsets_in_parent()
             .iter()
             .enumerate()
@@ -292,11 +292,7 @@ impl BodyProportions {
                 None => *o,
             })
             .collect();
-        let lift = lowest_foot_y(base, base.offsets_in_parent()) - lowest_foot_y(base, &offsets);
-        if let Some(root) = offsets.first_mut() {
-            root.y += lift;
-        }
-        base.with_offsets(offsets).unwrap_or_else(|_| base.clone())
+        standing_on_floor_of(base, offsets)
     }
 
     /// The standing height of `base` with these proportions: its highest rest joint (the
@@ -309,9 +305,19 @@ impl BodyProportions {
     }
 }
 
+/// `base` with `offsets` (its joints), the root raised or lowered so that the lowest foot
+/// joint stands where `base`'s does (`base` unchanged if the offsets are unusable).
+pub(crate) fn standing_on_floor_of(base: &Skeleton, mut offsets: Vec<Vec3>) -> Skeleton {
+    let lift = lowest_foot_y(base, base.offsets_in_parent()) - lowest_foot_y(base, &offsets);
+    if let Some(root) = offsets.first_mut() {
+        root.y += lift;
+    }
+    base.with_offsets(offsets).unwrap_or_else(|_| base.clone())
+}
+
 /// Height of the lowest foot joint (`*_toes`, on the sole) at rest with `offsets`; 0 when the
 /// skeleton has no toes.
-pub(crate) fn lowest_foot_y(skeleton: &Skeleton, offsets: &[Vec3]) -> f32 {
+fn lowest_foot_y(skeleton: &Skeleton, offsets: &[Vec3]) -> f32 {
     let mut world: Vec<Vec3> = Vec::with_capacity(offsets.len());
     for (j, offset) in offsets.iter().enumerate() {
         let parent = skeleton.parents()[j].map_or(Vec3::ZERO, |p| world[p]);

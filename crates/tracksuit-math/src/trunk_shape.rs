@@ -21,7 +21,7 @@ use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use tracksuit_fs::escape::escaped;
 
-use crate::proportions::lowest_foot_y;
+use crate::proportions::standing_on_floor_of;
 use crate::{BodyProportions, Skeleton};
 
 /// The bones a trunk shape holds: the hip and shoulder bones and the trunk's chain.
@@ -142,8 +142,7 @@ impl TrunkShape {
                 offsets[j] = *bone * height;
             }
         }
-        let shaped = base.with_offsets(offsets).unwrap_or_else(|_| base.clone());
-        on_floor_of(base, &shaped)
+        standing_on_floor_of(base, offsets)
     }
 
     /// The bones by name, per metre of height (a calibration file stores them so).
@@ -244,19 +243,6 @@ impl TrunkShape {
 /// The standing height of `skeleton` as it is.
 fn standing_height_m(skeleton: &Skeleton) -> f32 {
     BodyProportions::of_skeleton(skeleton).height_m(skeleton)
-}
-
-/// `shaped` with its root lifted so its toes stand where `base`'s do.
-fn on_floor_of(base: &Skeleton, shaped: &Skeleton) -> Skeleton {
-    let lift = lowest_foot_y(base, base.offsets_in_parent())
-        - lowest_foot_y(shaped, shaped.offsets_in_parent());
-    let mut offsets = shaped.offsets_in_parent().to_vec();
-    if let Some(root) = offsets.first_mut() {
-        root.y += lift;
-    }
-    shaped
-        .with_offsets(offsets)
-        .unwrap_or_else(|_| shaped.clone())
 }
 
 #[cfg(test)]
