@@ -57,7 +57,7 @@ use tracksuit_engine::{
 };
 use tracksuit_eval::{ClipStream, TrackerCondition, clip_seed, run_engine};
 use tracksuit_infer::{BODY_MEASUREMENTS, BodyModel, ModelOptions};
-use tracksuit_math::{Skeleton, TrunkShape, character};
+use tracksuit_math::{Skeleton, TRUNK_BONES, TrunkShape, character};
 use tracksuit_mocap::{bvh_files, load_clip};
 use tracksuit_trackers::{TrackerOffset, TrackerRole};
 
@@ -275,18 +275,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 &character,
                 &clip.skeleton,
                 &truth_lengths,
-                &HIP_SHOULDER_BONES,
+                HIP_SHOULDER_BONES,
             ),
             Calibration::default(),
         ));
         conditions.push((
             "true_len_clip_trunk_dirs",
-            with_clip_bones(&character, &clip.skeleton, &truth_lengths, &trunk_bones()),
+            with_clip_bones(&character, &clip.skeleton, &truth_lengths, &TRUNK_BONES),
             Calibration::default(),
         ));
         conditions.push((
             "true_len_clip_spine_split",
-            with_clip_bones(&character, &clip.skeleton, &truth_lengths, &SPINE_BONES),
+            with_clip_bones(&character, &clip.skeleton, &truth_lengths, SPINE_BONES),
             Calibration::default(),
         ));
         conditions.push((
@@ -370,23 +370,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
-/// The bones whose direction the retargeted clips change: pelvis -> hips, chest -> shoulders.
-const HIP_SHOULDER_BONES: [&str; 6] = [
-    "left_upper_leg",
-    "right_upper_leg",
-    "left_shoulder",
-    "right_shoulder",
-    "left_upper_arm",
-    "right_upper_arm",
-];
+/// The bones whose direction the retargeted clips change: pelvis -> hips, chest -> shoulders
+/// (the first six of [`TRUNK_BONES`], the trunk shape's bones).
+const HIP_SHOULDER_BONES: &[&str] = TRUNK_BONES.as_slice().split_at(6).0;
 
-/// The trunk's bones: pelvis -> spine -> chest -> neck -> head.
-const SPINE_BONES: [&str; 4] = ["spine", "chest", "neck", "head"];
-
-/// The hip and shoulder bones and the spine's split.
-fn trunk_bones() -> Vec<&'static str> {
-    [&HIP_SHOULDER_BONES[..], &SPINE_BONES[..]].concat()
-}
+/// The trunk's bones: pelvis -> spine -> chest -> neck -> head (the rest of [`TRUNK_BONES`]).
+const SPINE_BONES: &[&str] = TRUNK_BONES.as_slice().split_at(6).1;
 
 /// The character with `lengths`, its trunk split as the clip's: the clip's spine, chest and
 /// neck bones scaled to `lengths`' pelvis-to-neck, its head bone to the neck-to-head.
@@ -399,7 +388,7 @@ fn with_trunk_split_of(
     let skeleton = lengths.apply(character);
     let mut offsets = skeleton.offsets_in_parent().to_vec();
     let ratio = |s: Segment| lengths.get(s) / truth.get(s).max(1e-3);
-    for name in SPINE_BONES {
+    for &name in SPINE_BONES {
         let segment = if name == "head" {
             Segment::NeckToHead
         } else {
