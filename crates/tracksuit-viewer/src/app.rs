@@ -1,7 +1,6 @@
 //! [`ViewerApp`]: the eframe app: a control panel (playback, delay, toggles, the simulator's
 //! trackers), a status panel (rates, frame times, trackers) and the 3D viewport.
 
-use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -481,11 +480,10 @@ fn frame_character(camera: &mut OrbitCamera, snapshot: &Snapshot) {
         .map(|j| j.pos_world)
         .collect();
     points.extend(snapshot.readings.iter().flatten().map(|r| r.pos_world));
-    points.push(Vec3::new(
-        points.first().map_or(0.0, |p| p.x),
-        0.0,
-        points.first().map_or(0.0, |p| p.z),
-    ));
+    // The floor under the pelvis, so the feet are in the frame too.
+    if let Some(pelvis) = points.first() {
+        points.push(*pelvis * Vec3::new(1.0, 0.0, 1.0));
+    }
     camera.frame(&points);
 }
 
@@ -565,9 +563,4 @@ pub fn viewer_config() -> EngineConfig {
         delay: 1,
         ..EngineConfig::default()
     }
-}
-
-/// Where the screenshot and its sidecar go.
-pub fn sidecar_path(png: &std::path::Path) -> PathBuf {
-    png.with_extension("json")
 }

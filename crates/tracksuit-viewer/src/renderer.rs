@@ -371,16 +371,23 @@ const SKINNED_ATTRIBUTES: [wgpu::VertexAttribute; 4] =
 const FLAT_ATTRIBUTES: [wgpu::VertexAttribute; 2] =
     wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4];
 
+/// One vertex buffer of `V`s with `attributes`.
+fn vertex_buffer<V>(
+    attributes: &'static [wgpu::VertexAttribute],
+) -> Vec<Option<wgpu::VertexBufferLayout<'static>>> {
+    vec![Some(wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<V>() as u64,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes,
+    })]
+}
+
 impl PipelineSpec {
     fn skinned(opaque: bool) -> Self {
         Self {
             vertex: "vs_skinned",
             fragment: "fs_skinned",
-            buffers: vec![Some(wgpu::VertexBufferLayout {
-                array_stride: std::mem::size_of::<SkinnedVertex>() as u64,
-                step_mode: wgpu::VertexStepMode::Vertex,
-                attributes: &SKINNED_ATTRIBUTES,
-            })],
+            buffers: vertex_buffer::<SkinnedVertex>(&SKINNED_ATTRIBUTES),
             topology: wgpu::PrimitiveTopology::TriangleList,
             blend: !opaque,
             depth_write: opaque,
@@ -404,11 +411,7 @@ impl PipelineSpec {
         Self {
             vertex: "vs_flat",
             fragment: "fs_flat",
-            buffers: vec![Some(wgpu::VertexBufferLayout {
-                array_stride: std::mem::size_of::<FlatVertex>() as u64,
-                step_mode: wgpu::VertexStepMode::Vertex,
-                attributes: &FLAT_ATTRIBUTES,
-            })],
+            buffers: vertex_buffer::<FlatVertex>(&FLAT_ATTRIBUTES),
             topology,
             blend: true,
             depth_write: true,

@@ -153,22 +153,18 @@ fn add_axes(lines: &mut Vec<FlatVertex>, at: Vec3, rot: Quat) {
 /// A box of [`DEVICE_SIZE_M`] at `at`, turned by `rot`, lit by its face's normal.
 fn add_box(triangles: &mut Vec<FlatVertex>, at: Vec3, rot: Quat, color: [f32; 4]) {
     let half = DEVICE_SIZE_M / 2.0;
-    let corner = |x: f32, y: f32, z: f32| at + rot * (Vec3::new(x, y, z) * half);
     // Each face: its normal axis and sign, then its four corners in order.
     for axis in 0..3 {
         for sign in [-1.0f32, 1.0] {
             let mut n = [0.0f32; 3];
             n[axis] = sign;
             let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
-            let quad: Vec<Vec3> = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
-                .iter()
-                .map(|(a, b)| {
-                    let mut p = n;
-                    p[u] = *a;
-                    p[v] = *b;
-                    corner(p[0], p[1], p[2])
-                })
-                .collect();
+            let quad = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)].map(|(a, b)| {
+                let mut p = n;
+                p[u] = a;
+                p[v] = b;
+                at + rot * (Vec3::from_array(p) * half)
+            });
             let light = 0.6 + 0.4 * (rot * Vec3::from_array(n)).y.max(0.0);
             let shade = [
                 color[0] * light,
