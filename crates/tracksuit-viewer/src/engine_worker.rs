@@ -282,19 +282,18 @@ impl Loop {
                 Command::Seek(secs) => self.playback.seek(secs, now_secs),
                 Command::Step(frames) => self.playback.step(frames, now_secs),
                 Command::SetConfig(config) => {
-                    if let Err(e) = self.engine.set_config(config) {
-                        tracing::warn!("engine settings refused: {e}");
+                    let beside = self.ik_only.iter_mut();
+                    for engine in std::iter::once(&mut self.engine).chain(beside) {
+                        if let Err(e) = engine.set_config(config.clone()) {
+                            tracing::warn!("engine settings refused: {e}");
+                        }
                     }
                 }
                 Command::SetSimulator(settings) => self.source.set_simulator(settings),
                 Command::DropTracker(role, secs) => {
                     self.source.dropouts().drop_for(role, now_secs, secs)
                 }
-                Command::CalibrateFromMotion => {
-                    self.calibrate();
-                    let beside = self.ik_only.is_some();
-                    self.set_ik_only_beside(beside);
-                }
+                Command::CalibrateFromMotion => self.calibrate(),
                 Command::SetIkOnlyBeside(on) => self.set_ik_only_beside(on),
                 Command::SetBodyModel(choice) => self.set_body_model(choice),
                 Command::ResetCalibration => {
@@ -371,8 +370,11 @@ impl Loop {
         self.body_changed(lines);
     }
 
-    /// A new body (or a message about it) for the window.
+    /// A new body (or a message about it) for the window; the IK-only engine beside, if it
+    /// runs, starts again on it.
     fn body_changed(&mut self, lines: Vec<String>) {
+        let beside = self.ik_only.is_some();
+        self.set_ik_only_beside(beside);
         self.body = BodyState {
             skeleton: Arc::new(self.engine.skeleton().clone()),
             version: self.body.version + 1,
