@@ -63,7 +63,9 @@ pub fn prepare(
         simulated: source.simulates(),
         notice,
         fit: FitOptions {
-            trunk: TrunkShape::load(&resolve_model_path(Path::new(TRUNK_SHAPE))).ok(),
+            trunk: TrunkShape::load(&resolve_model_path(Path::new(TRUNK_SHAPE)))
+                .map_err(|e| tracing::warn!("calibrating without the trunk shape: {e}"))
+                .ok(),
             ..FitOptions::default()
         },
     };
