@@ -9,10 +9,20 @@
 pub mod bounded_queue;
 pub mod error;
 pub mod role_map;
+pub mod sink;
 pub mod source;
 pub mod unity;
+pub mod vmc_bones;
+pub mod vmc_decode;
+pub mod vmc_sink;
+pub mod vmc_source;
 
 pub use bounded_queue::BoundedQueue;
 pub use error::LiveError;
 pub use role_map::{RoleMap, auto_assign};
+pub use sink::FrameSink;
 pub use source::{Arrival, SourceStats, TrackerSource};
+pub use vmc_bones::{VMC_BONES, vmc_bone_name};
+pub use vmc_decode::{VmcDevice, VmcReading, decode_vmc_packet};
+pub use vmc_sink::{DEFAULT_VMC_OUT, VmcSink};
+pub use vmc_source::{DEFAULT_VMC_IN_PORT, SeenDevice, VmcSource, VmcSourceConfig};

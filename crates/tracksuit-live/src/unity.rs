@@ -48,7 +48,10 @@ mod tests {
         for v in [Vec3::X, Vec3::Y, Vec3::Z, Vec3::new(0.3, -1.2, 2.0)] {
             let turned_then_mirrored = mirror(rot_unity * v);
             let mirrored_then_turned = rot_from_unity(rot_unity) * mirror(v);
-            assert!(turned_then_mirrored.abs_diff_eq(mirrored_then_turned, 1e-5), "{v}");
+            assert!(
+                turned_then_mirrored.abs_diff_eq(mirrored_then_turned, 1e-5),
+                "{v}"
+            );
         }
     }
 
