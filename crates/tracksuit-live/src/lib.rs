@@ -8,6 +8,10 @@
 
 pub mod bounded_queue;
 pub mod error;
+pub mod latency_histogram;
+pub mod live_server;
+pub mod log_replay;
+pub mod recorder;
 pub mod role_map;
 pub mod sink;
 pub mod source;
@@ -19,6 +23,10 @@ pub mod vmc_source;
 
 pub use bounded_queue::BoundedQueue;
 pub use error::LiveError;
+pub use latency_histogram::LatencyHistogram;
+pub use live_server::{LiveServer, LiveServerHandle, LiveStatus};
+pub use log_replay::LogReplay;
+pub use recorder::Recorder;
 pub use role_map::{RoleMap, auto_assign};
 pub use sink::FrameSink;
 pub use source::{Arrival, SourceStats, TrackerSource};

@@ -18,7 +18,7 @@ enum Sink<'w> {
     /// A temporary file renamed onto `target` by [`TrackerLogWriter::finish`].
     Atomic(AtomicFile),
     /// Any caller-supplied writer.
-    Stream(BufWriter<Box<dyn Write + 'w>>),
+    Stream(BufWriter<Box<dyn Write + Send + 'w>>),
 }
 
 /// Writes tracker logs in the v1 format (metres, seconds, xyzw quaternions).
@@ -58,9 +58,10 @@ impl TrackerLogWriter<'static> {
 }
 
 impl<'w> TrackerLogWriter<'w> {
-    /// Writes a log to `writer` (e.g. `&mut Vec<u8>`); [`finish`](Self::finish) flushes it.
-    pub fn from_writer(writer: impl Write + 'w) -> Result<Self, TrackerLogError> {
-        let boxed: Box<dyn Write + 'w> = Box::new(writer);
+    /// Writes a log to `writer` (e.g. `&mut Vec<u8>`; `Send`, so a recording can run on a
+    /// thread of its own); [`finish`](Self::finish) flushes it.
+    pub fn from_writer(writer: impl Write + Send + 'w) -> Result<Self, TrackerLogError> {
+        let boxed: Box<dyn Write + Send + 'w> = Box::new(writer);
         let sink = Sink::Stream(BufWriter::with_capacity(WRITE_BUFFER_BYTES, boxed));
         Self::start(sink, WRITER_TARGET_NAME.to_owned())
     }

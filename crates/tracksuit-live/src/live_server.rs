@@ -1,0 +1,233 @@
+//! [`LiveServer`]: the engine on its own thread between a live source and the sinks. Each
+//! arrival's readings go into the engine; every frame they make due goes to every sink at once,
+//! and its latency (arrival to the last sink's send) is counted; when the trackers go silent the
+//! clock still brings frames (held, then lost), so the output never stops. A recorder, when
+//! given, writes every arrival to a tracker log.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use tracksuit_engine::{Engine, EngineFrame, EngineStats, TrackerStatus};
+use tracksuit_trackers::TrackerRole;
+
+use crate::{
+    Arrival, FrameSink, LatencyHistogram, LiveError, Recorder, SourceStats, TrackerSource,
+};
+
+/// How long the engine thread waits for readings before it looks at the clock (frames keep
+/// coming while the trackers are silent).
+const WAIT_FOR_READINGS: Duration = Duration::from_millis(5);
+
+/// How often the status is published.
+const STATUS_PERIOD: Duration = Duration::from_secs(1);
+
+/// Where the server stands, published once a second (and at the end).
+#[derive(Debug, Clone, Default)]
+pub struct LiveStatus {
+    /// What the source received and dropped.
+    pub source: SourceStats,
+    /// Frames sent to the sinks.
+    pub frames_out: u64,
+    /// Sends a sink failed.
+    pub sink_errors: u64,
+    /// How each tracker was used in the newest frame.
+    pub trackers: [TrackerStatus; TrackerRole::COUNT],
+    /// Latency from a packet's arrival to its frame leaving, over the last status period.
+    pub latency_last_period: LatencyHistogram,
+    /// The same since the start.
+    pub latency_total: LatencyHistogram,
+    /// The engine's repair counts.
+    pub engine: EngineStats,
+    /// Rows written to the recording.
+    pub recorded_rows: u64,
+    /// Whether the server has stopped (the source finished, or asked to stop).
+    pub finished: bool,
+}
+
+/// The engine between a source and its sinks.
+pub struct LiveServer {
+    engine: Engine,
+    source: Box<dyn TrackerSource>,
+    sinks: Vec<Box<dyn FrameSink>>,
+    recorder: Option<Recorder>,
+    status: LiveStatus,
+    this_period: LatencyHistogram,
+}
+
+/// A server running on its thread.
+pub struct LiveServerHandle {
+    stop: Arc<AtomicBool>,
+    status: Arc<Mutex<LiveStatus>>,
+    thread: Option<JoinHandle<Result<LiveStatus, LiveError>>>,
+}
+
+impl LiveServer {
+    /// A server feeding `engine` from `source`, sending to `sinks`, recording to `recorder`.
+    pub fn new(
+        engine: Engine,
+        source: Box<dyn TrackerSource>,
+        sinks: Vec<Box<dyn FrameSink>>,
+        recorder: Option<Recorder>,
+    ) -> Self {
+        Self {
+            engine,
+            source,
+            sinks,
+            recorder,
+            status: LiveStatus::default(),
+            this_period: LatencyHistogram::default(),
+        }
+    }
+
+    /// Starts the engine thread.
+    pub fn start(self) -> Result<LiveServerHandle, LiveError> {
+        let stop = Arc::new(AtomicBool::new(false));
+        let status = Arc::new(Mutex::new(LiveStatus::default()));
+        let (thread_stop, thread_status) = (Arc::clone(&stop), Arc::clone(&status));
+        let thread = std::thread::Builder::new()
+            .name("tracksuit-live-engine".into())
+            .spawn(move || self.run(&thread_stop, &thread_status))
+            .map_err(|err| LiveError::Socket {
+                what: "starting the engine thread".into(),
+                err,
+            })?;
+        Ok(LiveServerHandle {
+            stop,
+            status,
+            thread: Some(thread),
+        })
+    }
+
+    /// Runs until `stop` is set or the source finishes (then the delayed tail is flushed);
+    /// completes the recording and returns the final status.
+    pub fn run(
+        mut self,
+        stop: &AtomicBool,
+        status: &Mutex<LiveStatus>,
+    ) -> Result<LiveStatus, LiveError> {
+        let mut published = Instant::now();
+        let result = self.serve(stop, status, &mut published);
+        self.status.finished = true;
+        if let Some(recorder) = self.recorder.take() {
+            recorder.finish()?;
+        }
+        self.publish(status);
+        result.map(|()| self.status)
+    }
+
+    /// The loop: readings in, frames out.
+    fn serve(
+        &mut self,
+        stop: &AtomicBool,
+        status: &Mutex<LiveStatus>,
+        published: &mut Instant,
+    ) -> Result<(), LiveError> {
+        while !stop.load(Ordering::Relaxed) {
+            let received = match self.source.next(WAIT_FOR_READINGS)? {
+                Some(arrival) => Some(self.take(&arrival)?),
+                None if self.source.is_finished() => {
+                    self.engine.finish();
+                    self.send_due(None, f64::NEG_INFINITY)?;
+                    return Ok(());
+                }
+                None => None,
+            };
+            self.send_due(received, self.source.now_secs())?;
+            if published.elapsed() >= STATUS_PERIOD {
+                *published = Instant::now();
+                self.publish(status);
+                self.this_period = LatencyHistogram::default();
+            }
+        }
+        Ok(())
+    }
+
+    /// Feeds an arrival to the engine (and the recording); returns when it arrived.
+    fn take(&mut self, arrival: &Arrival) -> Result<Instant, LiveError> {
+        if let Some(recorder) = &mut self.recorder {
+            recorder.record(arrival)?;
+        }
+        for sample in &arrival.samples {
+            self.engine.push(sample);
+        }
+        Ok(arrival.received)
+    }
+
+    /// Sends every frame due by `now_secs` (only the ready ones when not finite), each
+    /// latency counted from `received`.
+    fn send_due(&mut self, received: Option<Instant>, now_secs: f64) -> Result<(), LiveError> {
+        loop {
+            let frame = if now_secs.is_finite() {
+                self.engine.poll_until(now_secs)?
+            } else {
+                self.engine.poll()?
+            };
+            let Some(frame) = frame else {
+                return Ok(());
+            };
+            self.send(&frame);
+            if let Some(received) = received {
+                let latency = received.elapsed();
+                self.this_period.record(latency);
+                self.status.latency_total.record(latency);
+            }
+        }
+    }
+
+    /// One frame to every sink.
+    fn send(&mut self, frame: &EngineFrame) {
+        for sink in &mut self.sinks {
+            if let Err(e) = sink.send(frame, self.engine.skeleton()) {
+                self.status.sink_errors += 1;
+                tracing::trace!("{}: {e}", sink.name());
+            }
+        }
+        self.status.frames_out += 1;
+        self.status.trackers = frame.trackers;
+        self.status.engine = frame.stats;
+    }
+
+    /// Publishes the status.
+    fn publish(&mut self, status: &Mutex<LiveStatus>) {
+        self.status.source = self.source.stats();
+        self.status.recorded_rows = self.recorder.as_ref().map_or(0, Recorder::rows);
+        self.status.latency_last_period = self.this_period.clone();
+        if let Ok(mut shared) = status.lock() {
+            *shared = self.status.clone();
+        }
+    }
+}
+
+impl LiveServerHandle {
+    /// The newest published status.
+    pub fn status(&self) -> LiveStatus {
+        self.status.lock().map(|s| s.clone()).unwrap_or_default()
+    }
+
+    /// Whether the thread has ended (the source finished, or it failed).
+    pub fn is_finished(&self) -> bool {
+        self.thread.as_ref().is_none_or(JoinHandle::is_finished)
+    }
+
+    /// Asks the thread to stop, waits for it (the recording completed) and returns the final
+    /// status, or the error that stopped it.
+    pub fn stop(mut self) -> Result<LiveStatus, LiveError> {
+        self.stop.store(true, Ordering::Relaxed);
+        match self.thread.take().map(JoinHandle::join) {
+            Some(Ok(result)) => result,
+            Some(Err(_)) => Err(LiveError::Config("the engine thread panicked".into())),
+            None => Ok(self.status()),
+        }
+    }
+}
+
+impl Drop for LiveServerHandle {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(thread) = self.thread.take() {
+            let _ = thread.join();
+        }
+    }
+}
