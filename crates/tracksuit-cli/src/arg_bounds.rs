@@ -37,6 +37,16 @@ pub fn delay_frames(text: &str) -> Result<usize, String> {
     number(text, 1, 10, " frames")
 }
 
+/// A replay speed (0: as fast as possible).
+pub fn replay_speed(text: &str) -> Result<f64, String> {
+    number(text, 0.0, 1000.0, "x")
+}
+
+/// A running time, seconds (up to a week).
+pub fn duration_secs(text: &str) -> Result<f64, String> {
+    number(text, 0.0, 7.0 * 24.0 * 3600.0, " s")
+}
+
 /// An animation or model frame rate, frames per second.
 pub fn fps(text: &str) -> Result<f64, String> {
     number(text, 1.0, 1000.0, " fps")

@@ -13,6 +13,7 @@ mod cmd_eval_hands;
 mod cmd_info;
 mod cmd_retarget;
 mod cmd_run_model;
+mod cmd_serve;
 mod cmd_trackers;
 mod cmd_view;
 mod convert_summary;
@@ -60,6 +61,8 @@ enum Command {
     EvalHands(cmd_eval_hands::Args),
     /// Score one animation against another on the character's body joints (MPJPE, rotations, time shift).
     Compare(cmd_compare::Args),
+    /// Live reconstruction: trackers in over VMC (or HID, or a replayed log), the character out over VMC.
+    Serve(cmd_serve::Args),
     /// Open the desktop viewer: the character reconstructed live from simulated trackers, the delay slider.
     View(cmd_view::Args),
 }
@@ -100,6 +103,7 @@ fn main() -> ExitCode {
         Command::EvalHands(args) => cmd_eval_hands::run(args),
         Command::Compare(args) => cmd_compare::run(args),
         Command::View(args) => cmd_view::run(args),
+        Command::Serve(args) => cmd_serve::run(args),
     };
     match result {
         Ok(code) => code,

@@ -24,6 +24,13 @@ pub struct EngineConfig {
     /// Also re-solve the arms so the hands reach the wrist trackers (on: measured on noisy
     /// trackers it lowers MPJPE 2.79 -> 2.56 cm and raises MPJRE 3.75 -> 5.67 degrees).
     pub wrist_ik: bool,
+    /// Let the trunk and shoulders reach for the trackers before the limbs are solved: the
+    /// trunk (spine, chest, neck) bends so the head joint meets the head tracker and takes its
+    /// rotation, and with `wrist_ik` a shoulder swings (at most 20 degrees) when its wrist
+    /// tracker is beyond the arm's length. Off by default (the engine the evaluation measured);
+    /// `tracksuit serve` and the viewer turn it on, for an avatar whose head is where the
+    /// headset is and whose hands are on the controllers.
+    pub reach_ik: bool,
     /// How the foot IK damps the knee (METHOD.md eq. 4-6). `StraighteningOnly` (the default)
     /// damps the knee only as it straightens, so the knee never snaps straight but may bend
     /// freely toward a lower tracker; `Integral` applies eq. 4 to either direction.
@@ -45,6 +52,7 @@ impl Default for EngineConfig {
             foot_ik: true,
             foot_lock: true,
             wrist_ik: true,
+            reach_ik: false,
             knee_damping: KneeDamping::StraighteningOnly,
             max_jump_m: 0.5,
             hold_secs: 0.5,

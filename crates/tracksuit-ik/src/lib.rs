@@ -7,6 +7,8 @@
 //!   (the character's arms and legs by name), the end optionally at a target rotation.
 //! - [`lower_root_to_reach`]: the pelvis lowered (at most 3 cm) so both legs reach their ankle
 //!   targets, before the foot IK.
+//! - [`swing_shoulder_to_reach`]: the shoulder swung (at most 20 degrees) so an arm reaches a
+//!   wrist target beyond its length, before the arm IK.
 //! - [`FeetOnFloor`]: the floor step after the foot IK, no heel, ball or toe tip under y = 0.
 //! - [`IkOnly`]: the paper's "IK only" baseline, the whole body from six [`LimbTargets`].
 //!
@@ -20,6 +22,7 @@ mod floor;
 mod ik_only;
 mod limb_chain;
 mod root_reach;
+mod shoulder_reach;
 mod solver;
 mod spine;
 mod targets;
@@ -31,6 +34,7 @@ pub use floor::{FeetOnFloor, keep_feet_above_floor};
 pub use ik_only::{IkOnly, IkOnlyOptions};
 pub use limb_chain::LimbChain;
 pub use root_reach::{MAX_ROOT_DROP_M, lower_root_to_reach};
+pub use shoulder_reach::{MAX_SHOULDER_SWING_RAD, swing_shoulder_to_reach};
 pub use solver::{PoleHint, solve_limb, solve_limb_in_place};
 pub use spine::{SpineChain, SpineOptions};
 pub use targets::{JointTarget, LimbTargets};

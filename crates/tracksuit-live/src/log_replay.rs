@@ -35,7 +35,7 @@ impl LogReplay {
     /// recorded; `f64::INFINITY`: as fast as the engine takes it). Rows are read strictly: a
     /// malformed row ends the replay with its line number.
     pub fn open(path: &Path, speed: f64) -> Result<Self, LiveError> {
-        if !(speed > 0.0) {
+        if speed.is_nan() || speed <= 0.0 {
             return Err(LiveError::Config(format!(
                 "replay speed {speed}: must be more than 0"
             )));

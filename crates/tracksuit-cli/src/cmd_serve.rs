@@ -1,0 +1,368 @@
+//! `tracksuit serve`: headless live reconstruction. Tracker readings in (VMC over OSC by
+//! default, or a HID device through its profile, or a recorded log replayed), the character
+//! out as VMC bones, a one-line status once a second, a clean stop on Ctrl-C with the recording
+//! complete (docs/live.md).
+
+use std::net::{IpAddr, Ipv4Addr, SocketAddr};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result};
+use tracksuit_engine::{Calibration, Engine, EngineConfig, Models, TrackerStatus};
+use tracksuit_infer::resolve_model_path as resolve;
+use tracksuit_infer::{BodyModel, HandModel, ModelOptions};
+use tracksuit_live::{
+    DEFAULT_VMC_IN_PORT, DEFAULT_VMC_OUT, FrameSink, LiveServer, LiveStatus, LogReplay, Recorder,
+    RoleMap, TrackerSource, VmcSink, VmcSource, VmcSourceConfig,
+};
+use tracksuit_math::character;
+use tracksuit_trackers::TrackerRole;
+
+use crate::arg_bounds;
+use crate::interrupt;
+use crate::output::{prepare_output, shown};
+
+/// Arguments of `tracksuit serve`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// VMC input: a port on this computer (127.0.0.1), or ADDRESS:PORT to listen on another
+    /// address (anyone who can reach it can then drive the avatar: see --allow-from).
+    #[arg(long, value_name = "[ADDR:]PORT", default_value_t = DEFAULT_VMC_IN_PORT.to_string())]
+    vmc_in: String,
+    /// Accept VMC packets from this address only.
+    #[arg(long, value_name = "ADDR")]
+    allow_from: Option<IpAddr>,
+    /// Where the VMC bone output goes (a VMC receiver: VSeeFace, Warudo, VMC4B, EVMC4U).
+    #[arg(long, value_name = "ADDR:PORT", default_value_t = DEFAULT_VMC_OUT)]
+    vmc_out: SocketAddr,
+    /// Send no VMC output (e.g. only record).
+    #[arg(long)]
+    no_vmc_out: bool,
+    /// Tracker map (serials to roles: docs/live.md) for VMC serials that are not role names.
+    #[arg(long, value_name = "FILE")]
+    tracker_map: Option<PathBuf>,
+    /// Assign roles from a T-pose once six trackers send (the highest is the head, the lowest
+    /// two the ankles, ...), write the map to FILE and serve with it.
+    #[arg(long, value_name = "FILE", conflicts_with = "tracker_map")]
+    assign_trackers: Option<PathBuf>,
+    /// Read a HID device described by this profile (docs/hid-profile.md) instead of VMC.
+    #[arg(long, value_name = "PROFILE", conflicts_with = "replay")]
+    hid: Option<PathBuf>,
+    /// Replay a tracker log at its recorded timing instead of live input (ends at its end).
+    #[arg(long, value_name = "LOG")]
+    replay: Option<PathBuf>,
+    /// Replay speed (2: twice as fast; 0: as fast as the engine takes it).
+    #[arg(long, default_value_t = 1.0, requires = "replay", value_parser = arg_bounds::replay_speed)]
+    speed: f64,
+    /// Record every reading with its arrival time to this tracker log (complete on Ctrl-C).
+    #[arg(long, value_name = "LOG")]
+    record: Option<PathBuf>,
+    /// Replace the recording if it exists.
+    #[arg(long)]
+    force: bool,
+    /// Calibration file (`tracksuit calibrate`): the user's proportions and tracker offsets.
+    #[arg(long, value_name = "FILE")]
+    calibration: Option<PathBuf>,
+    /// Output delay in frames, 1..=10 (1: the least latency; more: smoother, more accurate).
+    #[arg(long, default_value_t = 1, value_parser = arg_bounds::delay_frames)]
+    delay: usize,
+    /// No finger motion.
+    #[arg(long)]
+    no_hands: bool,
+    /// No foot, wrist or reach IK.
+    #[arg(long)]
+    no_ik: bool,
+    /// Leave the trunk and shoulders as the network posed them (by default the trunk bends so
+    /// the avatar's head is where the head tracker is, and a shoulder reaches for a wrist
+    /// tracker beyond the arm).
+    #[arg(long)]
+    no_reach_ik: bool,
+    /// No tracker filter.
+    #[arg(long)]
+    no_filter: bool,
+    /// Stop after this many seconds (default: at Ctrl-C, or a replay's end).
+    #[arg(long, value_name = "SECS", value_parser = arg_bounds::duration_secs)]
+    duration: Option<f64>,
+    /// No status line once a second.
+    #[arg(long)]
+    quiet: bool,
+    /// Print the final counts as JSON on stdout.
+    #[arg(long)]
+    stats: bool,
+    /// Body model.
+    #[arg(long, default_value = "models/body_int8.onnx")]
+    model: PathBuf,
+    /// Hand model.
+    #[arg(long, default_value = "models/hand.onnx")]
+    hand_model: PathBuf,
+}
+
+/// Runs the subcommand.
+pub fn run(args: Args) -> Result<ExitCode> {
+    interrupt::install();
+    let engine = engine(&args)?;
+    let source = source(&args)?;
+    let sinks = sinks(&args, engine.skeleton())?;
+    let recorder = match &args.record {
+        Some(path) => {
+            prepare_output(path, args.force)?;
+            Some(Recorder::create(path).with_context(|| shown(path))?)
+        }
+        None => None,
+    };
+    let name = source.name().to_owned();
+    let outputs: Vec<String> = sinks.iter().map(|s| s.name().to_owned()).collect();
+    eprintln!(
+        "serving: {name} -> {} (delay {} frames; Ctrl-C stops)",
+        if outputs.is_empty() {
+            "no output".into()
+        } else {
+            outputs.join(", ")
+        },
+        args.delay
+    );
+    let server = LiveServer::new(engine, source, sinks, recorder).start()?;
+    let started = Instant::now();
+    let mut last = LiveStatus::default();
+    let mut next_line = started + Duration::from_secs(1);
+    while !interrupt::requested()
+        && !server.is_finished()
+        && args
+            .duration
+            .is_none_or(|d| started.elapsed().as_secs_f64() < d)
+    {
+        std::thread::sleep(Duration::from_millis(20));
+        if Instant::now() >= next_line {
+            next_line += Duration::from_secs(1);
+            let status = server.status();
+            if !args.quiet {
+                eprintln!("{}", status_line(&status, &last));
+            }
+            last = status;
+        }
+    }
+    let status = server.stop()?;
+    eprintln!("{}", summary_line(&status, started.elapsed().as_secs_f64()));
+    if let Some(path) = &args.record {
+        eprintln!(
+            "recorded {} readings to {}",
+            status.recorded_rows,
+            shown(path)
+        );
+    }
+    if args.stats {
+        println!("{}", stats_json(&status, started.elapsed().as_secs_f64()));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The engine: the models, the calibration, the settings.
+fn engine(args: &Args) -> Result<Engine> {
+    let options = ModelOptions { intra_threads: 1 };
+    let body = BodyModel::load(&resolve(&args.model), &options)?;
+    let hand = if args.no_hands {
+        None
+    } else {
+        Some(HandModel::load(&resolve(&args.hand_model), &options)?)
+    };
+    let config = EngineConfig {
+        delay: args.delay,
+        hands: !args.no_hands,
+        filter: !args.no_filter,
+        foot_ik: !args.no_ik,
+        wrist_ik: !args.no_ik,
+        reach_ik: !args.no_ik && !args.no_reach_ik,
+        ..EngineConfig::default()
+    };
+    let calibration = match &args.calibration {
+        Some(path) => Calibration::load(path).with_context(|| shown(path))?,
+        None => Calibration::default(),
+    };
+    Ok(Engine::with_calibration(
+        Models { body, hand },
+        &character::skeleton(),
+        calibration,
+        config,
+    )?)
+}
+
+/// The tracker source the arguments name.
+fn source(args: &Args) -> Result<Box<dyn TrackerSource>> {
+    if let Some(log) = &args.replay {
+        let speed = if args.speed == 0.0 {
+            f64::INFINITY
+        } else {
+            args.speed
+        };
+        return Ok(Box::new(
+            LogReplay::open(log, speed).with_context(|| shown(log))?,
+        ));
+    }
+    if let Some(profile) = &args.hid {
+        anyhow::bail!("{}: HID input is not built yet", shown(profile));
+    }
+    let roles = match &args.tracker_map {
+        Some(path) => RoleMap::load(path)?,
+        None => RoleMap::default(),
+    };
+    let source = VmcSource::open(VmcSourceConfig {
+        bind: vmc_in_address(&args.vmc_in)?,
+        allow_from: args.allow_from,
+        roles,
+        ..VmcSourceConfig::default()
+    })?;
+    if let Some(path) = &args.assign_trackers {
+        assign_trackers(&source, path)?;
+    }
+    Ok(Box::new(source))
+}
+
+/// `PORT` (on 127.0.0.1) or `ADDR:PORT`.
+fn vmc_in_address(text: &str) -> Result<SocketAddr> {
+    if let Ok(port) = text.parse::<u16>() {
+        return Ok(SocketAddr::new(IpAddr::V4(Ipv4Addr::LOCALHOST), port));
+    }
+    text.parse().map_err(|_| {
+        anyhow::anyhow!(
+            "--vmc-in `{}`: expected a port (39539) or ADDRESS:PORT (0.0.0.0:39539)",
+            tracksuit_fs::escape::escaped(text)
+        )
+    })
+}
+
+/// Waits for six trackers, counts down while the user holds a T-pose, assigns the roles and
+/// writes the map.
+fn assign_trackers(source: &VmcSource, path: &Path) -> Result<()> {
+    eprintln!(
+        "assign: waiting for six trackers on {} ...",
+        source.local_addr()
+    );
+    loop {
+        anyhow::ensure!(
+            !interrupt::requested(),
+            "interrupted before the trackers were assigned"
+        );
+        let fresh = source
+            .seen_devices()
+            .iter()
+            .filter(|d| d.age_secs < 0.5)
+            .count();
+        if fresh >= TrackerRole::COUNT {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    for left in (1..=3).rev() {
+        eprintln!("assign: stand in a T-pose, facing forward: {left} ...");
+        std::thread::sleep(Duration::from_secs(1));
+    }
+    let roles = source
+        .auto_assign()
+        .map_err(|why| anyhow::anyhow!("assign: {why}"))?;
+    for (serial, role) in roles.pairs() {
+        eprintln!(
+            "assign: {} -> {}",
+            tracksuit_fs::escape::escaped(serial),
+            role.name()
+        );
+    }
+    prepare_output(path, true)?;
+    roles.save(path)?;
+    eprintln!(
+        "assign: tracker map written to {} (pass it as --tracker-map next time)",
+        shown(path)
+    );
+    Ok(())
+}
+
+/// The VMC output, unless turned off.
+fn sinks(args: &Args, skeleton: &tracksuit_math::Skeleton) -> Result<Vec<Box<dyn FrameSink>>> {
+    if args.no_vmc_out {
+        return Ok(Vec::new());
+    }
+    Ok(vec![Box::new(VmcSink::open(args.vmc_out, skeleton)?)])
+}
+
+/// The status line: rates over the last second, drops, tracker states, latency.
+fn status_line(status: &LiveStatus, last: &LiveStatus) -> String {
+    let packets = status.source.packets.saturating_sub(last.source.packets);
+    let frames = status.frames_out.saturating_sub(last.frames_out);
+    let latency = &status.latency_last_period;
+    let ms = |q| {
+        latency
+            .quantile_ms(q)
+            .map_or("-".to_owned(), |v| format!("{v:.2}"))
+    };
+    format!(
+        "in {packets} packets/s | out {frames} frames/s | dropped {} | {} | latency p50 {} ms p99 {} ms",
+        status.source.dropped(),
+        tracker_states(&status.trackers),
+        ms(0.5),
+        ms(0.99),
+    )
+}
+
+/// `head ok pelvis held ...`.
+fn tracker_states(states: &[TrackerStatus; TrackerRole::COUNT]) -> String {
+    TrackerRole::ALL
+        .iter()
+        .zip(states)
+        .map(|(role, state)| {
+            let state = match state {
+                TrackerStatus::Ok => "ok",
+                TrackerStatus::Held => "held",
+                TrackerStatus::Lost => "lost",
+            };
+            format!("{} {state}", role.name())
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// The line printed at the end.
+fn summary_line(status: &LiveStatus, secs: f64) -> String {
+    let latency = &status.latency_total;
+    let ms = |q| {
+        latency
+            .quantile_ms(q)
+            .map_or("-".to_owned(), |v| format!("{v:.2}"))
+    };
+    format!(
+        "stopped after {secs:.1} s: {} packets in ({} readings), {} frames out, {} dropped, \
+         latency p50 {} ms p99 {} ms",
+        status.source.packets,
+        status.source.readings,
+        status.frames_out,
+        status.source.dropped(),
+        ms(0.5),
+        ms(0.99)
+    )
+}
+
+/// The final counts as JSON.
+fn stats_json(status: &LiveStatus, secs: f64) -> serde_json::Value {
+    let s = &status.source;
+    serde_json::json!({
+        "seconds": secs,
+        "packets": s.packets,
+        "readings": s.readings,
+        "dropped": s.dropped(),
+        "malformed": s.malformed,
+        "oversized": s.oversized,
+        "unknown_address": s.unknown_address,
+        "wrong_arguments": s.wrong_arguments,
+        "non_finite": s.non_finite,
+        "unmapped": s.unmapped,
+        "not_allowed": s.not_allowed,
+        "queue_full": s.queue_full,
+        "frames_out": status.frames_out,
+        "sink_errors": status.sink_errors,
+        "recorded_rows": status.recorded_rows,
+        "latency_frames": status.latency_total.len(),
+        "latency_p50_ms": status.latency_total.quantile_ms(0.5),
+        "latency_p99_ms": status.latency_total.quantile_ms(0.99),
+        "latency_max_ms": status.latency_total.max_ms(),
+        "trackers": tracker_states(&status.trackers),
+    })
+}
