@@ -13,8 +13,8 @@ use tracksuit_engine::{Calibration, Engine, EngineConfig, Models, TrackerStatus}
 use tracksuit_infer::resolve_model_path as resolve;
 use tracksuit_infer::{BodyModel, HandModel, ModelOptions};
 use tracksuit_live::{
-    DEFAULT_VMC_IN_PORT, DEFAULT_VMC_OUT, FrameSink, LiveServer, LiveStatus, LogReplay, Recorder,
-    RoleMap, TrackerSource, VmcSink, VmcSource, VmcSourceConfig,
+    DEFAULT_VMC_IN_PORT, DEFAULT_VMC_OUT, FrameSink, HidProfile, HidSource, LiveServer, LiveStatus,
+    LogReplay, Recorder, RoleMap, TrackerSource, VmcSink, VmcSource, VmcSourceConfig,
 };
 use tracksuit_math::character;
 use tracksuit_trackers::TrackerRole;
@@ -200,7 +200,8 @@ fn source(args: &Args) -> Result<Box<dyn TrackerSource>> {
         ));
     }
     if let Some(profile) = &args.hid {
-        anyhow::bail!("{}: HID input is not built yet", shown(profile));
+        let profile = HidProfile::load(profile).with_context(|| shown(profile))?;
+        return Ok(Box::new(HidSource::open(profile)?));
     }
     let roles = match &args.tracker_map {
         Some(path) => RoleMap::load(path)?,

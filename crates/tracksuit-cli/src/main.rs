@@ -7,6 +7,7 @@ mod cmd_calibrate;
 mod cmd_compare;
 mod cmd_convert;
 mod cmd_dataset;
+mod cmd_devices;
 mod cmd_doctor;
 mod cmd_eval;
 mod cmd_eval_hands;
@@ -63,6 +64,8 @@ enum Command {
     Compare(cmd_compare::Args),
     /// Live reconstruction: trackers in over VMC (or HID, or a replayed log), the character out over VMC.
     Serve(cmd_serve::Args),
+    /// List the HID devices this computer shows (for a HID profile: docs/hid-profile.md).
+    Devices(cmd_devices::Args),
     /// Open the desktop viewer: the character reconstructed live from simulated trackers, the delay slider.
     View(cmd_view::Args),
 }
@@ -104,6 +107,7 @@ fn main() -> ExitCode {
         Command::Compare(args) => cmd_compare::run(args),
         Command::View(args) => cmd_view::run(args),
         Command::Serve(args) => cmd_serve::run(args),
+        Command::Devices(args) => cmd_devices::run(args),
     };
     match result {
         Ok(code) => code,
