@@ -1,7 +1,9 @@
 //! [`LiveServer`]: the engine on its own thread between a live source and the sinks. Each
 //! arrival's readings go into the engine; every frame they make due goes to every sink at once,
 //! and its latency (arrival to the last sink's send) is counted; when the trackers go silent the
-//! clock still brings frames (held, then lost), so the output never stops. A recorder, when
+//! clock still brings frames (held, then lost), so the output never stops. Each round takes
+//! every arrival waiting, so a fast sender costs one poll of the engine per round, not per
+//! packet. A recorder, when
 //! given, writes every arrival to a tracker log.
 
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -19,6 +21,9 @@ use crate::{
 /// How long the engine thread waits for readings before it looks at the clock (frames keep
 /// coming while the trackers are silent).
 const WAIT_FOR_READINGS: Duration = Duration::from_millis(5);
+
+/// Arrivals taken from the source at once at most (the rest wait for the next round).
+const MAX_ARRIVALS_PER_ROUND: usize = 64;
 
 /// How often the status is published.
 const STATUS_PERIOD: Duration = Duration::from_secs(1);
@@ -125,15 +130,12 @@ impl LiveServer {
         published: &mut Instant,
     ) -> Result<(), LiveError> {
         while !stop.load(Ordering::Relaxed) {
-            let received = match self.source.next(WAIT_FOR_READINGS)? {
-                Some(arrival) => Some(self.take(&arrival)?),
-                None if self.source.is_finished() => {
-                    self.engine.finish();
-                    self.send_due(None, f64::NEG_INFINITY)?;
-                    return Ok(());
-                }
-                None => None,
-            };
+            let received = self.take_waiting()?;
+            if received.is_none() && self.source.is_finished() {
+                self.engine.finish();
+                self.send_due(None, f64::NEG_INFINITY)?;
+                return Ok(());
+            }
             self.send_due(received, self.source.now_secs())?;
             if published.elapsed() >= STATUS_PERIOD {
                 *published = Instant::now();
@@ -142,6 +144,23 @@ impl LiveServer {
             }
         }
         Ok(())
+    }
+
+    /// Feeds the engine every arrival waiting (at most [`MAX_ARRIVALS_PER_ROUND`]), waiting
+    /// [`WAIT_FOR_READINGS`] for the first; returns when the oldest of them arrived (the
+    /// latency of the frames they make due counts from it).
+    fn take_waiting(&mut self) -> Result<Option<Instant>, LiveError> {
+        let Some(first) = self.source.next(WAIT_FOR_READINGS)? else {
+            return Ok(None);
+        };
+        let oldest = self.take(&first)?;
+        for _ in 1..MAX_ARRIVALS_PER_ROUND {
+            match self.source.next(Duration::ZERO)? {
+                Some(arrival) => self.take(&arrival)?,
+                None => break,
+            };
+        }
+        Ok(Some(oldest))
     }
 
     /// Feeds an arrival to the engine (and the recording); returns when it arrived.

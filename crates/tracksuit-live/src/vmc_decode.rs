@@ -74,9 +74,11 @@ pub fn decode_vmc_packet(bytes: &[u8], stats: &mut SourceStats, out: &mut Vec<Vm
         stats.malformed += 1;
         return;
     }
+    // The decoder stops a bundle at its first bad element and hands back the rest: bytes left
+    // over mean a truncated or garbled packet, dropped whole.
     match rosc::decoder::decode_udp(bytes) {
-        Ok((_, packet)) => visit(&packet, stats, out),
-        Err(_) => stats.malformed += 1,
+        Ok((rest, packet)) if rest.is_empty() => visit(&packet, stats, out),
+        _ => stats.malformed += 1,
     }
 }
 
@@ -288,6 +290,23 @@ mod tests {
             assert!(readings.is_empty(), "cut at {cut}");
             assert_eq!(stats.packets, 1);
         }
+        // A bundle of two cut inside its second message loses both.
+        let two = encoder::encode(&bundle(vec![
+            pose_message(
+                "/VMC/Ext/Tra/Pos",
+                "head",
+                [0.0, 1.7, 0.0, 0.0, 0.0, 0.0, 1.0],
+            ),
+            pose_message(
+                "/VMC/Ext/Tra/Pos",
+                "pelvis",
+                [0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0],
+            ),
+        ]))
+        .unwrap();
+        let (readings, stats) = decode(&two[..two.len() - 8]);
+        assert!(readings.is_empty());
+        assert_eq!(stats.malformed, 1);
         let (_, stats) = decode(b"hello, not OSC at all");
         assert_eq!(stats.malformed, 1);
         let (_, stats) = decode(&vec![0u8; MAX_PACKET_BYTES + 1]);
