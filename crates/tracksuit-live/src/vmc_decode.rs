@@ -77,7 +77,7 @@ pub fn decode_vmc_packet(bytes: &[u8], stats: &mut SourceStats, out: &mut Vec<Vm
     // The decoder stops a bundle at its first bad element and hands back the rest: bytes left
     // over mean a truncated or garbled packet, dropped whole.
     match rosc::decoder::decode_udp(bytes) {
-        Ok((rest, packet)) if rest.is_empty() => visit(&packet, stats, out),
+        Ok(([], packet)) => visit(&packet, stats, out),
         _ => stats.malformed += 1,
     }
 }
