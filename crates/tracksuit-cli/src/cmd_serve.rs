@@ -3,7 +3,7 @@
 //! out as VMC bones, a one-line status once a second, a clean stop on Ctrl-C with the recording
 //! complete (docs/live.md).
 
-use std::net::{IpAddr, Ipv4Addr, SocketAddr};
+use std::net::{IpAddr, SocketAddr};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
@@ -14,7 +14,7 @@ use tracksuit_infer::resolve_model_path as resolve;
 use tracksuit_infer::{BodyModel, HandModel, ModelOptions};
 use tracksuit_live::{
     DEFAULT_VMC_IN_PORT, DEFAULT_VMC_OUT, FrameSink, HidProfile, HidSource, LiveServer, LiveStatus,
-    LogReplay, Recorder, RoleMap, TrackerSource, VmcSink, VmcSource, VmcSourceConfig,
+    LogReplay, Recorder, RoleMap, TrackerSource, VmcSink, VmcSource, VmcSourceConfig, parse_vmc_in,
 };
 use tracksuit_math::character;
 use tracksuit_trackers::TrackerRole;
@@ -208,7 +208,7 @@ fn source(args: &Args) -> Result<Box<dyn TrackerSource>> {
         None => RoleMap::default(),
     };
     let source = VmcSource::open(VmcSourceConfig {
-        bind: vmc_in_address(&args.vmc_in)?,
+        bind: parse_vmc_in(&args.vmc_in).map_err(anyhow::Error::msg)?,
         allow_from: args.allow_from,
         roles,
         ..VmcSourceConfig::default()
@@ -217,19 +217,6 @@ fn source(args: &Args) -> Result<Box<dyn TrackerSource>> {
         assign_trackers(&source, path)?;
     }
     Ok(Box::new(source))
-}
-
-/// `PORT` (on 127.0.0.1) or `ADDR:PORT`.
-fn vmc_in_address(text: &str) -> Result<SocketAddr> {
-    if let Ok(port) = text.parse::<u16>() {
-        return Ok(SocketAddr::new(IpAddr::V4(Ipv4Addr::LOCALHOST), port));
-    }
-    text.parse().map_err(|_| {
-        anyhow::anyhow!(
-            "--vmc-in `{}`: expected a port (39539) or ADDRESS:PORT (0.0.0.0:39539)",
-            tracksuit_fs::escape::escaped(text)
-        )
-    })
 }
 
 /// Waits for six trackers, counts down while the user holds a T-pose, assigns the roles and

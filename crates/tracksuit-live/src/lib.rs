@@ -47,4 +47,4 @@ pub use source::{Arrival, SourceStats, TrackerSource};
 pub use vmc_bones::{VMC_BONES, vmc_bone_name};
 pub use vmc_decode::{VmcDevice, VmcReading, decode_vmc_packet};
 pub use vmc_sink::{DEFAULT_VMC_OUT, VmcSink};
-pub use vmc_source::{DEFAULT_VMC_IN_PORT, SeenDevice, VmcSource, VmcSourceConfig};
+pub use vmc_source::{DEFAULT_VMC_IN_PORT, SeenDevice, VmcSource, VmcSourceConfig, parse_vmc_in};

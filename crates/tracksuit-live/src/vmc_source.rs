@@ -51,6 +51,19 @@ impl Default for VmcSourceConfig {
     }
 }
 
+/// The address a `--vmc-in` argument names: `PORT` (on 127.0.0.1) or `ADDRESS:PORT`.
+pub fn parse_vmc_in(text: &str) -> Result<SocketAddr, String> {
+    if let Ok(port) = text.parse::<u16>() {
+        return Ok(SocketAddr::new(IpAddr::V4(Ipv4Addr::LOCALHOST), port));
+    }
+    text.parse().map_err(|_| {
+        format!(
+            "--vmc-in `{}`: expected a port (39539) or ADDRESS:PORT (0.0.0.0:39539)",
+            tracksuit_fs::escape::escaped(text)
+        )
+    })
+}
+
 /// A device a sender has sent, as last seen.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SeenDevice {

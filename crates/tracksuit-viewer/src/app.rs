@@ -31,6 +31,7 @@ pub struct ViewerApp {
     builder: SceneBuilder,
     source_name: String,
     simulated: bool,
+    live: bool,
     notice: Option<String>,
     screenshot: Option<ScreenshotPlan>,
     frames_drawn: u64,
@@ -75,6 +76,7 @@ impl ViewerApp {
             builder: SceneBuilder::new(&setup.skeleton, 1),
             source_name: setup.source_name,
             simulated: setup.simulated,
+            live: setup.live,
             notice: setup.notice,
             screenshot,
             frames_drawn: 0,
@@ -134,8 +136,10 @@ impl ViewerApp {
             ui.colored_label(Color32::from_rgb(240, 170, 60), notice);
         }
         ui.separator();
-        self.playback(ui, snapshot);
-        ui.separator();
+        if !self.live {
+            self.playback(ui, snapshot);
+            ui.separator();
+        }
         ui.label("delay (frames)");
         let mut delay = self.state.config.delay;
         if ui
@@ -162,6 +166,8 @@ impl ViewerApp {
         let before = self.state.config.clone();
         ui.checkbox(&mut self.state.config.foot_ik, "foot IK");
         ui.checkbox(&mut self.state.config.wrist_ik, "wrist IK");
+        ui.checkbox(&mut self.state.config.reach_ik, "reach IK (head, shoulders)")
+            .on_hover_text("the trunk bends so the head meets the head tracker; a shoulder swings when a wrist tracker is beyond the arm");
         ui.checkbox(&mut self.state.config.hands, "hands");
         ui.checkbox(&mut self.state.config.filter, "tracker filter");
         if self.state.config != before {
@@ -561,6 +567,7 @@ fn help_overlay(ui: &mut egui::Ui, rect: egui::Rect) {
 pub fn viewer_config() -> EngineConfig {
     EngineConfig {
         delay: 1,
+        reach_ik: true,
         ..EngineConfig::default()
     }
 }

@@ -17,7 +17,7 @@ use tracksuit_trackers::{TrackerPose, TrackerRole};
 use crate::playback::Playback;
 use crate::setup::{BodyModelChoice, load_models};
 use crate::simulator::SimulatorSettings;
-use crate::tracker_source::TrackerSource;
+use crate::timeline_source::TimelineSource;
 
 /// Tracker readings a second, as SteamVR's trackers send them.
 pub const TRACKER_RATE_HZ: f64 = 90.0;
@@ -120,7 +120,7 @@ impl EngineWorker {
     /// shape).
     pub fn start(
         engine: Engine,
-        source: Box<dyn TrackerSource>,
+        source: Box<dyn TimelineSource>,
         fit_options: FitOptions,
         on_snapshot: impl Fn() + Send + 'static,
     ) -> Self {
@@ -163,7 +163,7 @@ impl Drop for EngineWorker {
 /// The thread's state.
 struct Loop {
     engine: Engine,
-    source: Box<dyn TrackerSource>,
+    source: Box<dyn TimelineSource>,
     commands: Receiver<Command>,
     latest: Arc<Mutex<Option<Snapshot>>>,
     playback: Playback,
@@ -183,7 +183,7 @@ struct Loop {
 impl Loop {
     fn new(
         engine: Engine,
-        source: Box<dyn TrackerSource>,
+        source: Box<dyn TimelineSource>,
         fit_options: FitOptions,
         commands: Receiver<Command>,
         latest: Arc<Mutex<Option<Snapshot>>>,

@@ -1,21 +1,22 @@
-//! `tracksuit-viewer [MOTION.bvh | LOG.csv] [--screenshot PNG [--frames N] [--hide-body]
-//! [--no-ghost]]`: the viewer (`tracksuit view` starts it). Without a file it opens on the
-//! simulator with the embedded sample walk.
+//! `tracksuit-viewer [MOTION.bvh | LOG.csv | --vmc-in [ADDR:]PORT] [--screenshot PNG [--frames
+//! N] [--hide-body] [--no-ghost]]`: the viewer (`tracksuit view` starts it). Without a file it
+//! opens on the simulator with the embedded sample walk; with `--vmc-in` on live VMC trackers.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use tracksuit_viewer::{EngineWorker, ScreenshotPlan, ViewerApp, prepare};
+use tracksuit_live::{RoleMap, VmcSourceConfig, parse_vmc_in};
+use tracksuit_viewer::{EngineWorker, ScreenshotPlan, SourceChoice, ViewerApp, prepare};
 
 /// The parsed command line.
 struct Args {
-    source: Option<PathBuf>,
+    source: SourceChoice,
     screenshot: Option<ScreenshotPlan>,
     /// Open with the latency plot shown.
     latency_plot: bool,
 }
 
-const USAGE: &str = "usage: tracksuit-viewer [MOTION.bvh | LOG.csv] [--screenshot PNG [--frames N] [--hide-body] [--no-ghost]] [--latency-plot]";
+const USAGE: &str = "usage: tracksuit-viewer [MOTION.bvh | LOG.csv | --vmc-in [ADDR:]PORT [--tracker-map FILE] [--allow-from ADDR]] [--screenshot PNG [--frames N] [--hide-body] [--no-ghost]] [--latency-plot]";
 
 fn parse_args() -> Result<Args, String> {
     let mut source = None;
@@ -24,6 +25,9 @@ fn parse_args() -> Result<Args, String> {
     let mut hide_body = false;
     let mut hide_ghost = false;
     let mut latency_plot = false;
+    let mut vmc: Option<VmcSourceConfig> = None;
+    let mut tracker_map: Option<PathBuf> = None;
+    let mut allow_from = None;
     let mut args = std::env::args_os().skip(1);
     while let Some(arg) = args.next() {
         match arg.to_str() {
@@ -39,6 +43,25 @@ fn parse_args() -> Result<Args, String> {
             Some("--hide-body") => hide_body = true,
             Some("--no-ghost") => hide_ghost = true,
             Some("--latency-plot") => latency_plot = true,
+            Some("--vmc-in") => {
+                let text = args.next().ok_or(USAGE)?;
+                let bind = parse_vmc_in(&text.to_string_lossy())?;
+                vmc = Some(VmcSourceConfig {
+                    bind,
+                    ..VmcSourceConfig::default()
+                });
+            }
+            Some("--tracker-map") => tracker_map = Some(args.next().ok_or(USAGE)?.into()),
+            Some("--allow-from") => {
+                let text = args.next().ok_or(USAGE)?;
+                let text = text.to_string_lossy();
+                allow_from = Some(text.parse().map_err(|_| {
+                    format!(
+                        "--allow-from `{}`: not an IP address",
+                        tracksuit_fs::escape::escaped(&text)
+                    )
+                })?);
+            }
             Some("-h" | "--help") => return Err(USAGE.into()),
             Some(flag) if flag.starts_with('-') => {
                 return Err(format!(
@@ -50,6 +73,18 @@ fn parse_args() -> Result<Args, String> {
             _ => return Err(USAGE.into()),
         }
     }
+    let source = match (vmc, source) {
+        (Some(_), Some(_)) => return Err(format!("a file or --vmc-in, not both\n{USAGE}")),
+        (Some(mut config), None) => {
+            if let Some(path) = tracker_map {
+                config.roles = RoleMap::load(&path).map_err(|e| e.to_string())?;
+            }
+            config.allow_from = allow_from;
+            SourceChoice::Vmc(config)
+        }
+        (None, Some(path)) => SourceChoice::File(path),
+        (None, None) => SourceChoice::Sample,
+    };
     Ok(Args {
         source,
         screenshot: screenshot.map(|path| ScreenshotPlan::new(path, frames, hide_body, hide_ghost)),
@@ -79,10 +114,7 @@ fn main() -> ExitCode {
 }
 
 fn run(args: Args) -> anyhow::Result<()> {
-    let (setup, engine, source) = prepare(
-        args.source.as_deref(),
-        tracksuit_viewer::app::viewer_config(),
-    )?;
+    let (setup, engine, source) = prepare(args.source, tracksuit_viewer::app::viewer_config())?;
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_inner_size([1280.0, 720.0])

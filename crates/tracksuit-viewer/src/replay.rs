@@ -7,7 +7,7 @@ use std::path::Path;
 use anyhow::{Context, Result, bail};
 use tracksuit_trackers::{ReadMode, Resampler, TrackerFrame, TrackerLogReader};
 
-use crate::tracker_source::{Dropouts, TrackerSource};
+use crate::timeline_source::{Dropouts, TimelineSource};
 
 /// Longest stretch of a log the viewer replays (the first half hour), seconds.
 pub const MAX_REPLAY_SECS: f64 = 1800.0;
@@ -56,7 +56,7 @@ impl Replay {
     }
 }
 
-impl TrackerSource for Replay {
+impl TimelineSource for Replay {
     fn name(&self) -> &str {
         &self.name
     }

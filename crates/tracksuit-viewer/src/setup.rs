@@ -1,19 +1,21 @@
 //! [`prepare`]: the viewer's engine, tracker source and mannequin for what the user opened (the
-//! embedded sample walk, a BVH clip, a tracker log), with the shipped models, or IK alone when
-//! they cannot load.
+//! embedded sample walk, a BVH clip, a tracker log, live VMC trackers), with the shipped models,
+//! or IK alone when they cannot load.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use tracksuit_engine::{Calibration, Engine, EngineConfig, FitOptions, Models};
 use tracksuit_export::{SkinnedMesh, mannequin};
 use tracksuit_infer::{BodyModel, HandModel, ModelOptions, resolve_model_path};
+use tracksuit_live::{VmcSource, VmcSourceConfig};
 use tracksuit_math::{Pose, Skeleton, TrunkShape, character};
 use tracksuit_mocap::{Clip, clip_from_bvh, load_clip};
 
+use crate::live_feed::LiveFeed;
 use crate::replay::Replay;
 use crate::simulator::{Simulator, SimulatorSettings};
-use crate::tracker_source::TrackerSource;
+use crate::timeline_source::TimelineSource;
 
 /// The project's own sample walk, built into the binary.
 const SAMPLE_BVH: &str = include_str!("../../../assets/samples/procedural_walk.bvh");
@@ -39,19 +41,35 @@ pub struct ViewerSetup {
     /// Whether the source simulates its trackers (its noise and offset sliders apply, and it
     /// knows the true pose).
     pub simulated: bool,
+    /// Whether the readings come live (no timeline to play or scrub).
+    pub live: bool,
     /// Something the user should know (e.g. the body model did not load).
     pub notice: Option<String>,
     /// How "calibrate from motion" fits (the body models' trunk shape, as `convert` does).
     pub fit: FitOptions,
 }
 
-/// The setup, the engine and the tracker source for `source`: a BVH clip simulated, a tracker
-/// log (`.csv`) replayed, or `None`: the embedded sample walk simulated.
+/// Where the viewer's tracker readings come from.
+#[derive(Debug, Clone)]
+pub enum SourceChoice {
+    /// The embedded sample walk, simulated.
+    Sample,
+    /// A BVH clip simulated, or a tracker log (`.csv`) replayed.
+    File(PathBuf),
+    /// Live trackers over VMC.
+    Vmc(VmcSourceConfig),
+}
+
+/// The setup, the engine and the tracker source for `source`.
 pub fn prepare(
-    source: Option<&Path>,
+    source: SourceChoice,
     config: EngineConfig,
-) -> Result<(ViewerSetup, Engine, Box<dyn TrackerSource>)> {
-    let source = load_source(source)?;
+) -> Result<(ViewerSetup, Engine, Box<dyn TimelineSource>)> {
+    let source = match source {
+        SourceChoice::Sample => load_source(None)?,
+        SourceChoice::File(path) => load_source(Some(&path))?,
+        SourceChoice::Vmc(config) => Box::new(LiveFeed::new(Box::new(VmcSource::open(config)?))),
+    };
     let base = character::skeleton();
     let (engine, notice) = engine(&base, config.clone())?;
     let skeleton = engine.skeleton().clone();
@@ -61,6 +79,7 @@ pub fn prepare(
         skeleton,
         source_name: source.name().to_owned(),
         simulated: source.simulates(),
+        live: source.is_live(),
         notice,
         fit: FitOptions {
             trunk: TrunkShape::load(&resolve_model_path(Path::new(TRUNK_SHAPE)))
@@ -72,7 +91,7 @@ pub fn prepare(
     Ok((setup, engine, source))
 }
 
-fn load_source(source: Option<&Path>) -> Result<Box<dyn TrackerSource>> {
+fn load_source(source: Option<&Path>) -> Result<Box<dyn TimelineSource>> {
     let Some(path) = source else {
         let bvh = tracksuit_bvh::parse_str(SAMPLE_BVH, "the embedded sample")?;
         let clip = clip_from_bvh(&bvh, "the embedded sample")?;
@@ -91,7 +110,7 @@ fn load_source(source: Option<&Path>) -> Result<Box<dyn TrackerSource>> {
     }
 }
 
-fn simulated(clip: Clip, name: &str) -> Result<Box<dyn TrackerSource>> {
+fn simulated(clip: Clip, name: &str) -> Result<Box<dyn TimelineSource>> {
     let simulator = Simulator::new(clip, name, SimulatorSettings::default())
         .context("the clip lacks a joint a tracker sits on")?;
     Ok(Box::new(simulator))

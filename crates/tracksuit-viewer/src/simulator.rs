@@ -8,7 +8,7 @@ use tracksuit_mocap::Clip;
 use tracksuit_mocap::virtual_trackers::{tracked_joint_indices, trackers_at_joints};
 use tracksuit_trackers::{TrackerFrame, TrackerNoise, TrackerOffset, TrackerRole};
 
-use crate::tracker_source::{Dropouts, TrackerSource};
+use crate::timeline_source::{Dropouts, TimelineSource};
 
 /// What the user set on the simulator's trackers.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -105,7 +105,7 @@ impl Simulator {
     }
 }
 
-impl TrackerSource for Simulator {
+impl TimelineSource for Simulator {
     fn name(&self) -> &str {
         &self.name
     }

@@ -1,6 +1,7 @@
-//! [`TrackerSource`]: where the engine thread's tracker readings come from (the simulator, a
-//! log replayed at its recorded timing; the live sources of VMC and HID add themselves here),
-//! and [`Dropouts`], the "drop this tracker for a moment" every source offers.
+//! [`TimelineSource`]: where the engine thread's tracker readings come from (the simulator, a
+//! log replayed at its recorded timing, and any live source of `tracksuit-live` through
+//! [`LiveFeed`](crate::LiveFeed)), and [`Dropouts`], the "drop this tracker for a moment" every
+//! source offers.
 
 use tracksuit_math::JointTransform;
 use tracksuit_trackers::{TrackerFrame, TrackerRole};
@@ -8,7 +9,7 @@ use tracksuit_trackers::{TrackerFrame, TrackerRole};
 use crate::simulator::SimulatorSettings;
 
 /// A source of tracker readings on a timeline the viewer can play, pause and scrub.
-pub trait TrackerSource: Send {
+pub trait TimelineSource: Send {
     /// What the panel calls it, e.g. "simulator: the embedded sample walk".
     fn name(&self) -> &str;
 
@@ -22,6 +23,11 @@ pub trait TrackerSource: Send {
     /// The true pose at `timeline_secs`, where the source knows it (the simulator's clip).
     fn truth_at(&self, _timeline_secs: f32) -> Option<Vec<JointTransform>> {
         None
+    }
+
+    /// Whether the readings come live (no timeline: the transport controls do not apply).
+    fn is_live(&self) -> bool {
+        false
     }
 
     /// Whether the readings are simulated (the noise and offset sliders apply).
