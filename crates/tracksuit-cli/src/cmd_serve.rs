@@ -351,6 +351,8 @@ fn stats_json(status: &LiveStatus, secs: f64) -> serde_json::Value {
         "latency_p50_ms": status.latency_total.quantile_ms(0.5),
         "latency_p99_ms": status.latency_total.quantile_ms(0.99),
         "latency_max_ms": status.latency_total.max_ms(),
+        "engine_frame_p50_ms": status.engine_frame_total.quantile_ms(0.5),
+        "engine_frame_p99_ms": status.engine_frame_total.quantile_ms(0.99),
         "trackers": tracker_states(&status.trackers),
     })
 }

@@ -1,6 +1,7 @@
-//! `tracksuit view [MOTION.bvh | LOG.csv]`: starts the desktop viewer, the `tracksuit-viewer` binary
-//! built beside this one (`cargo build --release -p tracksuit-viewer`; `./tracksuit view`
-//! builds it), so this CLI itself needs no egui, wgpu or display.
+//! `tracksuit view [MOTION.bvh | LOG.csv | --vmc-in [ADDR:]PORT]`: starts the desktop viewer,
+//! the `tracksuit-viewer` binary built beside this one (`cargo build --release -p
+//! tracksuit-viewer`; `./tracksuit view` builds it), so this CLI itself needs no egui, wgpu or
+//! display.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -19,6 +20,16 @@ pub struct Args {
     /// where the tracked joints landed beside it).
     #[arg(long)]
     screenshot: Option<PathBuf>,
+    /// Live VMC trackers instead of a file: a port on this computer, or ADDRESS:PORT
+    /// (docs/live.md).
+    #[arg(long, value_name = "[ADDR:]PORT", conflicts_with = "motion")]
+    vmc_in: Option<String>,
+    /// Tracker map for VMC serials that are not role names (docs/live.md).
+    #[arg(long, value_name = "FILE", requires = "vmc_in")]
+    tracker_map: Option<PathBuf>,
+    /// Accept VMC packets from this address only.
+    #[arg(long, value_name = "ADDR", requires = "vmc_in")]
+    allow_from: Option<std::net::IpAddr>,
     /// Frames to draw before the screenshot.
     #[arg(long, default_value_t = 60, requires = "screenshot")]
     frames: u64,
@@ -46,6 +57,15 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let mut command = Command::new(&viewer);
     if let Some(motion) = &args.motion {
         command.arg(motion);
+    }
+    if let Some(vmc_in) = &args.vmc_in {
+        command.arg("--vmc-in").arg(vmc_in);
+    }
+    if let Some(map) = &args.tracker_map {
+        command.arg("--tracker-map").arg(map);
+    }
+    if let Some(allowed) = &args.allow_from {
+        command.arg("--allow-from").arg(allowed.to_string());
     }
     if let Some(png) = &args.screenshot {
         command

@@ -66,7 +66,7 @@ enum Command {
     Serve(cmd_serve::Args),
     /// List the HID devices this computer shows (for a HID profile: docs/hid-profile.md).
     Devices(cmd_devices::Args),
-    /// Open the desktop viewer: the character reconstructed live from simulated trackers, the delay slider.
+    /// Open the desktop viewer: the character reconstructed live from simulated, replayed or live VMC trackers, the delay slider.
     View(cmd_view::Args),
 }
 

@@ -43,6 +43,8 @@ pub struct LiveStatus {
     pub latency_last_period: LatencyHistogram,
     /// The same since the start.
     pub latency_total: LatencyHistogram,
+    /// The engine's own time per frame (its part of the latency), since the start.
+    pub engine_frame_total: LatencyHistogram,
     /// The engine's repair counts.
     pub engine: EngineStats,
     /// Rows written to the recording.
@@ -204,6 +206,10 @@ impl LiveServer {
             }
         }
         self.status.frames_out += 1;
+        let engine_us = f64::from(frame.times.frame_us.max(0.0));
+        self.status
+            .engine_frame_total
+            .record(Duration::from_secs_f64(engine_us / 1e6));
         self.status.trackers = frame.trackers;
         self.status.engine = frame.stats;
     }
