@@ -106,8 +106,30 @@ def check_clip(serve, tmp_path, log, extra_args=()):
 
 
 def test_the_received_skeleton_follows_the_sent_trackers(serve, tmp_path):
-    """The project's own sample walk (never trained on), on the character's body."""
+    """The project's own sample walk (never trained on), on the character's body; the
+    recording of the session then converts to an animation like any tracker log."""
     check_clip(serve, tmp_path, SAMPLE_LOG)
+    glb = tmp_path / "session.glb"
+    subprocess.run([str(tracksuit_binary()), "convert", str(tmp_path / "recording.csv"), "-o",
+                    str(glb), "--no-calibrate"], check=True, cwd=ROOT, capture_output=True)
+    assert glb.stat().st_size > 10_000
+
+
+def test_bad_arguments_and_files_are_clear_errors(tmp_path):
+    binary = str(tracksuit_binary())
+    bad_map = tmp_path / "map.json"
+    bad_map.write_text('{"format": "tracksuit-tracker-map", "version": 1, "trackers": {"x": "tail"}}')
+    cases = [
+        (["--vmc-in", "not-a-port"], "expected a port"),
+        (["--tracker-map", str(bad_map)], 'unknown role "tail"'),
+        (["--replay", str(tmp_path / "missing.csv")], "missing.csv"),
+        (["--delay", "11"], "from 1 to 10"),
+    ]
+    for args, says in cases:
+        out = subprocess.run([binary, "serve", *args, "--duration", "1"], cwd=ROOT,
+                             capture_output=True, text=True, timeout=60)
+        assert out.returncode in (1, 2), (args, out.returncode, out.stderr)
+        assert says in out.stderr, (args, out.stderr)
 
 
 def shared_data() -> Path | None:

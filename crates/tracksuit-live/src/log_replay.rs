@@ -142,3 +142,57 @@ impl TrackerSource for LogReplay {
 
 /// Rows a typical arrival holds (one per tracker).
 const TRACKERS_HINT: usize = tracksuit_trackers::TrackerRole::COUNT;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use tracksuit_trackers::{TrackerPose, TrackerRole};
+
+    /// `moments` moments 10 ms apart, two trackers each.
+    fn rows(moments: usize) -> Vec<Result<TrackerSample, tracksuit_trackers::TrackerLogError>> {
+        (0..moments)
+            .flat_map(|k| {
+                let t = 5.0 + 0.01 * k as f64;
+                [TrackerRole::Head, TrackerRole::Pelvis]
+                    .map(|r| Ok(TrackerSample::new(t, r, TrackerPose::IDENTITY)))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn rows_of_one_moment_arrive_together_at_the_recorded_timing_scaled() {
+        let mut replay = LogReplay::from_rows("test".into(), rows(21).into_iter(), 2.0);
+        let started = Instant::now();
+        let mut arrivals = Vec::new();
+        while !replay.is_finished() {
+            if let Some(a) = replay.next(Duration::from_millis(50)).unwrap() {
+                arrivals.push((a.samples.len(), a.samples[0].time_secs, replay.now_secs()));
+            }
+        }
+        let took = started.elapsed().as_secs_f64();
+        assert_eq!(arrivals.len(), 21);
+        assert!(arrivals.iter().all(|(n, _, _)| *n == 2));
+        // 0.2 s of log at twice its speed: about 0.1 s.
+        assert!((0.09..0.5).contains(&took), "took {took} s");
+        // The clock is the log's: each arrival's rows are not ahead of it.
+        assert!(arrivals.iter().all(|(_, t, now)| t <= now));
+        assert_eq!(replay.stats().readings, 42);
+    }
+
+    #[test]
+    fn a_bad_row_ends_the_replay_with_its_error_and_a_bad_speed_is_refused() {
+        let mut bad = rows(2);
+        bad.push(Err(tracksuit_trackers::TrackerLogError::NonFiniteSample {
+            target: "x".into(),
+            role: TrackerRole::Head,
+            time_secs: f64::NAN,
+        }));
+        let mut replay = LogReplay::from_rows("test".into(), bad.into_iter(), f64::INFINITY);
+        assert!(replay.next(Duration::ZERO).unwrap().is_some());
+        assert!(replay.next(Duration::ZERO).is_err());
+        let dir = tempfile::tempdir().unwrap();
+        for speed in [0.0, -1.0, f64::NAN] {
+            assert!(LogReplay::open(&dir.path().join("x.csv"), speed).is_err());
+        }
+    }
+}
