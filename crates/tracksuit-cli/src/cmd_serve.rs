@@ -58,7 +58,7 @@ pub struct Args {
     /// Record every reading with its arrival time to this tracker log (complete on Ctrl-C).
     #[arg(long, value_name = "LOG")]
     record: Option<PathBuf>,
-    /// Replace the recording if it exists.
+    /// Replace the recording (or the --assign-trackers map) if it exists.
     #[arg(long)]
     force: bool,
     /// Calibration file (`tracksuit calibrate`): the user's proportions and tracker offsets.
@@ -214,6 +214,7 @@ fn source(args: &Args) -> Result<Box<dyn TrackerSource>> {
         ..VmcSourceConfig::default()
     })?;
     if let Some(path) = &args.assign_trackers {
+        prepare_output(path, args.force)?;
         assign_trackers(&source, path)?;
     }
     Ok(Box::new(source))
@@ -255,7 +256,6 @@ fn assign_trackers(source: &VmcSource, path: &Path) -> Result<()> {
             role.name()
         );
     }
-    prepare_output(path, true)?;
     roles.save(path)?;
     eprintln!(
         "assign: tracker map written to {} (pass it as --tracker-map next time)",

@@ -49,6 +49,8 @@ pub struct LiveStatus {
     pub engine: EngineStats,
     /// Rows written to the recording.
     pub recorded_rows: u64,
+    /// Why the recording stopped, if writing it failed (serving went on without it).
+    pub recording_error: Option<String>,
     /// Whether the server has stopped (the source finished, or asked to stop).
     pub finished: bool,
 }
@@ -117,10 +119,10 @@ impl LiveServer {
         let mut published = Instant::now();
         let result = self.serve(stop, status, &mut published);
         self.status.finished = true;
+        self.publish(status);
         if let Some(recorder) = self.recorder.take() {
             recorder.finish()?;
         }
-        self.publish(status);
         result.map(|()| self.status)
     }
 
@@ -167,8 +169,14 @@ impl LiveServer {
 
     /// Feeds an arrival to the engine (and the recording); returns when it arrived.
     fn take(&mut self, arrival: &Arrival) -> Result<Instant, LiveError> {
-        if let Some(recorder) = &mut self.recorder {
-            recorder.record(arrival)?;
+        if let Some(recorder) = &mut self.recorder
+            && let Err(e) = recorder.record(arrival)
+        {
+            // The live output matters more than the recording: serve on without it.
+            tracing::error!("recording stopped: {e}");
+            self.status.recorded_rows = recorder.rows();
+            self.status.recording_error = Some(e.to_string());
+            self.recorder = None;
         }
         for sample in &arrival.samples {
             self.engine.push(sample);
@@ -217,7 +225,9 @@ impl LiveServer {
     /// Publishes the status.
     fn publish(&mut self, status: &Mutex<LiveStatus>) {
         self.status.source = self.source.stats();
-        self.status.recorded_rows = self.recorder.as_ref().map_or(0, Recorder::rows);
+        if let Some(recorder) = &self.recorder {
+            self.status.recorded_rows = recorder.rows();
+        }
         self.status.latency_last_period = self.this_period.clone();
         if let Ok(mut shared) = status.lock() {
             *shared = self.status.clone();

@@ -5,7 +5,7 @@
 //! VMC humanoid's is), its position its offset in its parent; the Hips carry the character's
 //! place in the world and the root stays at the origin.
 
-use std::net::{IpAddr, Ipv4Addr, SocketAddr, UdpSocket};
+use std::net::{IpAddr, Ipv4Addr, Ipv6Addr, SocketAddr, UdpSocket};
 
 use glam::{Quat, Vec3};
 use rosc::{OscBundle, OscMessage, OscPacket, OscTime, OscType};
@@ -45,12 +45,11 @@ impl VmcSink {
                     .map_err(|e| LiveError::Config(e.to_string()))
             })
             .collect::<Result<Vec<_>, _>>()?;
-        let local: SocketAddr = if to.ip().is_loopback() {
-            (Ipv4Addr::LOCALHOST, 0).into()
-        } else if to.is_ipv6() {
-            (std::net::Ipv6Addr::UNSPECIFIED, 0).into()
-        } else {
-            (Ipv4Addr::UNSPECIFIED, 0).into()
+        let local: SocketAddr = match (to.ip(), to.ip().is_loopback()) {
+            (IpAddr::V4(_), true) => (Ipv4Addr::LOCALHOST, 0).into(),
+            (IpAddr::V4(_), false) => (Ipv4Addr::UNSPECIFIED, 0).into(),
+            (IpAddr::V6(_), true) => (Ipv6Addr::LOCALHOST, 0).into(),
+            (IpAddr::V6(_), false) => (Ipv6Addr::UNSPECIFIED, 0).into(),
         };
         let socket = UdpSocket::bind(local).map_err(|err| LiveError::Socket {
             what: format!("VMC output to {to}"),
