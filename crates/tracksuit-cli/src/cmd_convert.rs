@@ -11,19 +11,18 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
 use tracksuit_convert::{AutoCalibration, ConvertError, Converter, SampleOptions};
-use tracksuit_engine::{Calibration, Engine, EngineConfig, FitOptions, Models};
+use tracksuit_engine::{Engine, FitOptions};
 use tracksuit_export::OutputFormat;
 use tracksuit_fs::check_output_target;
-use tracksuit_infer::{BodyModel, HandModel, ModelOptions};
 use tracksuit_math::character;
 use tracksuit_trackers::ReadMode;
 
 use crate::arg_bounds::{self, capped_threads, cores};
 use crate::convert_summary::{Outcome, Skipped, Summary, Task};
+use crate::engine_setup::{engine_config, load_calibration, load_models};
 use crate::output::shown;
 use crate::trunk_shape_args::TrunkShapeArgs;
 use crate::{error_message, interrupt};
-use tracksuit_infer::resolve_model_path as resolve;
 
 /// Arguments of `tracksuit convert`.
 #[derive(clap::Args)]
@@ -272,33 +271,10 @@ pub fn log_files(dir: &Path) -> Result<Vec<PathBuf>> {
 
 /// One converter per worker: its own engine and model sessions.
 fn converter(args: &Args, threads: usize) -> Result<Converter> {
-    let options = ModelOptions {
-        intra_threads: threads,
-    };
-    let body = BodyModel::load(&resolve(&args.model), &options)?;
-    let hand = if args.no_hands {
-        None
-    } else {
-        Some(HandModel::load(&resolve(&args.hand_model), &options)?)
-    };
-    let config = EngineConfig {
-        delay: args.delay,
-        hands: !args.no_hands,
-        filter: !args.no_filter,
-        foot_ik: !args.no_ik,
-        wrist_ik: !args.no_ik,
-        ..EngineConfig::default()
-    };
-    let calibration = match &args.calibration {
-        Some(path) => Calibration::load(path)?,
-        None => Calibration::default(),
-    };
-    let engine = Engine::with_calibration(
-        Models { body, hand },
-        &character::skeleton(),
-        calibration,
-        config,
-    )?;
+    let models = load_models(&args.model, &args.hand_model, !args.no_hands, threads)?;
+    let config = engine_config(args.delay, !args.no_hands, !args.no_filter, !args.no_ik);
+    let calibration = load_calibration(args.calibration.as_deref())?;
+    let engine = Engine::with_calibration(models, &character::skeleton(), calibration, config)?;
     let mut converter = Converter::new(engine, args.fps, read_mode(args));
     converter.set_character_proportions(args.character_proportions);
     Ok(converter)

@@ -9,9 +9,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
-use tracksuit_engine::{Calibration, Engine, EngineConfig, Models, TrackerStatus};
-use tracksuit_infer::resolve_model_path as resolve;
-use tracksuit_infer::{BodyModel, HandModel, ModelOptions};
+use tracksuit_engine::{Engine, EngineConfig, TrackerStatus};
 use tracksuit_live::{
     DEFAULT_VMC_IN_PORT, DEFAULT_VMC_OUT, FrameSink, HidProfile, HidSource, LiveServer, LiveStatus,
     LogReplay, Recorder, RoleMap, TrackerSource, VmcSink, VmcSource, VmcSourceConfig, parse_vmc_in,
@@ -20,6 +18,7 @@ use tracksuit_math::character;
 use tracksuit_trackers::TrackerRole;
 
 use crate::arg_bounds;
+use crate::engine_setup::{engine_config, load_calibration, load_models};
 use crate::interrupt;
 use crate::output::{prepare_output, shown};
 
@@ -157,30 +156,16 @@ pub fn run(args: Args) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The engine: the models, the calibration, the settings.
+/// The engine: the models, the calibration, the settings (reach IK on: docs/live.md).
 fn engine(args: &Args) -> Result<Engine> {
-    let options = ModelOptions { intra_threads: 1 };
-    let body = BodyModel::load(&resolve(&args.model), &options)?;
-    let hand = if args.no_hands {
-        None
-    } else {
-        Some(HandModel::load(&resolve(&args.hand_model), &options)?)
-    };
+    let models = load_models(&args.model, &args.hand_model, !args.no_hands, 1)?;
     let config = EngineConfig {
-        delay: args.delay,
-        hands: !args.no_hands,
-        filter: !args.no_filter,
-        foot_ik: !args.no_ik,
-        wrist_ik: !args.no_ik,
         reach_ik: !args.no_ik && !args.no_reach_ik,
-        ..EngineConfig::default()
+        ..engine_config(args.delay, !args.no_hands, !args.no_filter, !args.no_ik)
     };
-    let calibration = match &args.calibration {
-        Some(path) => Calibration::load(path).with_context(|| shown(path))?,
-        None => Calibration::default(),
-    };
+    let calibration = load_calibration(args.calibration.as_deref())?;
     Ok(Engine::with_calibration(
-        Models { body, hand },
+        models,
         &character::skeleton(),
         calibration,
         config,

@@ -18,6 +18,7 @@ mod cmd_serve;
 mod cmd_trackers;
 mod cmd_view;
 mod convert_summary;
+mod engine_setup;
 mod interrupt;
 mod noise_args;
 mod output;

@@ -16,18 +16,9 @@ use tracksuit_live::unity::{pos_to_unity, rot_to_unity};
 use tracksuit_live::{
     FrameSink, LiveError, LiveServer, LiveServerHandle, LiveStatus, VmcSource, VmcSourceConfig,
 };
+use tracksuit_math::character::TRACKED_JOINTS;
 use tracksuit_math::{Pose, Skeleton, character, forward_kinematics};
 use tracksuit_trackers::TrackerRole;
-
-/// The joint each tracker sits on (docs/skeleton.md).
-const TRACKED_JOINTS: [&str; 6] = [
-    "head",
-    "pelvis",
-    "left_hand",
-    "right_hand",
-    "left_foot",
-    "right_foot",
-];
 
 /// What a test sink saw: each frame's tracker states, and when it came.
 type Seen = Arc<Mutex<Vec<([TrackerStatus; 6], Instant)>>>;
