@@ -17,8 +17,14 @@ fuzz_target!(|data: &[u8]| {
     if let Ok(poses) = PROFILE.parse_report(data) {
         for (role, pose) in poses {
             assert!(pose.is_finite(), "{role:?}: {pose:?}");
-            assert!(pose.pos_world.abs().max_element() <= 10_000.0, "{role:?}: {pose:?}");
-            assert!((pose.rot_world.length() - 1.0).abs() < 1e-3, "{role:?}: {pose:?}");
+            assert!(
+                pose.pos_world.abs().max_element() <= 10_000.0,
+                "{role:?}: {pose:?}"
+            );
+            assert!(
+                (pose.rot_world.length() - 1.0).abs() < 1e-3,
+                "{role:?}: {pose:?}"
+            );
         }
     }
 });

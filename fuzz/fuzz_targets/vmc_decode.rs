@@ -13,9 +13,20 @@ fuzz_target!(|data: &[u8]| {
     assert_eq!(stats.packets, 1);
     for reading in &readings {
         assert!(reading.pose.is_finite(), "{reading:?}");
-        assert!(reading.pose.pos_world.abs().max_element() <= 10_000.0, "{reading:?}");
-        assert!((reading.pose.rot_world.length() - 1.0).abs() < 1e-3, "{reading:?}");
+        assert!(
+            reading.pose.pos_world.abs().max_element() <= 10_000.0,
+            "{reading:?}"
+        );
+        assert!(
+            (reading.pose.rot_world.length() - 1.0).abs() < 1e-3,
+            "{reading:?}"
+        );
         assert!(!reading.serial.is_empty() && reading.serial.len() <= 128);
     }
-    assert!(readings.len() <= data.len() / 32, "{} readings from {} bytes", readings.len(), data.len());
+    assert!(
+        readings.len() <= data.len() / 32,
+        "{} readings from {} bytes",
+        readings.len(),
+        data.len()
+    );
 });
