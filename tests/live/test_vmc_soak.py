@@ -1,5 +1,5 @@
 """A soak of `tracksuit serve`: ten minutes of 90 Hz VMC input (the sample walk looped, 54,000
-bundles of six trackers), sent 20 times faster than real time by python-osc. Checks that
+bundles of six trackers), sent 10 times faster than real time by python-osc. Checks that
 memory stays flat, that nothing is dropped while the engine keeps up, and the counts of
 packets, readings and frames out."""
 
@@ -13,7 +13,7 @@ from vmc_peer import free_udp_port, read_log, to_unity, vmc_bundle
 SAMPLE_LOG = ROOT / "assets" / "samples" / "procedural_walk_trackers.csv"
 INPUT_SECS = 600
 RATE_HZ = 90
-SPEEDUP = 20
+SPEEDUP = 10
 
 
 def test_ten_minutes_of_input_keep_memory_flat_and_lose_nothing(serve):

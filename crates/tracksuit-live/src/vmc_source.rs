@@ -18,8 +18,10 @@ use crate::{Arrival, BoundedQueue, LiveError, RoleMap, SourceStats, TrackerSourc
 /// The VMC protocol's usual port for motion going to a performer app.
 pub const DEFAULT_VMC_IN_PORT: u16 = 39539;
 
-/// Packets waiting for the engine at most (about 0.2 s of a 90 Hz sender's bundles).
-pub const DEFAULT_QUEUE_PACKETS: usize = 16;
+/// Packets waiting for the engine at most: 0.7 s of a 90 Hz sender's bundles, so a moment's
+/// stall of the machine loses nothing, while a sender far faster than the engine only ever
+/// leaves it the newest 64.
+pub const DEFAULT_QUEUE_PACKETS: usize = 64;
 
 /// How long the receiving thread waits before looking whether it should stop.
 const RECEIVE_POLL: Duration = Duration::from_millis(50);
