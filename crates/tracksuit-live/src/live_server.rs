@@ -157,10 +157,10 @@ impl LiveServer {
         let Some(first) = self.source.next(WAIT_FOR_READINGS)? else {
             return Ok(None);
         };
-        let oldest = self.take(&first)?;
+        let oldest = self.take(&first);
         for _ in 1..MAX_ARRIVALS_PER_ROUND {
             match self.source.next(Duration::ZERO)? {
-                Some(arrival) => self.take(&arrival)?,
+                Some(arrival) => self.take(&arrival),
                 None => break,
             };
         }
@@ -168,7 +168,7 @@ impl LiveServer {
     }
 
     /// Feeds an arrival to the engine (and the recording); returns when it arrived.
-    fn take(&mut self, arrival: &Arrival) -> Result<Instant, LiveError> {
+    fn take(&mut self, arrival: &Arrival) -> Instant {
         if let Some(recorder) = &mut self.recorder
             && let Err(e) = recorder.record(arrival)
         {
@@ -181,7 +181,7 @@ impl LiveServer {
         for sample in &arrival.samples {
             self.engine.push(sample);
         }
-        Ok(arrival.received)
+        arrival.received
     }
 
     /// Sends every frame due by `now_secs` (only the ready ones when not finite), each
