@@ -80,6 +80,10 @@ pub struct Args {
     /// No tracker filter.
     #[arg(long)]
     no_filter: bool,
+    /// Wait for packets by spinning (one core kept busy) instead of sleeping: lower and
+    /// steadier latency on machines whose cores slow down when idle (docs/live.md, "Latency").
+    #[arg(long)]
+    busy_wait: bool,
     /// Stop after this many seconds (default: at Ctrl-C, or a replay's end).
     #[arg(long, value_name = "SECS", value_parser = arg_bounds::duration_secs)]
     duration: Option<f64>,
@@ -121,7 +125,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
         },
         args.delay
     );
-    let server = LiveServer::new(engine, source, sinks, recorder).start()?;
+    let server = LiveServer::new(engine, source, sinks, recorder)
+        .with_busy_wait(args.busy_wait)
+        .start()?;
     let started = Instant::now();
     let mut last = LiveStatus::default();
     let mut next_line = started + Duration::from_secs(1);

@@ -63,6 +63,7 @@ pub struct LiveServer {
     recorder: Option<Recorder>,
     status: LiveStatus,
     this_period: LatencyHistogram,
+    busy_wait: bool,
 }
 
 /// A server running on its thread.
@@ -87,7 +88,17 @@ impl LiveServer {
             recorder,
             status: LiveStatus::default(),
             this_period: LatencyHistogram::default(),
+            busy_wait: false,
         }
+    }
+
+    /// Waits for readings by spinning instead of sleeping: the engine's core never idles, so
+    /// a frame runs on warm caches and clocks (on the development machine a frame after an
+    /// idle wait took twice as long as one after another: docs/live.md, "Latency"), at the
+    /// price of one core kept busy.
+    pub fn with_busy_wait(mut self, on: bool) -> Self {
+        self.busy_wait = on;
+        self
     }
 
     /// Starts the engine thread.
@@ -154,7 +165,7 @@ impl LiveServer {
     /// [`WAIT_FOR_READINGS`] for the first; returns when the oldest of them arrived (the
     /// latency of the frames they make due counts from it).
     fn take_waiting(&mut self) -> Result<Option<Instant>, LiveError> {
-        let Some(first) = self.source.next(WAIT_FOR_READINGS)? else {
+        let Some(first) = self.wait_for_arrival()? else {
             return Ok(None);
         };
         let oldest = self.take(&first);
@@ -165,6 +176,24 @@ impl LiveServer {
             };
         }
         Ok(Some(oldest))
+    }
+
+    /// The next arrival, waiting at most [`WAIT_FOR_READINGS`] (asleep, or spinning when
+    /// busy-waiting).
+    fn wait_for_arrival(&mut self) -> Result<Option<Arrival>, LiveError> {
+        if !self.busy_wait {
+            return self.source.next(WAIT_FOR_READINGS);
+        }
+        let started = Instant::now();
+        loop {
+            if let Some(arrival) = self.source.next(Duration::ZERO)? {
+                return Ok(Some(arrival));
+            }
+            if started.elapsed() >= WAIT_FOR_READINGS || self.source.is_finished() {
+                return Ok(None);
+            }
+            std::hint::spin_loop();
+        }
     }
 
     /// Feeds an arrival to the engine (and the recording); returns when it arrived.

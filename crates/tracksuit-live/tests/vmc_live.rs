@@ -54,6 +54,10 @@ struct Rig {
 }
 
 fn start(sink_delay: Duration) -> Rig {
+    start_with(sink_delay, false)
+}
+
+fn start_with(sink_delay: Duration, busy_wait: bool) -> Rig {
     let base = character::skeleton();
     let neutral = Pose::rest(base.len(), base.offsets_in_parent()[0]);
     let config = EngineConfig {
@@ -73,6 +77,7 @@ fn start(sink_delay: Duration) -> Rig {
         delay: sink_delay,
     };
     let server = LiveServer::new(engine, Box::new(source), vec![Box::new(sink)], None)
+        .with_busy_wait(busy_wait)
         .start()
         .unwrap();
     let fk = forward_kinematics(&base, &neutral);
@@ -278,4 +283,20 @@ fn a_sender_faster_than_the_engine_meets_the_bounded_queue_and_latency_stays_fla
     // would fall seconds behind.
     assert!(p99 < 80.0, "p99 {p99} ms");
     assert!(status.latency_last_period.quantile_ms(0.99).unwrap() < 80.0);
+}
+
+#[test]
+fn busy_waiting_serves_the_same_stream() {
+    let rig = start_with(Duration::ZERO, true);
+    let sent = rig.stream(&TrackerRole::ALL, 90.0, 1.0);
+    let status = rig.status_after(sent);
+    assert_eq!(status.source.packets, sent);
+    assert_eq!(status.source.dropped(), 0);
+    let statuses = rig.statuses();
+    assert!(
+        (20..=40).contains(&statuses.len()),
+        "{} frames in 1 s",
+        statuses.len()
+    );
+    assert_eq!(*statuses.last().unwrap(), [TrackerStatus::Ok; 6]);
 }
