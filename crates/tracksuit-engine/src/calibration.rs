@@ -59,6 +59,9 @@ pub enum CalibrationError {
     /// The skeleton lacks a tracked joint.
     #[error("the skeleton lacks joint {0}")]
     Skeleton(String),
+    /// The caller stopped a motion fit before it finished ([`fit_calibration_unless`](crate::fit_calibration_unless)).
+    #[error("the fit was stopped before it finished")]
+    Cancelled,
     /// The file could not be read or written, or is not a plausible calibration (its JSON
     /// malformed, a field unknown or missing, a number out of range).
     #[error("{path}: {error}")]

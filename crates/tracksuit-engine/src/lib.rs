@@ -35,7 +35,7 @@ pub use calibration::{
     Calibration, CalibrationError, CalibrationOptions, MAX_CALIBRATION_BYTES,
     MAX_CALIBRATION_OFFSET_M,
 };
-pub use calibration_engine::fit_calibration;
+pub use calibration_engine::{fit_calibration, fit_calibration_unless};
 pub use config::EngineConfig;
 pub use engine::{Engine, Models};
 pub use error::EngineError;

@@ -80,6 +80,12 @@ impl RunningCalibration {
         self.frames.is_empty()
     }
 
+    /// Whether the window holds the motion a fit needs and some of it is new since the last
+    /// [`take_window`](Self::take_window) (e.g. for a last fit at the end of a stream).
+    pub fn has_new_motion(&self) -> bool {
+        self.frames.len() >= self.min_frames && self.since_fit > 0
+    }
+
     /// Whether enough motion is in, and enough of it new, for another fit.
     pub fn is_due(&self) -> bool {
         self.frames.len() >= self.min_frames && self.since_fit >= self.refit_every
@@ -106,14 +112,31 @@ impl RunningCalibration {
         self.latest.as_ref()
     }
 
+    /// The window for a fit run elsewhere (e.g. on a thread of its own, so the live engine
+    /// never waits for it); the count of new motion starts again. Hand the fit back with
+    /// [`accept`](Self::accept).
+    pub fn take_window(&mut self) -> Vec<TrackerFrame> {
+        self.since_fit = 0;
+        self.frames.iter().copied().collect()
+    }
+
+    /// Keeps `fit`, made from a [`take_window`](Self::take_window), as the latest estimate.
+    pub fn accept(&mut self, fit: CalibrationFit) -> &CalibrationFit {
+        self.latest.insert(fit)
+    }
+
     fn fit_by(
         &mut self,
         fit: impl FnOnce(&[TrackerFrame], &FitOptions) -> Result<CalibrationFit, CalibrationError>,
     ) -> Result<&CalibrationFit, CalibrationError> {
-        self.since_fit = 0;
-        let frames: Vec<TrackerFrame> = self.frames.iter().copied().collect();
+        let frames = self.take_window();
         let fitted = fit(&frames, &self.options)?;
-        Ok(self.latest.insert(fitted))
+        Ok(self.accept(fitted))
+    }
+
+    /// The options each fit runs with.
+    pub fn options(&self) -> &FitOptions {
+        &self.options
     }
 }
 

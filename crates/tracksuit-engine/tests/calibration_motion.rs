@@ -392,3 +392,66 @@ fn a_running_estimate_refits_on_the_recent_window() {
     eprintln!("running estimate: mean segment error {error:.2} cm (the character: {start:.2})");
     assert!(error < 0.5 * start, "{error:.2} cm vs {start:.2} cm");
 }
+
+/// A fit told to stop (a live session ending) gives up with `Cancelled` within a batch of
+/// frames and leaves the engine's settings and calibration as they were.
+#[test]
+fn a_fit_told_to_stop_leaves_the_engine_as_it_was() {
+    let clip = reproportioned_sample();
+    let (frames, _) = common::bodies::noisy_trackers(&clip, 5);
+    let base = tracksuit_math::character::skeleton();
+    let neutral = tracksuit_math::Pose::rest(base.len(), base.offsets_in_parent()[0]);
+    let config = tracksuit_engine::EngineConfig::default();
+    let mut engine =
+        tracksuit_engine::Engine::ik_only(neutral, &base, Calibration::default(), config.clone())
+            .unwrap();
+    let asked = std::cell::Cell::new(0);
+    let stop_at_third = || {
+        asked.set(asked.get() + 1);
+        asked.get() >= 3
+    };
+    let fit = tracksuit_engine::fit_calibration_unless(
+        &mut engine,
+        &frames,
+        &FitOptions::default(),
+        &stop_at_third,
+    );
+    assert!(matches!(fit, Err(CalibrationError::Cancelled)), "{fit:?}");
+    assert_eq!(asked.get(), 3, "it stops when told, not later");
+    assert_eq!(engine.config(), &config);
+    assert_eq!(engine.calibration(), &Calibration::default());
+    // Not told to stop, the same fit finishes.
+    let fit = tracksuit_engine::fit_calibration_unless(
+        &mut engine,
+        &frames,
+        &FitOptions::default(),
+        &|| false,
+    );
+    assert!(fit.is_ok(), "{fit:?}");
+}
+
+/// The fit poses with the network alone: an engine with reach IK on (as `serve` and the viewer
+/// run) fits the same body as one without.
+#[test]
+fn the_fit_is_the_same_whatever_ik_the_engine_runs() {
+    let with_reach = tracksuit_engine::EngineConfig {
+        reach_ik: true,
+        ..tracksuit_engine::EngineConfig::default()
+    };
+    let (Some(mut plain), Some(mut reaching)) = (
+        common::engine(tracksuit_engine::EngineConfig::default()),
+        common::engine(with_reach),
+    ) else {
+        return;
+    };
+    let clip = reproportioned_sample();
+    let (frames, _) = common::bodies::noisy_trackers(&clip, 7);
+    let options = FitOptions::default();
+    let a = tracksuit_engine::fit_calibration(&mut plain, &frames, &options).unwrap();
+    let b = tracksuit_engine::fit_calibration(&mut reaching, &frames, &options).unwrap();
+    assert_eq!(a.calibration, b.calibration);
+    assert!(
+        reaching.config().reach_ik,
+        "the engine's own settings come back"
+    );
+}
