@@ -1,7 +1,9 @@
 """A soak of `tracksuit serve`: ten minutes of 90 Hz VMC input (the sample walk looped, 54,000
 bundles of six trackers), sent 10 times faster than real time by python-osc. Checks that
 memory stays flat, that nothing is dropped while the engine keeps up, and the counts of
-packets, readings and frames out."""
+packets, readings and frames out. The input and output path alone: the body is not learnt
+(`--no-calibrate`; learning it live, which takes a second engine's working memory at its first
+fit, is tested in test_live_body.py and crates/tracksuit-live/tests/live_calibration.rs)."""
 
 import json
 import socket
@@ -22,7 +24,7 @@ def test_ten_minutes_of_input_keep_memory_flat_and_lose_nothing(serve):
     total = INPUT_SECS * RATE_HZ
     vmc_in = free_udp_port()
     server = serve("--vmc-in", vmc_in, "--vmc-out", f"127.0.0.1:{free_udp_port()}",
-                   "--stats", "--quiet")
+                   "--stats", "--quiet", "--no-calibrate")
     rss_kib = []
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
         start = time.monotonic()

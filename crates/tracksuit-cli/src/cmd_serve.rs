@@ -9,10 +9,11 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
-use tracksuit_engine::{Engine, EngineConfig, TrackerStatus};
+use tracksuit_engine::{Calibration, Engine, EngineConfig, FitOptions, TrackerStatus};
 use tracksuit_live::{
-    DEFAULT_VMC_IN_PORT, DEFAULT_VMC_OUT, FrameSink, HidProfile, HidSource, LiveServer, LiveStatus,
-    LogReplay, Recorder, RoleMap, TrackerSource, VmcSink, VmcSource, VmcSourceConfig, parse_vmc_in,
+    DEFAULT_VMC_IN_PORT, DEFAULT_VMC_OUT, FrameSink, HidProfile, HidSource, LiveBodyStatus,
+    LiveCalibration, LiveCalibrationOptions, LiveServer, LiveStatus, LogReplay, Recorder, RoleMap,
+    TrackerSource, VmcSink, VmcSource, VmcSourceConfig, parse_vmc_in,
 };
 use tracksuit_math::character;
 use tracksuit_trackers::TrackerRole;
@@ -21,6 +22,7 @@ use crate::arg_bounds;
 use crate::engine_setup::{engine_config, load_calibration, load_models};
 use crate::interrupt;
 use crate::output::{prepare_output, shown};
+use crate::trunk_shape_args::TrunkShapeArgs;
 
 /// Arguments of `tracksuit serve`.
 #[derive(clap::Args)]
@@ -57,12 +59,26 @@ pub struct Args {
     /// Record every reading with its arrival time to this tracker log (complete on Ctrl-C).
     #[arg(long, value_name = "LOG")]
     record: Option<PathBuf>,
-    /// Replace the recording (or the --assign-trackers map) if it exists.
+    /// Replace the recording, the --assign-trackers map or the --save-calibration file if it
+    /// exists.
     #[arg(long)]
     force: bool,
     /// Calibration file (`tracksuit calibrate`): the user's proportions and tracker offsets.
+    /// Without it the body is learnt from the motion while serving: fitted after the first
+    /// 30 s, then again every 30 s on the last two minutes.
     #[arg(long, value_name = "FILE")]
     calibration: Option<PathBuf>,
+    /// Don't learn the body from the motion: the character's proportions, trackers on its
+    /// joints.
+    #[arg(long, conflicts_with = "calibration")]
+    no_calibrate: bool,
+    /// Write the body learnt from the motion to this calibration file at the end (to serve
+    /// with --calibration next time).
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["calibration", "no_calibrate"])]
+    save_calibration: Option<PathBuf>,
+    /// The trunk shape a body learnt from the motion gets.
+    #[command(flatten)]
+    trunk: TrunkShapeArgs,
     /// Output delay in frames, 1..=10 (1: the least latency; more: smoother, more accurate).
     #[arg(long, default_value_t = 1, value_parser = arg_bounds::delay_frames)]
     delay: usize,
@@ -104,7 +120,12 @@ pub struct Args {
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<ExitCode> {
     interrupt::install();
-    let engine = engine(&args)?;
+    if let Some(path) = &args.save_calibration {
+        prepare_output(path, args.force)?;
+    }
+    let config = engine_settings(&args);
+    let engine = engine(&args, &config)?;
+    let learning = live_calibration(&args, &config)?;
     let source = source(&args)?;
     let sinks = sinks(&args, engine.skeleton())?;
     let recorder = match &args.record {
@@ -125,9 +146,17 @@ pub fn run(args: Args) -> Result<ExitCode> {
         },
         args.delay
     );
-    let server = LiveServer::new(engine, source, sinks, recorder)
-        .with_busy_wait(args.busy_wait)
-        .start()?;
+    let mut server =
+        LiveServer::new(engine, source, sinks, recorder).with_busy_wait(args.busy_wait);
+    if let Some(learning) = learning {
+        eprintln!(
+            "body: learnt from the motion (first fit after {:.0} s; --calibration FILE or \
+             --no-calibrate to keep a body)",
+            LiveCalibrationOptions::default().refit_every_secs
+        );
+        server = server.with_live_calibration(learning);
+    }
+    let server = server.start()?;
     let started = Instant::now();
     let mut last = LiveStatus::default();
     let mut next_line = started + Duration::from_secs(1);
@@ -141,6 +170,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
         if Instant::now() >= next_line {
             next_line += Duration::from_secs(1);
             let status = server.status();
+            if let Some(line) = body_fitted_line(&status, &last) {
+                eprintln!("{line}");
+            }
             if !args.quiet {
                 eprintln!("{}", status_line(&status, &last));
             }
@@ -148,6 +180,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
         }
     }
     let status = server.stop()?;
+    if let Some(line) = body_fitted_line(&status, &last) {
+        eprintln!("{line}");
+    }
     eprintln!("{}", summary_line(&status, started.elapsed().as_secs_f64()));
     if let Some(path) = &args.record {
         eprintln!(
@@ -159,23 +194,73 @@ pub fn run(args: Args) -> Result<ExitCode> {
     if args.stats {
         println!("{}", stats_json(&status, started.elapsed().as_secs_f64()));
     }
+    save_learned_body(&args, &status)
+}
+
+/// Writes the body learnt to `--save-calibration`; a failure (or nothing learnt) exits 1.
+fn save_learned_body(args: &Args, status: &LiveStatus) -> Result<ExitCode> {
+    let Some(path) = &args.save_calibration else {
+        return Ok(ExitCode::SUCCESS);
+    };
+    let Some(calibration) = &status.learned_calibration else {
+        eprintln!(
+            "error: no body was learnt (the first fit needs {:.0} s of motion): {} not written",
+            LiveCalibrationOptions::default().refit_every_secs,
+            shown(path)
+        );
+        return Ok(ExitCode::FAILURE);
+    };
+    calibration.save(path)?;
+    eprintln!(
+        "body learnt from the motion written to {} (serve with --calibration {} next time)",
+        shown(path),
+        shown(path)
+    );
     Ok(ExitCode::SUCCESS)
 }
 
-/// The engine: the models, the calibration, the settings (reach IK on: docs/live.md).
-fn engine(args: &Args) -> Result<Engine> {
-    let models = load_models(&args.model, &args.hand_model, !args.no_hands, 1)?;
-    let config = EngineConfig {
+/// The engine's settings (reach IK on: docs/live.md).
+fn engine_settings(args: &Args) -> EngineConfig {
+    EngineConfig {
         reach_ik: !args.no_ik && !args.no_reach_ik,
         ..engine_config(args.delay, !args.no_hands, !args.no_filter, !args.no_ik)
-    };
+    }
+}
+
+/// The engine: the models, the calibration, the settings.
+fn engine(args: &Args, config: &EngineConfig) -> Result<Engine> {
+    let models = load_models(&args.model, &args.hand_model, !args.no_hands, 1)?;
     let calibration = load_calibration(args.calibration.as_deref())?;
     Ok(Engine::with_calibration(
         models,
         &character::skeleton(),
         calibration,
-        config,
+        config.clone(),
     )?)
+}
+
+/// Learning the body from the motion, unless a calibration file is given or
+/// `--no-calibrate`: a second engine (the body model alone) fits it on a thread of its own.
+fn live_calibration(args: &Args, config: &EngineConfig) -> Result<Option<LiveCalibration>> {
+    if args.calibration.is_some() || args.no_calibrate {
+        return Ok(None);
+    }
+    let fit = FitOptions {
+        trunk: args.trunk.load()?,
+        ..FitOptions::default()
+    };
+    let models = load_models(&args.model, &args.hand_model, false, 1)?;
+    let fitter = Engine::with_calibration(
+        models,
+        &character::skeleton(),
+        Calibration::default(),
+        config.clone(),
+    )?;
+    let options = LiveCalibrationOptions {
+        fit,
+        ..LiveCalibrationOptions::default()
+    };
+    Ok(Some(LiveCalibration::start(fitter, options)?))
 }
 
 /// The tracker source the arguments name.
@@ -273,13 +358,52 @@ fn status_line(status: &LiveStatus, last: &LiveStatus) -> String {
             .quantile_ms(q)
             .map_or("-".to_owned(), |v| format!("{v:.2}"))
     };
+    let body = status
+        .body
+        .as_ref()
+        .map_or(String::new(), |body| format!(" | {}", body_state(body)));
     format!(
-        "in {packets} packets/s | out {frames} frames/s | dropped {} | {} | latency p50 {} ms p99 {} ms",
+        "in {packets} packets/s | out {frames} frames/s | dropped {} | {} | latency p50 {} ms p99 {} ms{body}",
         status.source.dropped(),
         tracker_states(&status.trackers),
         ms(0.5),
         ms(0.99),
     )
+}
+
+/// `body learning 12/30 s`, `body fitting`, `body 1.74 m`, `body 1.74 m, refitting`.
+fn body_state(body: &LiveBodyStatus) -> String {
+    match (body.height_m, body.fitting) {
+        (Some(height_m), false) => format!("body {height_m:.2} m"),
+        (Some(height_m), true) => format!("body {height_m:.2} m, refitting"),
+        (None, true) => "body fitting".to_owned(),
+        (None, false) => format!(
+            "body learning {:.0}/{:.0} s",
+            body.motion_secs.min(body.first_fit_secs),
+            body.first_fit_secs
+        ),
+    }
+}
+
+/// A line when a fit finished (or failed) since `last`.
+fn body_fitted_line(status: &LiveStatus, last: &LiveStatus) -> Option<String> {
+    let body = status.body.as_ref()?;
+    let before = last.body.as_ref();
+    if body.fits > before.map_or(0, |b| b.fits) {
+        let warnings = match body.warnings.first() {
+            Some(first) => format!(", {} warning(s): {first}", body.warnings.len()),
+            None => String::new(),
+        };
+        return Some(format!(
+            "body fitted from the last {:.0} s of motion: height {:.2} m, fit residual {:.1} cm RMS{warnings}",
+            body.fitted_motion_secs.unwrap_or(f32::NAN),
+            body.height_m.unwrap_or(f32::NAN),
+            body.residual_cm.unwrap_or(f32::NAN),
+        ));
+    }
+    let failed = body.last_error.as_ref()?;
+    (before.and_then(|b| b.last_error.as_ref()) != Some(failed))
+        .then(|| format!("body not fitted this time ({failed}): the body stays as it was"))
 }
 
 /// `head ok pelvis held ...`.
@@ -345,5 +469,7 @@ fn stats_json(status: &LiveStatus, secs: f64) -> serde_json::Value {
         "engine_frame_p50_ms": status.engine_frame_total.quantile_ms(0.5),
         "engine_frame_p99_ms": status.engine_frame_total.quantile_ms(0.99),
         "trackers": tracker_states(&status.trackers),
+        "body_fits": status.body.as_ref().map(|b| b.fits),
+        "body_height_m": status.body.as_ref().and_then(|b| b.height_m),
     })
 }

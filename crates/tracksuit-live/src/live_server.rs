@@ -3,19 +3,21 @@
 //! and its latency (arrival to the last sink's send) is counted; when the trackers go silent the
 //! clock still brings frames (held, then lost), so the output never stops. Each round takes
 //! every arrival waiting, so a fast sender costs one poll of the engine per round, not per
-//! packet. A recorder, when
-//! given, writes every arrival to a tracker log.
+//! packet. A recorder, when given, writes every arrival to a tracker log; a
+//! [`LiveCalibration`], when given, learns the user's body from the readings on a thread of its
+//! own, and each body it fits is given to the engine as it comes.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use tracksuit_engine::{Engine, EngineFrame, EngineStats, TrackerStatus};
+use tracksuit_engine::{Calibration, Engine, EngineFrame, EngineStats, TrackerStatus};
 use tracksuit_trackers::TrackerRole;
 
 use crate::{
-    Arrival, FrameSink, LatencyHistogram, LiveError, Recorder, SourceStats, TrackerSource,
+    Arrival, FrameSink, LatencyHistogram, LiveBodyStatus, LiveCalibration, LiveError, Recorder,
+    SourceStats, TrackerSource,
 };
 
 /// How long the engine thread waits for readings before it looks at the clock (frames keep
@@ -51,6 +53,11 @@ pub struct LiveStatus {
     pub recorded_rows: u64,
     /// Why the recording stopped, if writing it failed (serving went on without it).
     pub recording_error: Option<String>,
+    /// How the body is being learnt from the motion (`None`: it is not: a calibration file or
+    /// the character's own body).
+    pub body: Option<LiveBodyStatus>,
+    /// The newest body learnt and given to the engine, if any (e.g. to save at the end).
+    pub learned_calibration: Option<Calibration>,
     /// Whether the server has stopped (the source finished, or asked to stop).
     pub finished: bool,
 }
@@ -64,6 +71,7 @@ pub struct LiveServer {
     status: LiveStatus,
     this_period: LatencyHistogram,
     busy_wait: bool,
+    calibration: Option<LiveCalibration>,
 }
 
 /// A server running on its thread.
@@ -89,7 +97,15 @@ impl LiveServer {
             status: LiveStatus::default(),
             this_period: LatencyHistogram::default(),
             busy_wait: false,
+            calibration: None,
         }
+    }
+
+    /// Learns the user's body from the readings with `calibration` (its fits run on their own
+    /// thread) and gives the engine each body it fits.
+    pub fn with_live_calibration(mut self, calibration: LiveCalibration) -> Self {
+        self.calibration = Some(calibration);
+        self
     }
 
     /// Waits for readings by spinning instead of sleeping: the engine's core never idles, so
@@ -149,9 +165,11 @@ impl LiveServer {
             if received.is_none() && self.source.is_finished() {
                 self.engine.finish();
                 self.send_due(None, f64::NEG_INFINITY)?;
+                self.finish_calibration(stop);
                 return Ok(());
             }
             self.send_due(received, self.source.now_secs())?;
+            self.take_fitted_body();
             if published.elapsed() >= STATUS_PERIOD {
                 *published = Instant::now();
                 self.publish(status);
@@ -209,8 +227,36 @@ impl LiveServer {
         }
         for sample in &arrival.samples {
             self.engine.push(sample);
+            if let Some(calibration) = &mut self.calibration {
+                calibration.observe(sample);
+            }
         }
         arrival.received
+    }
+
+    /// Gives the engine the body the live calibration fitted since the last round, if any.
+    fn take_fitted_body(&mut self) {
+        let fit = self.calibration.as_mut().and_then(LiveCalibration::poll);
+        self.use_fitted_body(fit);
+    }
+
+    /// At the end of a finished source: the live calibration's last fit, on all the motion.
+    fn finish_calibration(&mut self, stop: &AtomicBool) {
+        let fit = self.calibration.as_mut().and_then(|c| c.finish(stop));
+        self.use_fitted_body(fit);
+    }
+
+    fn use_fitted_body(&mut self, fit: Option<tracksuit_engine::CalibrationFit>) {
+        let Some(fit) = fit else {
+            return;
+        };
+        if self.status.learned_calibration == Some(fit.calibration) {
+            return;
+        }
+        match self.engine.set_calibration(fit.calibration) {
+            Ok(()) => self.status.learned_calibration = Some(fit.calibration),
+            Err(e) => tracing::warn!("the body fitted from the motion was refused: {e}"),
+        }
     }
 
     /// Sends every frame due by `now_secs` (only the ready ones when not finite), each
@@ -258,6 +304,7 @@ impl LiveServer {
             self.status.recorded_rows = recorder.rows();
         }
         self.status.latency_last_period = self.this_period.clone();
+        self.status.body = self.calibration.as_ref().map(|c| c.status().clone());
         if let Ok(mut shared) = status.lock() {
             *shared = self.status.clone();
         }
