@@ -152,7 +152,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         eprintln!(
             "body: learnt from the motion (first fit after {:.0} s; --calibration FILE or \
              --no-calibrate to keep a body)",
-            LiveCalibrationOptions::default().refit_every_secs
+            LiveCalibrationOptions::default().first_fit_secs()
         );
         server = server.with_live_calibration(learning);
     }
@@ -205,7 +205,7 @@ fn save_learned_body(args: &Args, status: &LiveStatus) -> Result<ExitCode> {
     let Some(calibration) = &status.learned_calibration else {
         eprintln!(
             "error: no body was learnt (the first fit needs {:.0} s of motion): {} not written",
-            LiveCalibrationOptions::default().refit_every_secs,
+            LiveCalibrationOptions::default().first_fit_secs(),
             shown(path)
         );
         return Ok(ExitCode::FAILURE);

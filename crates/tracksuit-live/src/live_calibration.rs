@@ -40,6 +40,14 @@ pub struct LiveCalibrationOptions {
     pub fit: FitOptions,
 }
 
+impl LiveCalibrationOptions {
+    /// Seconds of motion before the first fit: a fit needs `min_secs` in the window and
+    /// `refit_every_secs` of new motion.
+    pub fn first_fit_secs(&self) -> f32 {
+        self.min_secs.max(self.refit_every_secs)
+    }
+}
+
 impl Default for LiveCalibrationOptions {
     /// The last two minutes, refitted every 30 s of new motion (so the first fit comes after
     /// 30 s).
@@ -96,6 +104,7 @@ impl LiveCalibration {
     /// Starts the fitting thread with `fitter`, an engine of its own on the live engine's
     /// base skeleton and body model.
     pub fn start(fitter: Engine, options: LiveCalibrationOptions) -> Result<Self, LiveError> {
+        let first_fit_secs = options.first_fit_secs();
         let resampler = Resampler::new(MODEL_RATE_HZ)
             .map_err(|e| LiveError::Config(format!("live calibration: {e}")))?;
         let running = RunningCalibration::new(
@@ -126,7 +135,7 @@ impl LiveCalibration {
             stop,
             thread: Some(thread),
             status: LiveBodyStatus {
-                first_fit_secs: options.min_secs.max(options.refit_every_secs),
+                first_fit_secs,
                 ..LiveBodyStatus::default()
             },
             fitting_motion_secs: 0.0,
