@@ -1,13 +1,17 @@
 """`tracksuit serve` learns the user's body from the motion, as `tracksuit convert` and
 `tracksuit calibrate` do from a log: a user 8 % taller than the character (the sample walk's
-trackers scaled about the floor, played forward and back), replayed through `serve`, which
-saves the body it learnt; it is the body `tracksuit calibrate` fits to the same log (one fit,
-the same frames)."""
+trackers scaled about the floor, played forward and back). Sent live by python-osc, the bones
+that come back change to the user's proportions once the first fit is in, the avatar's head
+and hands still on the trackers; replayed through `serve`, the body saved is the body
+`tracksuit calibrate` fits to the same log (one fit, the same frames)."""
 
 import json
+import statistics
 import subprocess
 
 from conftest import ROOT, tracksuit_binary
+from test_vmc_interop import errors_cm, run_clip
+from vmc_peer import distance
 
 SAMPLE_LOG = ROOT / "assets" / "samples" / "procedural_walk_trackers.csv"
 SCALE = 1.08
@@ -27,6 +31,38 @@ def taller_user_log(path):
             moved += [f"{float(v) * SCALE:.6f}" for v in row[2:5]] + row[5:]
             out.append(",".join(moved))
     path.write_text("\n".join(out) + "\n")
+
+
+def thigh_m(bones):
+    """The left thigh's length in a frame of bones: the knee's offset in its parent."""
+    return distance(bones["LeftLowerLeg"][0], (0.0, 0.0, 0.0))
+
+
+def test_a_taller_user_sent_live_gets_their_body_while_serving(serve, tmp_path):
+    log = tmp_path / "taller.csv"
+    taller_user_log(log)
+    moments, arrivals, frames, stats = run_clip(serve, tmp_path, log)
+    assert stats["dropped"] == 0, stats
+    assert stats["body_fits"] >= 1, stats
+    frames = [f for f in frames if "LeftLowerLeg" in f[2]]
+    first = thigh_m(frames[0][2])
+    changed = [k for k, f in enumerate(frames) if abs(thigh_m(f[2]) - first) > 1e-3]
+    assert changed, "the bones never took the learnt body"
+    fitted_at = frames[changed[0]][0]
+    last = thigh_m(frames[-1][2])
+    print(f"thigh {first:.3f} m -> {last:.3f} m from t = {fitted_at - arrivals[0]:.1f} s; {stats}")
+    assert abs(last / first - SCALE) < 0.05, (first, last)
+    # After the new body (and a second for the engine to settle on it), the avatar's head and
+    # hands are still on the trackers.
+    before = [f for f in frames if f[0] < fitted_at]
+    for role, errors in errors_cm(moments, arrivals, before).items():
+        print(f"{role}: {statistics.mean(errors):.2f} cm mean on the character's body")
+    after = [f for f in frames if f[0] >= fitted_at + 1.0]
+    assert len(after) > 60, len(after)
+    for role, errors in errors_cm(moments, arrivals, after).items():
+        mean = statistics.mean(errors)
+        print(f"{role}: {mean:.2f} cm mean, {max(errors):.2f} max after the fit")
+        assert mean < 2.0, (role, mean)
 
 
 def test_serve_learns_the_body_calibrate_fits(tmp_path):
