@@ -74,7 +74,7 @@ pub struct LiveBodyStatus {
     pub fits: u32,
     /// Seconds of motion the newest fit taken was made from.
     pub fitted_motion_secs: Option<f32>,
-    /// The newest fit taken: the body's height, metres, and the fit's residual, cm RMS.
+    /// The newest fit's body height (top of the head above the soles), metres.
     pub height_m: Option<f32>,
     /// The newest fit's residual, centimetres RMS.
     pub residual_cm: Option<f32>,
@@ -145,18 +145,9 @@ impl LiveCalibration {
     /// One reading; hands the window to the fitting thread when a fit is due and none runs.
     pub fn observe(&mut self, sample: &TrackerSample) {
         self.resampler.push(sample);
-        for frame in self.resampler.drain_frames() {
-            self.running.observe(frame);
-        }
-        self.status.motion_secs = self.running.len() as f32 / MODEL_RATE_HZ as f32;
-        if self.status.fitting || !self.running.is_due() {
-            return;
-        }
-        if let Some(requests) = &self.requests
-            && requests.try_send(self.running.take_window()).is_ok()
-        {
-            self.status.fitting = true;
-            self.fitting_motion_secs = self.status.motion_secs;
+        self.observe_ready_frames();
+        if !self.status.fitting && self.running.is_due() {
+            self.send_window();
         }
     }
 
@@ -174,19 +165,31 @@ impl LiveCalibration {
     /// newest fit taken by then, if any.
     pub fn finish(&mut self, stop: &AtomicBool) -> Option<CalibrationFit> {
         self.resampler.finish();
-        for frame in self.resampler.drain_frames() {
-            self.running.observe(frame);
-        }
+        self.observe_ready_frames();
         self.wait_for_fit(stop);
-        if self.running.has_new_motion()
-            && let Some(requests) = &self.requests
-            && requests.send(self.running.take_window()).is_ok()
-        {
-            self.status.fitting = true;
-            self.fitting_motion_secs = self.running.len() as f32 / MODEL_RATE_HZ as f32;
+        if !self.status.fitting && self.running.has_new_motion() {
+            self.send_window();
             self.wait_for_fit(stop);
         }
         self.running.latest().cloned()
+    }
+
+    /// Moves the resampler's finished frames into the window.
+    fn observe_ready_frames(&mut self) {
+        for frame in self.resampler.drain_frames() {
+            self.running.observe(frame);
+        }
+        self.status.motion_secs = self.running.len() as f32 / MODEL_RATE_HZ as f32;
+    }
+
+    /// Hands the window to the fitting thread (no fit is under way: its one slot is free).
+    fn send_window(&mut self) {
+        if let Some(requests) = &self.requests
+            && requests.try_send(self.running.take_window()).is_ok()
+        {
+            self.status.fitting = true;
+            self.fitting_motion_secs = self.status.motion_secs;
+        }
     }
 
     /// Takes the result of the fit under way, waiting for it unless `stop` is set (then the
