@@ -11,9 +11,9 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result};
 use tracksuit_engine::{Calibration, Engine, EngineConfig, FitOptions, TrackerStatus};
 use tracksuit_live::{
-    DEFAULT_VMC_IN_PORT, DEFAULT_VMC_OUT, FrameSink, HidProfile, HidSource, LiveBodyStatus,
-    LiveCalibration, LiveCalibrationOptions, LiveServer, LiveStatus, LogReplay, Recorder, RoleMap,
-    TrackerSource, VmcSink, VmcSource, VmcSourceConfig, parse_vmc_in,
+    DEFAULT_VMC_IN_PORT, DEFAULT_VMC_OUT, FrameSink, HidProfile, HidSource, LatencyHistogram,
+    LiveBodyStatus, LiveCalibration, LiveCalibrationOptions, LiveServer, LiveStatus, LogReplay,
+    Recorder, RoleMap, TrackerSource, VmcSink, VmcSource, VmcSourceConfig, parse_vmc_in,
 };
 use tracksuit_math::character;
 use tracksuit_trackers::TrackerRole;
@@ -353,11 +353,6 @@ fn status_line(status: &LiveStatus, last: &LiveStatus) -> String {
     let packets = status.source.packets.saturating_sub(last.source.packets);
     let frames = status.frames_out.saturating_sub(last.frames_out);
     let latency = &status.latency_last_period;
-    let ms = |q| {
-        latency
-            .quantile_ms(q)
-            .map_or("-".to_owned(), |v| format!("{v:.2}"))
-    };
     let body = status
         .body
         .as_ref()
@@ -366,9 +361,16 @@ fn status_line(status: &LiveStatus, last: &LiveStatus) -> String {
         "in {packets} packets/s | out {frames} frames/s | dropped {} | {} | latency p50 {} ms p99 {} ms{body}",
         status.source.dropped(),
         tracker_states(&status.trackers),
-        ms(0.5),
-        ms(0.99),
+        quantile_text(latency, 0.5),
+        quantile_text(latency, 0.99),
     )
+}
+
+/// A latency quantile in milliseconds for a line, `-` before any frame.
+fn quantile_text(latency: &LatencyHistogram, q: f64) -> String {
+    latency
+        .quantile_ms(q)
+        .map_or("-".to_owned(), |v| format!("{v:.2}"))
 }
 
 /// `body learning 12/30 s`, `body fitting`, `body 1.74 m`, `body 1.74 m, refitting`.
@@ -426,11 +428,6 @@ fn tracker_states(states: &[TrackerStatus; TrackerRole::COUNT]) -> String {
 /// The line printed at the end.
 fn summary_line(status: &LiveStatus, secs: f64) -> String {
     let latency = &status.latency_total;
-    let ms = |q| {
-        latency
-            .quantile_ms(q)
-            .map_or("-".to_owned(), |v| format!("{v:.2}"))
-    };
     format!(
         "stopped after {secs:.1} s: {} packets in ({} readings), {} frames out, {} dropped, \
          latency p50 {} ms p99 {} ms",
@@ -438,8 +435,8 @@ fn summary_line(status: &LiveStatus, secs: f64) -> String {
         status.source.readings,
         status.frames_out,
         status.source.dropped(),
-        ms(0.5),
-        ms(0.99)
+        quantile_text(latency, 0.5),
+        quantile_text(latency, 0.99)
     )
 }
 

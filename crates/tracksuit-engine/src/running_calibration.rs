@@ -133,11 +133,6 @@ impl RunningCalibration {
         let fitted = fit(&frames, &self.options)?;
         Ok(self.accept(fitted))
     }
-
-    /// The options each fit runs with.
-    pub fn options(&self) -> &FitOptions {
-        &self.options
-    }
 }
 
 #[cfg(test)]

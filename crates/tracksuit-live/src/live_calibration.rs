@@ -24,9 +24,6 @@ use tracksuit_trackers::{Resampler, TrackerFrame, TrackerSample};
 
 use crate::LiveError;
 
-/// The model rate the fit runs at (METHOD.md), frames a second.
-const MODEL_RATE_HZ: f64 = 30.0;
-
 /// When fits run and on what.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LiveCalibrationOptions {
@@ -88,6 +85,7 @@ pub struct LiveBodyStatus {
 pub struct LiveCalibration {
     /// The skeleton the calibrations apply to (the fitter's and the live engine's base).
     base: Skeleton,
+    /// The readings resampled at the fitter's model rate.
     resampler: Resampler,
     running: RunningCalibration,
     /// Windows to fit (`None` once stopping).
@@ -105,8 +103,9 @@ impl LiveCalibration {
     /// base skeleton and body model.
     pub fn start(fitter: Engine, options: LiveCalibrationOptions) -> Result<Self, LiveError> {
         let first_fit_secs = options.first_fit_secs();
-        let resampler = Resampler::new(MODEL_RATE_HZ)
+        let resampler = Resampler::new(fitter.config().model_rate_hz)
             .map_err(|e| LiveError::Config(format!("live calibration: {e}")))?;
+        let fit_options = options.fit.clone();
         let running = RunningCalibration::new(
             options.window_secs,
             options.refit_every_secs,
@@ -116,7 +115,6 @@ impl LiveCalibration {
         let (requests, windows) = mpsc::sync_channel::<Vec<TrackerFrame>>(1);
         let (fits, results) = mpsc::channel();
         let stop = Arc::new(AtomicBool::new(false));
-        let fit_options = running.options().clone();
         let base = fitter.base_skeleton().clone();
         let thread_stop = Arc::clone(&stop);
         let thread = std::thread::Builder::new()
@@ -179,7 +177,7 @@ impl LiveCalibration {
         for frame in self.resampler.drain_frames() {
             self.running.observe(frame);
         }
-        self.status.motion_secs = self.running.len() as f32 / MODEL_RATE_HZ as f32;
+        self.status.motion_secs = (self.running.len() as f64 / self.resampler.rate_hz()) as f32;
     }
 
     /// Hands the window to the fitting thread (no fit is under way: its one slot is free).
@@ -228,11 +226,6 @@ impl LiveCalibration {
                 None
             }
         }
-    }
-
-    /// The newest fit taken, if any.
-    pub fn latest(&self) -> Option<&CalibrationFit> {
-        self.running.latest()
     }
 
     /// Where the learning stands.
