@@ -4,8 +4,8 @@
 //! second (its trackers go lost in the engine meanwhile); dropping the source stops the thread.
 
 use std::ffi::CString;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
@@ -29,19 +29,10 @@ pub struct HidSource {
     name: String,
     started: Instant,
     queue: Arc<BoundedQueue<Arrival>>,
-    counters: Arc<Counters>,
+    /// What the reader thread counted.
+    stats: Arc<Mutex<SourceStats>>,
     stop: Arc<AtomicBool>,
     thread: Option<JoinHandle<()>>,
-}
-
-/// What the reader thread counts, shared with [`HidSource::stats`].
-#[derive(Debug, Default)]
-struct Counters {
-    packets: AtomicU64,
-    readings: AtomicU64,
-    malformed: AtomicU64,
-    non_finite: AtomicU64,
-    queue_full: AtomicU64,
 }
 
 /// Something reports are read from: a HID device, or a fake in tests.
@@ -62,7 +53,7 @@ struct Reader<D> {
     reopen_every: Duration,
     started: Instant,
     queue: Arc<BoundedQueue<Arrival>>,
-    counters: Arc<Counters>,
+    stats: Arc<Mutex<SourceStats>>,
     stop: Arc<AtomicBool>,
 }
 
@@ -107,7 +98,7 @@ impl HidSource {
     ) -> Result<HidSource, LiveError> {
         let started = Instant::now();
         let queue = Arc::new(BoundedQueue::new(HID_QUEUE_CAPACITY));
-        let counters = Arc::new(Counters::default());
+        let stats = Arc::new(Mutex::new(SourceStats::default()));
         let stop = Arc::new(AtomicBool::new(false));
         let reader = Reader {
             name: name.clone(),
@@ -117,7 +108,7 @@ impl HidSource {
             reopen_every,
             started,
             queue: Arc::clone(&queue),
-            counters: Arc::clone(&counters),
+            stats: Arc::clone(&stats),
             stop: Arc::clone(&stop),
         };
         let thread = std::thread::Builder::new()
@@ -128,7 +119,7 @@ impl HidSource {
             name,
             started,
             queue,
-            counters,
+            stats,
             stop,
             thread: Some(thread),
         })
@@ -149,7 +140,7 @@ impl TrackerSource for HidSource {
     }
 
     fn stats(&self) -> SourceStats {
-        self.counters.snapshot()
+        self.stats.lock().map(|s| *s).unwrap_or_default()
     }
 }
 
@@ -249,33 +240,6 @@ fn wanted(profile: &HidProfile) -> String {
     text
 }
 
-impl Counters {
-    fn add(&self, delta: &SourceStats) {
-        let add = |counter: &AtomicU64, n: u64| {
-            if n > 0 {
-                counter.fetch_add(n, Ordering::Relaxed);
-            }
-        };
-        add(&self.packets, delta.packets);
-        add(&self.readings, delta.readings);
-        add(&self.malformed, delta.malformed);
-        add(&self.non_finite, delta.non_finite);
-        add(&self.queue_full, delta.queue_full);
-    }
-
-    fn snapshot(&self) -> SourceStats {
-        let get = |counter: &AtomicU64| counter.load(Ordering::Relaxed);
-        SourceStats {
-            packets: get(&self.packets),
-            readings: get(&self.readings),
-            malformed: get(&self.malformed),
-            non_finite: get(&self.non_finite),
-            queue_full: get(&self.queue_full),
-            ..SourceStats::default()
-        }
-    }
-}
-
 impl<D: ReportDevice> Reader<D> {
     fn run(mut self) {
         let mut buf = vec![0u8; MAX_REPORT_LENGTH + 1];
@@ -313,7 +277,9 @@ impl<D: ReportDevice> Reader<D> {
         {
             delta.queue_full = 1;
         }
-        self.counters.add(&delta);
+        if let Ok(mut stats) = self.stats.lock() {
+            stats.add(&delta);
+        }
     }
 
     /// Waits `reopen_every` (unless stopped), then tries to open the device again.

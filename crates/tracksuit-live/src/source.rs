@@ -66,6 +66,20 @@ pub struct SourceStats {
 }
 
 impl SourceStats {
+    /// Adds `delta`'s counts to these (e.g. one packet's, counted as it was decoded).
+    pub fn add(&mut self, delta: &SourceStats) {
+        self.packets += delta.packets;
+        self.readings += delta.readings;
+        self.malformed += delta.malformed;
+        self.oversized += delta.oversized;
+        self.unknown_address += delta.unknown_address;
+        self.wrong_arguments += delta.wrong_arguments;
+        self.non_finite += delta.non_finite;
+        self.unmapped += delta.unmapped;
+        self.not_allowed += delta.not_allowed;
+        self.queue_full += delta.queue_full;
+    }
+
     /// Everything dropped, whatever the reason.
     pub fn dropped(&self) -> u64 {
         self.malformed
