@@ -111,7 +111,18 @@ impl LimbChain {
             -Vec3::Z,
         )
     }
+
+    /// How far from its root the chain reaches on `skeleton`, metres: 99.9 % of its two
+    /// bones' length, so a target this close counts as reached without a locked-straight
+    /// joint (the root and shoulder reach steps share it).
+    pub fn reach_m(&self, skeleton: &Skeleton) -> f32 {
+        let offsets = skeleton.offsets_in_parent();
+        REACH_FRACTION * (offsets[self.mid].length() + offsets[self.end].length())
+    }
 }
+
+/// The fraction of a chain's length within which a target counts as reached.
+const REACH_FRACTION: f32 = 0.999;
 
 /// Ok when `descendant` is strictly below `ancestor`.
 fn check_below(skeleton: &Skeleton, ancestor: usize, descendant: usize) -> Result<(), IkError> {

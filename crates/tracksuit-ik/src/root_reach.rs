@@ -10,8 +10,6 @@ use crate::LimbChain;
 
 /// The most the root is lowered (3 cm): beyond it the legs stay short of their targets.
 pub const MAX_ROOT_DROP_M: f32 = 0.03;
-/// A leg counts as reaching when its target is within this fraction of its length.
-const REACH_FRACTION: f32 = 0.999;
 
 /// Lowers `pose`'s root until both legs of `skeleton` (the character's leg joint names) can
 /// reach `ankle_targets_world` (left, right), by at most [`MAX_ROOT_DROP_M`]; returns the drop
@@ -32,14 +30,10 @@ pub fn lower_root_to_reach(
         return 0.0;
     }
     let fk = forward_kinematics(skeleton, pose);
-    let offsets = skeleton.offsets_in_parent();
     let drop_m = [left, right]
         .iter()
         .zip(ankle_targets_world)
-        .map(|(leg, target)| {
-            let length_m = offsets[leg.mid].length() + offsets[leg.end].length();
-            drop_to_reach(fk[leg.root].pos_world, target, REACH_FRACTION * length_m)
-        })
+        .map(|(leg, target)| drop_to_reach(fk[leg.root].pos_world, target, leg.reach_m(skeleton)))
         .fold(0.0, f32::max)
         .min(MAX_ROOT_DROP_M);
     pose.root_pos_world.y -= drop_m;

@@ -11,8 +11,6 @@ use crate::LimbChain;
 
 /// The most the shoulder swings (20 degrees: a shrug or a reach forward).
 pub const MAX_SHOULDER_SWING_RAD: f32 = 20.0 * std::f32::consts::PI / 180.0;
-/// An arm counts as reaching when its target is within this fraction of its length.
-const REACH_FRACTION: f32 = 0.999;
 /// Bisection steps on the swing angle (2^-16 of the largest swing: far below a millimetre).
 const STEPS: usize = 16;
 
@@ -36,8 +34,7 @@ pub fn swing_shoulder_to_reach(
     if !target_world.is_finite() || !pose.is_finite() {
         return 0.0;
     }
-    let offsets = skeleton.offsets_in_parent();
-    let reach_m = REACH_FRACTION * (offsets[arm.mid].length() + offsets[arm.end].length());
+    let reach_m = arm.reach_m(skeleton);
     let pivot = shoulder_world.pos_world;
     let clavicle = root_world.pos_world - pivot;
     let toward = target_world - pivot;
